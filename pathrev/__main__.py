@@ -1,0 +1,3 @@
+from pathrev.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,64 @@
+"""The ``pathrev`` command line.
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` (a callable taking the
+parsed arguments and returning an exit status). Modules are found by name, so adding a
+command is adding a file. Heavy imports (Rerun, scipy) happen inside ``func``, never at
+start-up.
+
+Errors: a :class:`~pathrev.errors.PathrevError` becomes one line on stderr and exit status 2;
+argparse's own usage errors also exit 2. Anything else is a bug and shows its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from pathrev import __version__
+from pathrev.errors import PathrevError
+
+#: The order in which subcommands appear in ``--help``; modules not named here come after.
+ORDER = ["explore", "tree", "render", "local", "replay", "sweep", "khepera_sim", "probe"]
+
+
+def _command_modules() -> list[str]:
+    found = [m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_")]
+    return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser, with every subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="pathrev",
+        description=(
+            "Learn which actions a robot can undo, and use it to behave safely. "
+            "Runs on a simulated Khepera II in a box (the default) or a real one on a serial port."
+        ),
+        epilog="Run 'pathrev COMMAND --help' for the options of one command.",
+    )
+    parser.add_argument("--version", action="version", version=f"pathrev {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in _command_modules():
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``pathrev`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args) or 0)
+    except PathrevError as exc:
+        print(f"pathrev {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"pathrev {args.command}: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,46 @@
+"""Argument types shared by the subcommands: each rejects bad values with a one-line message."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def count(text: str) -> int:
+    """A whole number >= 1 (steps, runs).
+
+    >>> count("5")
+    5
+    >>> count("-1")
+    Traceback (most recent call last):
+    argparse.ArgumentTypeError: expected a whole number >= 1, got '-1'
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def seed(text: str) -> int:
+    """A seed: a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a seed (a whole number >= 0), got {text!r}")
+    return value
+
+
+def threshold(text: str) -> float:
+    """A threshold: a number >= 0, or ``inf``."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if math.isnan(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"expected a threshold >= 0 or 'inf', got {text!r}")
+    return value

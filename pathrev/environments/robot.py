@@ -1,0 +1,44 @@
+"""The Khepera II's numbers (see the project's KHEPERA notes): geometry, sensors, motors.
+
+>>> round(MM_PER_PULSE * 300, 1)  # a1, the long step forward, in mm
+24.0
+>>> len(SENSOR_ANGLES_DEG)
+8
+"""
+
+from __future__ import annotations
+
+#: Body diameter and radius, mm.
+DIAMETER_MM = 70.0
+RADIUS_MM = DIAMETER_MM / 2
+#: Distance between the wheels, mm.
+WHEEL_BASE_MM = 53.0
+#: Wheel travel per encoder pulse, mm.
+MM_PER_PULSE = 0.08
+#: Direction of each IR sensor 0..7, degrees from the heading, left positive. Sensors 6 and 7
+#: look backward, 6 slightly right of the tail and 7 slightly left.
+SENSOR_ANGLES_DEG: tuple[float, ...] = (90.0, 45.0, 10.0, -10.0, -45.0, -90.0, -170.0, 170.0)
+#: Proximity range of the raw readings.
+PROXIMITY_MAX = 1023
+#: K-Team's response table: (distance mm, reading) for a white surface.
+RESPONSE_TABLE: tuple[tuple[float, float], ...] = (
+    (8, 1023), (10, 1000), (20, 450), (30, 275), (40, 190), (50, 150),
+    (60, 125), (70, 110), (80, 100), (90, 90), (100, 80),
+)  # fmt: skip
+#: Names of the logical sensors of thesis §4.6, in state order.
+LOGICAL_SENSORS: tuple[str, ...] = ("front", "rear", "left", "right")
+
+
+def logical(proximity: tuple[int, ...] | list[int]) -> tuple[float, float, float, float]:
+    """The 4 logical sensors of §4.6 from the 8 raw proximity values.
+
+    front = mean of the two front sensors (2, 3), rear = mean of the two rear ones (6, 7),
+    left = sensor 0, right = sensor 5; the diagonal sensors 1 and 4 are unused.
+
+    >>> logical((10, 99, 200, 300, 99, 40, 60, 80))
+    (250.0, 70.0, 10.0, 40.0)
+    """
+    if len(proximity) != 8:
+        raise ValueError(f"expected 8 proximity values, got {len(proximity)}")
+    p = proximity
+    return ((p[2] + p[3]) / 2, (p[6] + p[7]) / 2, float(p[0]), float(p[5]))

@@ -1,0 +1,78 @@
+"""events.jsonl: append and read back, cut last lines, corrupt lines, foreign files."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pathrev.errors import RecordingError
+from pathrev.recording import EventLog, atomic_write_json, read_events
+
+
+def _log(path, n):
+    with EventLog.create(path, {"kind": "local", "seed": 3}) as log:
+        for k in range(n):
+            log.append({"type": "step", "k": k})
+
+
+def test_roundtrip(tmp_path):
+    """Events come back in order, numbered from 0, after the header."""
+    _log(tmp_path / "events.jsonl", 5)
+    header, events = read_events(tmp_path)
+    assert header["kind"] == "local" and header["version"] == 1
+    assert [e["k"] for e in events] == list(range(5)) == [e["i"] for e in events]
+
+
+def test_cut_last_line_dropped_with_warning_and_resume_continues(tmp_path):
+    """A cut last line is dropped on resume; numbering carries on from the last whole event."""
+    p = tmp_path / "events.jsonl"
+    _log(p, 3)
+    with open(p, "ab") as f:
+        f.write(b'{"type":"step","k":3,"i"')
+    with pytest.warns(RuntimeWarning, match="cut"):
+        log, header, events = EventLog.resume(p)
+    assert len(events) == 3
+    log.append({"type": "step", "k": 3})
+    log.close()
+    _, events = read_events(p)
+    assert [e["i"] for e in events] == [0, 1, 2, 3]
+
+
+def test_corrupt_line_in_the_middle_names_the_line(tmp_path):
+    """A corrupt line that is not the last is an error naming its line number."""
+    p = tmp_path / "events.jsonl"
+    _log(p, 3)
+    lines = p.read_text().splitlines()
+    lines[2] = "{not json"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(RecordingError, match="line 3 is corrupt"):
+        read_events(p)
+
+
+@pytest.mark.parametrize(
+    "content, match",
+    [("", "empty"), ('{"foo": 1}\n', "not a pathrev session header"),
+     ('{"type": "session", "version": 99}\n', "version 99")],
+    ids=["empty", "foreign", "wrong-version"],
+)
+def test_bad_recordings(tmp_path, content, match):
+    """Empty, foreign and wrong-version recordings are RecordingErrors."""
+    p = tmp_path / "events.jsonl"
+    p.write_text(content)
+    with pytest.raises(RecordingError, match=match):
+        read_events(p)
+
+
+def test_create_refuses_to_overwrite(tmp_path):
+    """A new recording never overwrites an existing one."""
+    _log(tmp_path / "events.jsonl", 1)
+    with pytest.raises(RecordingError, match="already"):
+        EventLog.create(tmp_path / "events.jsonl", {"kind": "local"})
+
+
+def test_atomic_write_json_is_strict_json(tmp_path):
+    """Derived JSON files are strict JSON even with infinite values."""
+    atomic_write_json(tmp_path / "s.json", {"eps": float("inf")})
+    assert json.loads((tmp_path / "s.json").read_text()) == {"eps": "inf"}
+    assert [p.name for p in tmp_path.iterdir()] == ["s.json"]
