@@ -60,7 +60,8 @@ class Euclidean:
     symmetric = True
 
     def __call__(self, x: State, y: State) -> float:
-        return math.sqrt(sum((a - b) ** 2 for a, b in _pairs(x, y, self.components)))
+        # hypot neither underflows nor overflows: d(x, y) = 0 only when x = y.
+        return math.hypot(*(a - b for a, b in _pairs(x, y, self.components)))
 
 
 @dataclass(frozen=True)
@@ -161,4 +162,6 @@ def continuous_verdict(d: float, eps: float) -> float:
         return -1.0 if not math.isinf(eps) else 0.0
     if math.isinf(eps):
         return 1.0
+    if math.isinf(eps + d):  # both huge: halve them (exactly) so the sign survives
+        eps, d = eps / 2, d / 2
     return (eps - d) / (eps + d)
