@@ -1,0 +1,53 @@
+"""The Khepera II over a serial port: protocol, line driver, and the robot as an Environment.
+
+- :mod:`.protocol` — pure encoding and parsing of commands and replies.
+- :mod:`.driver` — opening a port (:func:`~.driver.open_port`) and one command at a time
+  with bounded retries (:class:`~.driver.Driver`).
+- :mod:`.robot` — :class:`~.robot.Khepera`, the :class:`~pathrev.environments.base.Environment`.
+
+Commands that take ``--port DEVICE --baud B`` call :func:`open_khepera`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from pathrev.environments.khepera.driver import (
+    DEFAULT_RETRIES,
+    DEFAULT_TIMEOUT,
+    Driver,
+    FaultEvent,
+    open_port,
+)
+from pathrev.environments.khepera.robot import HOME_MODES, TOLERANCE, Khepera
+
+__all__ = ["Driver", "FaultEvent", "Khepera", "open_khepera", "open_port"]
+
+
+def open_khepera(
+    port: str,
+    baud: int = 9600,
+    home: str = "prompt",
+    *,
+    timeout: float = DEFAULT_TIMEOUT,
+    retries: int = DEFAULT_RETRIES,
+    tolerance: int = TOLERANCE,
+    on_event: Callable[[FaultEvent], None] | None = None,
+    **options,
+) -> Khepera:
+    """Open ``port`` at ``baud`` and return the initialised :class:`Khepera`.
+
+    ``home`` is the HOME mode (``"prompt"``, ``"auto"`` or ``"virtual"``); ``options``
+    go to :class:`Khepera` (``stall_time``, ``poll_interval``, ``profile``, ``ambient``...).
+    Errors are :class:`~pathrev.errors.PortError` (the port) or
+    :class:`~pathrev.errors.ProtocolError` (the robot does not answer properly); the port
+    is closed again when initialisation fails.
+    """
+    if home not in HOME_MODES:
+        raise ValueError(f"unknown home mode {home!r} (known: {', '.join(HOME_MODES)})")
+    driver = Driver(open_port(port, baud), timeout=timeout, retries=retries, on_event=on_event)
+    try:
+        return Khepera(driver, home_mode=home, tolerance=tolerance, **options)
+    except BaseException:
+        driver.close()
+        raise
