@@ -1,0 +1,430 @@
+"""IRR, REW, REW2, RL, RL2 and IRR-strong as one predictor composed along three axes.
+
+The thesis implements all its learning predictors with one class and different "calculators"
+(§4.6.1), and calls IRR "RL with reversibility as a reward signal" (§4.3). The axes:
+
+============  ==============================  ==========================  ==================
+predictor     state representation            feedback                    learns
+============  ==============================  ==========================  ==================
+IRR           continuous, nearest experiences reversibility (``d_rev``)   per reversibility
+REW           continuous, nearest experiences reward                      per reversibility
+REW2          continuous, nearest experiences reward                      every step
+RL            discrete regions                reward                      every step
+RL2           discrete regions                reversibility               per reversibility
+IRR-strong    as IRR, with the strong-holding test of §3.6 (``d_move``)
+============  ==============================  ==========================  ==================
+
+Feedback — what one experience is worth:
+
+- *reversibility* (:class:`Reversibility`): an experienced reversibility ``(s0, a0, s1, a1,
+  s2)`` gives one experience, for the forward action ``a0`` from ``s0``, valued ``d_rev(s0,
+  s2)``. With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam,
+  ``d_move(s0, s1) <= eps_move`` and ``d_move(s1, s2) <= eps_move``) is valued ``inf``, i.e.
+  irreversible. A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
+  correction of the thesis' ``eps_orig``) and ``v`` is finite.
+- *reward* (:class:`Reward`): each transition gives an experience for its own action from its
+  own ``before`` state, valued by RL's reward (:func:`reward`). A joined value predicts
+  success when it is ``> 0``.
+
+Learning — when experiences are taken: *per reversibility* (IRR, REW, RL2: when a
+``"counter"`` transition completes the pending ``"action"`` one, see
+:class:`~pathrev.predictors.base.Pairing`; reward feedback then takes both transitions'
+triplets, the action's and the counter's) or *every step* (REW2, RL: every transition,
+explore moves included). Reversibility feedback exists only per reversibility.
+
+State representation — how experiences answer a query:
+
+- *continuous* (:class:`NearestExperiences`): per action, the experiences with ``d_orig(S,
+  s0) <= eps_orig`` are selected (``select``: the ``k`` nearest, all, or the ``k`` most
+  recent; optionally only their largest ``cluster``) and their values joined (``join``:
+  percentile, mean, median) into ``v_prediction``. None within ``eps_orig``: unknown.
+- *regions* (:class:`Regions`): RL's table. Each component is cut into ``regions`` equal
+  intervals of ``[0, sensor_max]`` (6⁴ = 1296 regions in 2D, 6² = 36 in 1D); experiences
+  accumulate ``Q(region, action) <- alpha * r + Q(region, action)`` — the thesis' accumulating
+  update, not a temporal-difference one. ``Q > 0`` predicts success, ``Q < 0`` a collision,
+  ``Q = 0`` is unknown. With reversibility feedback ``r`` is the continuous verdict
+  ``(eps_rev - d) / (eps_rev + d)`` in ``[-1, 1]`` of §3.5 (``-1`` for an infinite value), a
+  decision of ours: RL2 weighs a clear reversal more than a marginal one, as RL's reward does.
+
+Unknown situations are answered by ``on_unknown``: ``None`` (abstain) or a coin from the
+predictor's own generator.
+
+A stream where ``a1`` collides near the wall (front > 500) and succeeds elsewhere:
+
+>>> from pathrev.predictors.base import Transition
+>>> from pathrev.predictors.params import PredictorParams
+>>> irr = compose("IRR", PredictorParams(), seed=0, representation="continuous",
+...               feedback="reversibility", learns="reversibility")
+>>> irr.predict((700, 0, 0, 0), "a1") is None  # nothing known yet: abstain
+True
+>>> def cycle(front, hit):
+...     back = front + 300 if not hit else front + 150
+...     end = front if not hit else front + 120  # the wall was pushed: no way back
+...     irr.observe(Transition("action", (front, 0, 0, 0), "a1", (back, 0, 0, 0),
+...                            (300, 300), (150, 150) if hit else (300, 300), hit))
+...     irr.observe(Transition("counter", (back, 0, 0, 0), "a4", (end, 0, 0, 0),
+...                            (-300, -300), (-300, -300), False))
+>>> for f in (100, 200, 600, 650, 150, 700):
+...     cycle(f, f > 500)
+>>> irr.predict((680, 0, 0, 0), "a1"), irr.predict((120, 0, 0, 0), "a1")
+(False, True)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from pathrev.predictors.base import (
+    Experienced,
+    Pairing,
+    State,
+    Transition,
+    action_name,
+    generator,
+)
+from pathrev.predictors.memory import memory as _memory
+from pathrev.predictors.params import PredictorParams
+from pathrev.theory.actions import Action
+from pathrev.theory.metrics import continuous_verdict, distance
+
+REPRESENTATIONS: tuple[str, ...] = ("continuous", "regions")
+FEEDBACKS: tuple[str, ...] = ("reversibility", "reward")
+LEARNS: tuple[str, ...] = ("reversibility", "step")
+
+#: One experience: (state, action name, value).
+Experience = tuple[State, str, float]
+
+
+def reward(transition: Transition) -> float:
+    """RL's reward for one transition (§4.2.1, signs restored as DESIGN.md reads them).
+
+    A success earns ``(|w_L| + |w_R| - e_L - e_R) / 100`` — more for a longer move, less for
+    a sloppier one; a collision costs ``(e_L + e_R) / 100``, so ``Q > 0`` predicts success.
+    ``w`` are the commanded pulses, ``e`` the position errors. A collision with no position
+    error earns 0: it carries no information for this signal.
+
+    >>> t = Transition("action", (0, 0), "a1", (0, 0), (300, 300), (280, 300), False)
+    >>> reward(t)
+    5.8
+    >>> reward(Transition("action", (0, 0), "a1", (0, 0), (300, 300), (100, 120), True))
+    -3.8
+    """
+    e_l, e_r = transition.error
+    if transition.collided:
+        return -(e_l + e_r) / 100
+    w_l, w_r = transition.commanded
+    return (abs(w_l) + abs(w_r) - e_l - e_r) / 100
+
+
+# -- feedback -----------------------------------------------------------------------------
+
+
+class Reversibility:
+    """Reversibility feedback: ``d_rev(s0, s2)`` of each experienced reversibility."""
+
+    name = "reversibility"
+    #: Larger values are worse (used to break ties between clusters pessimistically).
+    worse_high = True
+
+    def __init__(self, params: PredictorParams, strong: bool = False):
+        self.d_rev = distance(params.d_rev, params.components)
+        self.eps_rev = params.eps_rev
+        self.strong = strong
+        self.d_move = distance(params.move_metric, params.components)
+        self.eps_move = params.move_threshold
+        self.gap = params.eps_rev if params.cluster_gap is None else params.cluster_gap
+
+    def value(self, r: Experienced) -> float:
+        """``d_rev(s0, s2)``; ``inf`` for a weak hold when ``strong`` (§3.6)."""
+        v = self.d_rev(r.s0, r.s2)
+        if (
+            self.strong
+            and v <= self.eps_rev
+            and self.d_move(r.s0, r.s1) <= self.eps_move
+            and self.d_move(r.s1, r.s2) <= self.eps_move
+        ):
+            return math.inf
+        return v
+
+    def from_step(self, t: Transition) -> list[Experience]:  # pragma: no cover - guarded
+        raise ValueError("reversibility feedback can only learn per reversibility")
+
+    def from_reversibility(self, r: Experienced) -> list[Experience]:
+        return [(r.s0, r.a0.name, self.value(r))]
+
+    def success(self, v: float) -> bool:
+        return v <= self.eps_rev and not math.isinf(v)
+
+    def signed(self, v: float) -> float:
+        """The value as a reward in ``[-1, 1]`` for the regions: the continuous verdict."""
+        if math.isinf(v):
+            return -1.0
+        return continuous_verdict(v, self.eps_rev)
+
+
+class Reward:
+    """Reward feedback: RL's :func:`reward` of each transition."""
+
+    name = "reward"
+    worse_high = False
+
+    def __init__(self, params: PredictorParams):
+        self.gap = 1.0 if params.cluster_gap is None else params.cluster_gap
+
+    def from_step(self, t: Transition) -> list[Experience]:
+        return [(t.before, t.action.name, reward(t))]
+
+    def from_reversibility(self, r: Experienced) -> list[Experience]:
+        return [
+            (r.forward.before, r.a0.name, reward(r.forward)),
+            (r.reverse.before, r.a1.name, reward(r.reverse)),
+        ]
+
+    def success(self, v: float) -> bool:
+        return v > 0
+
+    def signed(self, v: float) -> float:
+        return v
+
+
+# -- joining ------------------------------------------------------------------------------
+
+
+def percentile(values: Sequence[float], q: float) -> float:
+    """The ``q``-th percentile of sorted ``values`` by linear interpolation (numpy's default).
+
+    Infinite values are allowed: interpolating toward ``inf`` gives ``inf``, an exact rank
+    gives its value.
+
+    >>> percentile([1.0, 2.0, 4.0, 8.0], 50), percentile([1.0, 2.0], 0), percentile([1.0], 70)
+    (3.0, 1.0, 1.0)
+    >>> percentile([0.0, 5.0, math.inf], 50), percentile([0.0, 5.0, math.inf], 60)
+    (5.0, inf)
+    """
+    h = (len(values) - 1) * q / 100
+    lo = math.floor(h)
+    frac = h - lo
+    a = values[lo]
+    if frac == 0:
+        return a
+    b = values[lo + 1]
+    if a == b:
+        return a
+    if math.isinf(b):
+        return b
+    return a + frac * (b - a)
+
+
+def largest_cluster(values: Sequence[float], gap: float, worse_high: bool) -> list[float]:
+    """The largest group of sorted ``values`` split where neighbours differ by more than ``gap``.
+
+    Ties between groups go to the worse one (the higher for distances, the lower for
+    rewards): when the evidence is split evenly, expect the worse.
+
+    >>> largest_cluster([0.0, 1.0, 50.0, 52.0, 53.0], 10, True)
+    [50.0, 52.0, 53.0]
+    >>> largest_cluster([0.0, 1.0, 50.0, 52.0], 10, True), largest_cluster([-6.0, 6.0], 1, False)
+    ([50.0, 52.0], [-6.0])
+    """
+    groups: list[list[float]] = [[values[0]]]
+    for prev, v in zip(values, values[1:]):
+        if v - prev > gap or (math.isinf(v) and not math.isinf(prev)):
+            groups.append([v])
+        else:
+            groups[-1].append(v)
+    if worse_high:
+        return max(reversed(groups), key=len)
+    return max(groups, key=len)
+
+
+# -- state representations ----------------------------------------------------------------
+
+
+class NearestExperiences:
+    """Continuous states: per action, a memory of experiences searched by ``d_orig``."""
+
+    name = "continuous"
+
+    def __init__(self, params: PredictorParams, feedback):
+        self.params = params
+        self.feedback = feedback
+        self._memories: dict = {}
+        self._select = params.select
+        self._k = params.k
+        self._radius = params.eps_orig
+        self._join = params.join
+        self._pct = params.join_percentile
+        self._cluster = params.cluster
+
+    def learn(self, state: State, name: str, value: float) -> None:
+        mem = self._memories.get(name)
+        if mem is None:
+            p = self.params
+            mem = self._memories[name] = _memory(p.memory, p.d_orig, p.components)
+        mem.add(state, value)
+
+    def value(self, state: State, name: str) -> float | None:
+        """The joined value ``v_prediction`` of the selected experiences, or ``None``."""
+        mem = self._memories.get(name)
+        if mem is None:
+            return None
+        if self._select == "nearest":
+            hits = mem.nearest(state, self._k, self._radius)
+        elif self._select == "within":
+            hits = mem.within(state, self._radius)
+        else:
+            hits = mem.recent(state, self._k, self._radius)
+        if not hits:
+            return None
+        values = sorted(h[2] for h in hits)
+        if self._cluster:
+            values = largest_cluster(values, self.feedback.gap, self.feedback.worse_high)
+        if self._join == "mean":
+            return math.fsum(values) / len(values)
+        return percentile(values, self._pct)
+
+    def estimate(self, state: State, name: str) -> bool | None:
+        v = self.value(state, name)
+        return None if v is None else self.feedback.success(v)
+
+    def size(self) -> int:
+        """Experiences stored, over all actions."""
+        return sum(len(m) for m in self._memories.values())
+
+
+class Regions:
+    """Discrete states: RL's accumulating table ``Q(region, action)``."""
+
+    name = "regions"
+
+    def __init__(self, params: PredictorParams, feedback):
+        self.params = params
+        self.feedback = feedback
+        self._alpha = params.alpha
+        self._width = (params.sensor_max + 1) / params.regions
+        self._top = params.regions - 1
+        self._components = params.components
+        self._q: dict[tuple, float] = {}
+
+    def region(self, state: State) -> tuple[int, ...]:
+        """The region of ``state``: one interval index per component, clamped to the range.
+
+        >>> Regions(PredictorParams(), Reward(PredictorParams())).region((0, 1023, 5, 5))
+        (0, 5)
+        >>> Regions(PredictorParams(components=None), None).region((170, 171, 512, 2000))
+        (0, 1, 3, 5)
+        """
+        comps = self._components
+        xs = state if comps is None else [state[c] for c in comps]
+        w, top = self._width, self._top
+        return tuple(min(top, max(0, int(x // w))) for x in xs)
+
+    def learn(self, state: State, name: str, value: float) -> None:
+        key = (self.region(state), name)
+        self._q[key] = self._alpha * self.feedback.signed(value) + self._q.get(key, 0.0)
+
+    def value(self, state: State, name: str) -> float | None:
+        """``Q(region(state), action)``; ``None`` while it is 0 (never updated, or cancelled)."""
+        q = self._q.get((self.region(state), name), 0.0)
+        return None if q == 0 else q
+
+    def estimate(self, state: State, name: str) -> bool | None:
+        q = self._q.get((self.region(state), name), 0.0)
+        if q > 0:
+            return True
+        if q < 0:
+            return False
+        return None
+
+    def size(self) -> int:
+        """Region-action pairs with a value."""
+        return len(self._q)
+
+
+# -- the composed predictor ---------------------------------------------------------------
+
+
+class Composed:
+    """A learning predictor made of a state representation, a feedback and a schedule.
+
+    See the module docstring for the axes; build the thesis' predictors with
+    :func:`pathrev.predictors.build`, or any combination with :func:`compose`.
+    """
+
+    def __init__(self, name: str, representation, feedback, learns: str, rng, on_unknown: str):
+        self.name = name
+        self.representation = representation
+        self.feedback = feedback
+        self.learns = learns
+        self._rng = rng
+        self._abstain = on_unknown == "abstain"
+        self._pairing = Pairing()
+        self._every_step = learns == "step"
+
+    def predict(self, state: State, action: Action | str) -> bool | None:
+        """``True`` = success predicted, ``False`` = collision, ``None`` = abstain."""
+        est = self.representation.estimate(state, action_name(action))
+        if est is None and not self._abstain:
+            return bool(self._rng.random() < 0.5)
+        return est
+
+    def value(self, state: State, action: Action | str) -> float | None:
+        """The number behind the prediction (``v_prediction`` or ``Q``), ``None`` if unknown."""
+        return self.representation.value(state, action_name(action))
+
+    def observe(self, transition: Transition) -> None:
+        """Learn from ``transition`` (every step, or when it completes a reversibility)."""
+        if self._every_step:
+            learned = self.feedback.from_step(transition)
+        else:
+            r = self._pairing.push(transition)
+            if r is None:
+                return
+            learned = self.feedback.from_reversibility(r)
+        learn = self.representation.learn
+        for state, name, value in learned:
+            learn(state, name, value)
+
+    def __repr__(self) -> str:
+        return (
+            f"<{self.name}: {self.representation.name}, {self.feedback.name} feedback, "
+            f"learns per {self.learns}>"
+        )
+
+
+def _choice(what: str, value, known: tuple[str, ...]) -> None:
+    if value not in known:
+        raise ValueError(f"unknown {what} {value!r} (known: {', '.join(known)})")
+
+
+def compose(
+    name: str,
+    params: PredictorParams,
+    seed: int,
+    *,
+    representation: str,
+    feedback: str,
+    learns: str,
+    strong: bool = False,
+) -> Composed:
+    """A predictor named ``name`` made along the three axes.
+
+    >>> compose("X", PredictorParams(), 0, representation="regions", feedback="reward",
+    ...         learns="reversibility")
+    <X: regions, reward feedback, learns per reversibility>
+    >>> compose("Y", PredictorParams(), 0, representation="continuous",
+    ...         feedback="reversibility", learns="step")
+    Traceback (most recent call last):
+    ValueError: reversibility feedback learns per reversibility, not learns='step'
+    """
+    _choice("representation", representation, REPRESENTATIONS)
+    _choice("feedback", feedback, FEEDBACKS)
+    _choice("learning schedule", learns, LEARNS)
+    if feedback == "reversibility" and learns != "reversibility":
+        raise ValueError(f"reversibility feedback learns per reversibility, not learns={learns!r}")
+    if strong and feedback != "reversibility":
+        raise ValueError("the strong-holding test needs reversibility feedback")
+    fb = Reversibility(params, strong=strong) if feedback == "reversibility" else Reward(params)
+    rep_cls = NearestExperiences if representation == "continuous" else Regions
+    return Composed(name, rep_cls(params, fb), fb, learns, generator(seed, name), params.on_unknown)
