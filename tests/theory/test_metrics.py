@@ -28,6 +28,7 @@ METRICS = [Euclidean(), Manhattan(), Euclidean((0, 2)), Manhattan((1, 3))]
 METRIC_IDS = ["euclidean", "manhattan", "euclidean-02", "manhattan-13"]
 HEMIMETRICS = METRICS + [Rise(), Rise((0, 1))]
 HEMIMETRIC_IDS = METRIC_IDS + ["rise", "rise-01"]
+CLASSES, CLASS_IDS = [Euclidean, Manhattan, Rise], ["euclidean", "manhattan", "rise"]
 
 
 def _slack(d):
@@ -108,14 +109,14 @@ def test_components_selection(d, expected):
     assert d((0.0, 9.0, 0.0), (3.0, 9.0, 4.0)) == expected
 
 
-@pytest.mark.parametrize("cls", [Euclidean, Manhattan, Rise], ids=["euclidean", "manhattan", "rise"])
+@pytest.mark.parametrize("cls", CLASSES, ids=CLASS_IDS)
 def test_component_out_of_range(cls):
     """A component beyond the state's dimension is a ValueError naming it."""
     with pytest.raises(ValueError, match="component 5"):
         cls((5,))((1.0, 2.0), (1.0, 2.0))
 
 
-@pytest.mark.parametrize("cls", [Euclidean, Manhattan, Rise], ids=["euclidean", "manhattan", "rise"])
+@pytest.mark.parametrize("cls", CLASSES, ids=CLASS_IDS)
 def test_mismatched_dimensions(cls):
     """States of different dimensions are a ValueError naming both."""
     with pytest.raises(ValueError, match="mismatched dimension: 2 and 3"):

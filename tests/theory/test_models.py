@@ -26,7 +26,6 @@ from pathrev.theory.reversibility import Criteria, Reversibility, fails, holds
 
 coords = st.floats(min_value=0, max_value=1023, allow_nan=False)
 states = st.lists(coords, min_size=4, max_size=4).map(tuple)
-thesis_actions = st.sampled_from(sorted(ACTIONS)).map(action)
 CRITERIA = Criteria(eps_rev=100)
 
 

@@ -53,9 +53,10 @@ CASES = [
     ("4-jam-timeout", (8, 0, 0), False, False),
     ("stall-jam", (8, 8, 8), True, False),
 ]
+CASE_IDS = [c[0] for c in CASES]
 
 
-@pytest.mark.parametrize("states, expected", [(c[1], c[2]) for c in CASES], ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("states, expected", [(c[1], c[2]) for c in CASES], ids=CASE_IDS)
 def test_worked_cases_hold_or_fail(states, expected):
     """The §3.3.1 cases: no touch holds; push, wheel slide and timed-out jam fail."""
     rev = rev1(*states)
@@ -63,7 +64,7 @@ def test_worked_cases_hold_or_fail(states, expected):
     assert fails(rev, EXAMPLE) is not expected
 
 
-@pytest.mark.parametrize("states, expected", [(c[1], c[3]) for c in CASES], ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("states, expected", [(c[1], c[3]) for c in CASES], ids=CASE_IDS)
 def test_worked_cases_hold_strongly(states, expected):
     """Only the real success holds strongly; the stall holds, but not strongly (§3.6)."""
     assert holds_strongly(rev1(*states), EXAMPLE) is expected
@@ -84,7 +85,9 @@ def test_verdicts_order_the_cases():
 
 
 @pytest.mark.parametrize(
-    "a1", [F, Action("-f", -10, -9), Action("g", -10, -10)], ids=["same", "other-move", "other-name"]
+    "a1",
+    [F, Action("-f", -10, -9), Action("g", -10, -10)],
+    ids=["same", "other-move", "other-name"],
 )
 def test_a1_must_be_the_counter(a1):
     """A pentuple whose second action is not -a0 is a ValueError naming both actions."""
@@ -160,7 +163,8 @@ def test_thesis_criteria():
     assert rev_distance(sides_changed, CRITERIA_2D) == pytest.approx(900 * math.sqrt(2))
     front_changed = Reversibility(s0, a, s1, counter(a), (300, 50, 0, 0))
     assert fails(front_changed, CRITERIA_1D)
-    assert (CRITERIA_1D.eps_rev, CRITERIA_1D.eps_orig, CRITERIA_1D.eps_dest) == (100, 1000, math.inf)
+    c1 = CRITERIA_1D
+    assert (c1.eps_rev, c1.eps_orig, c1.eps_dest) == (100, 1000, math.inf)
     assert (CRITERIA_2D.eps_rev, CRITERIA_2D.eps_orig) == (2200, 10000)
 
 
