@@ -1,0 +1,224 @@
+"""The Rerun view of a local 1D/2D run: success rates, sensors, collisions, the robot's path.
+
+Entities, all on one ``step`` timeline (the index of the executed action):
+
+- ``/metrics/<NAME>/success_rate`` — each predictor's success rate over each block of
+  ``window`` scored actions (thesis Fig. 8–13), logged at the step that completes the block;
+  an abstention counts as a miss.
+- ``/sensors/front``, ``/sensors/rear``, ``/sensors/left``, ``/sensors/right`` — the logical
+  sensors after each action.
+- ``/collisions/events`` (a point at 1 for each collided action) and
+  ``/collisions/per_100_actions``.
+- ``/map/path`` (the path so far, ground truth where known, else odometry) and
+  ``/map/collisions`` (where actions collided), in mm.
+- ``/events`` — faults (jams, reboots) and censor refusals, as text.
+
+:class:`LocalSink` is an observer of the Switch: it buffers rows and sends them in columns
+(``send_columns``) every ``batch`` actions, so the same code serves a live run (the viewer
+updates every batch) and :func:`render`, which rebuilds ``session.rrd`` from the events.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from pathrev.environments.robot import LOGICAL_SENSORS
+
+#: Colours of the predictors' series (RGB), by name; others get a fixed fallback.
+COLORS: dict[str, tuple[int, int, int]] = {
+    "IRR": (31, 119, 180), "IRR-strong": (23, 190, 207), "REW": (255, 127, 14),
+    "REW2": (214, 39, 40), "RL": (44, 160, 44), "RL2": (148, 103, 189),
+    "MAJ": (140, 86, 75), "RND": (127, 127, 127),
+}  # fmt: skip
+SCORED = ("action", "counter")
+
+
+def blueprint(names: Sequence[str] = ()) -> Any:
+    """The layout: success rates large on the left; sensors, collisions and the map on the right."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.TimeSeriesView(origin="/metrics", name="success rate per window of scored actions"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="/sensors", name="logical sensors"),
+                rrb.TimeSeriesView(origin="/collisions", name="collisions"),
+                rrb.Spatial2DView(origin="/map", name="path (mm)"),
+                rrb.TextLogView(origin="/events", name="faults and refusals"),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+class LocalSink:
+    """Observer of a local run that logs to a Rerun recording stream ``rec``."""
+
+    def __init__(self, rec: Any, names: Sequence[str], window: int = 100, batch: int = 256) -> None:
+        import rerun as rr
+
+        self.rr = rr
+        self.rec = rec
+        self.names = list(names)
+        self.window = int(window)
+        self.batch = int(batch)
+        self._scored = 0
+        self._correct = {n: 0 for n in self.names}
+        self._collided_in_100 = 0
+        self._rows: dict[str, tuple[list[int], list[float]]] = {}
+        self._points: tuple[list[int], list[float]] = ([], [])
+        self._path: list[list[float]] = []
+        self._hits: list[list[float]] = []
+        self._pending = 0
+        self._last_step = 0
+        self._static()
+
+    def _static(self) -> None:
+        rr, rec = self.rr, self.rec
+        for name in self.names:
+            rec.log(f"/metrics/{name}/success_rate",
+                    rr.SeriesLines(names=name, colors=[COLORS.get(name, (60, 60, 60))], widths=2.0),
+                    static=True)
+        for name in LOGICAL_SENSORS:
+            rec.log(f"/sensors/{name}", rr.SeriesLines(names=name), static=True)
+        rec.log("/collisions/events", rr.SeriesPoints(names="collided", colors=[(220, 30, 30)],
+                                                    marker_sizes=2.0), static=True)
+        rec.log("/collisions/per_100_actions", rr.SeriesLines(names="per 100 actions",
+                                                            colors=[(220, 30, 30)]), static=True)
+
+    def _row(self, path: str, step: int, value: float) -> None:
+        steps, values = self._rows.setdefault(path, ([], []))
+        steps.append(step)
+        values.append(float(value))
+
+    def on_event(self, event: dict) -> None:
+        kind = event.get("type")
+        if kind == "action":
+            self._action(event)
+        elif kind in ("fault", "refused", "forced"):
+            step = int(event.get("step", self._last_step))
+            self.rec.set_time("step", sequence=step)
+            if kind == "fault":
+                text, level = f"fault: {event['fault']} {event.get('detail') or ''}".strip(), "WARN"
+            elif kind == "refused":
+                text, level = f"censor {event.get('by')} refused {event['action']} ({event['role']})", "INFO"
+            else:
+                text, level = f"every action refused: {event['action']} forced ({event['role']})", "WARN"
+            self.rec.log("/events", self.rr.TextLog(text, level=level))
+
+    def _action(self, event: dict) -> None:
+        step = int(event["step"])
+        self._last_step = step
+        for name, value in zip(LOGICAL_SENSORS, event["after"], strict=False):
+            self._row(f"/sensors/{name}", step, value)
+        pose = event.get("true_pose") or event.get("pose")
+        if pose:
+            self._path.append([float(pose[0]), float(pose[1])])
+        if event["collided"]:
+            self._points[0].append(step)
+            self._points[1].append(1.0)
+            self._collided_in_100 += 1
+            if pose:
+                self._hits.append([float(pose[0]), float(pose[1])])
+        if (step + 1) % 100 == 0:
+            self._row("/collisions/per_100_actions", step, self._collided_in_100)
+            self._collided_in_100 = 0
+        if event["role"] in SCORED:
+            self._scored += 1
+            success = not event["collided"]
+            predictions = event.get("predictions") or {}
+            for name in self.names:
+                if predictions.get(name) is not None and predictions[name] == success:
+                    self._correct[name] += 1
+            if self._scored % self.window == 0:
+                for name in self.names:
+                    self._row(f"/metrics/{name}/success_rate", step, self._correct[name] / self.window)
+                    self._correct[name] = 0
+        self._pending += 1
+        if self._pending >= self.batch:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send the buffered rows as columns."""
+        rr, rec = self.rr, self.rec
+        for path, (steps, values) in self._rows.items():
+            if steps:
+                rec.send_columns(path, indexes=[rr.TimeColumn("step", sequence=steps)],
+                                 columns=rr.Scalars.columns(scalars=values))
+        self._rows = {}
+        steps, values = self._points
+        if steps:
+            rec.send_columns("/collisions/events", indexes=[rr.TimeColumn("step", sequence=steps)],
+                             columns=rr.Scalars.columns(scalars=values))
+        self._points = ([], [])
+        if self._pending and self._path:
+            rec.set_time("step", sequence=self._last_step)
+            rec.log("/map/path", rr.LineStrips2D([self._path], colors=[(90, 90, 200)], radii=0.4))
+            if self._hits:
+                rec.log("/map/collisions", rr.Points2D(self._hits, colors=[(220, 30, 30)], radii=1.5))
+            rec.log("/map/robot", rr.Points2D([self._path[-1]], colors=[(30, 30, 30)], radii=35.0))
+        self._pending = 0
+
+    def close(self) -> None:
+        """Send what is still buffered."""
+        self.flush()
+
+
+def log_walls(rec: Any, header: dict) -> None:
+    """Draw the scenario's walls under ``/map/walls`` if its world describes them."""
+    import rerun as rr
+
+    segments = walls(header)
+    if segments:
+        rec.log("/map/walls", rr.LineStrips2D(segments, colors=[(0, 0, 0)], radii=1.0), static=True)
+
+
+def walls(header: dict) -> list[list[list[float]]]:
+    """The recorded scenario's walls as closed strips ``[[x, y], ...]`` (arena, obstacles), mm.
+
+    Empty when the world cannot be read back (a foreign or older world format).
+    """
+    try:
+        from pathrev import scenarios
+
+        world = scenarios.from_dict(header["scenario"], header.get("source", "<recording>")).world
+        polygons = [world.arena, *world.obstacles]
+        return [[[float(x), float(y)] for x, y in (*poly, poly[0])] for poly in polygons]
+    except Exception:  # noqa: BLE001 - drawing the walls is optional
+        return []
+
+
+def names_of(header: dict, events: Iterable[dict]) -> list[str]:
+    """The predictors to show: the header's list, else those found in the events."""
+    names = list(header.get("predictors") or [])
+    if names:
+        return names
+    seen: dict[str, None] = {}
+    for e in events:
+        for n in e.get("predictions") or {}:
+            seen.setdefault(n, None)
+    return list(seen)
+
+
+def render(header: dict, events: Sequence[dict], path: str | Path, **stream_options: Any) -> Path:
+    """Rebuild ``session.rrd`` at ``path`` from a local run's header and events."""
+    from pathrev.viz.stream import open_stream
+
+    names = names_of(header, events)
+    path = Path(path)
+    stream = open_stream(path, recording_id=header.get("recording_id"), blueprint=blueprint(names),
+                         **stream_options)
+    try:
+        log_walls(stream.rec, header)
+        sink = LocalSink(stream.rec, names, window=int(header.get("window", 100)), batch=4096)
+        for event in events:
+            sink.on_event(event)
+        sink.close()
+    except BaseException:
+        stream.abandon()
+        raise
+    stream.close()
+    return path
