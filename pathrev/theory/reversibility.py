@@ -58,23 +58,21 @@ def _state(value: Sequence[float], name: str) -> State:
     return state
 
 
+def _is_composite(a: object) -> bool:
+    return isinstance(a, tuple) and all(isinstance(x, Action) for x in a)
+
+
 def _undoes(a0: Action | Composite, a1: Action | Composite) -> bool:
     """Whether ``a1 = -a0``: the counter-action, or the trivial reverse of a composite."""
-    if isinstance(a0, Action) and isinstance(a1, Action):
-        return counter(a0) == a1
-    if isinstance(a0, tuple) and isinstance(a1, tuple):
-        if not all(isinstance(a, Action) for a in (*a0, *a1)):
-            return False
-        return trivial_reverse(a0) == a1
-    return False
+    if isinstance(a0, Action):
+        return isinstance(a1, Action) and counter(a0) == a1
+    return _is_composite(a1) and trivial_reverse(a0) == a1
 
 
 def _name(a: Action | Composite) -> str:
     if isinstance(a, Action):
         return repr(a.name)
-    if isinstance(a, tuple):
-        return "(" + " ".join(getattr(x, "name", repr(x)) for x in a) + ")"
-    return repr(a)
+    return "(" + " ".join(x.name for x in a) + ")"
 
 
 @dataclass(frozen=True)
@@ -94,6 +92,14 @@ class Reversibility:
     >>> Reversibility((1, 2), Action("f", 10, 10), (2,), Action("-f", -10, -10), (3,))
     Traceback (most recent call last):
     ValueError: states of mismatched dimension: s0 has 2, s1 has 1, s2 has 1
+
+    A back-path global reversibility (§3.4): a composite action and its trivial reverse.
+
+    >>> from pathrev.theory.actions import actions
+    >>> path = actions(["a5", "a6", "a5"])
+    >>> back = Reversibility((0,), path, (9,), trivial_reverse(path), (1,))
+    >>> [a.name for a in back.a1]
+    ['a8', 'a7', 'a8']
     """
 
     s0: State
@@ -105,17 +111,18 @@ class Reversibility:
     def __post_init__(self) -> None:
         for name in ("s0", "s1", "s2"):
             object.__setattr__(self, name, _state(getattr(self, name), name))
-        if isinstance(self.a0, list):
-            object.__setattr__(self, "a0", tuple(self.a0))
-        if isinstance(self.a1, list):
-            object.__setattr__(self, "a1", tuple(self.a1))
+        for name in ("a0", "a1"):
+            a = getattr(self, name)
+            if isinstance(a, list):
+                a = tuple(a)
+                object.__setattr__(self, name, a)
+            if not (isinstance(a, Action) or _is_composite(a)):
+                raise ValueError(f"{name} must be an Action or a tuple of Actions, got {a!r}")
         if not _undoes(self.a0, self.a1):
             if isinstance(self.a0, Action):
                 expected = _name(counter(self.a0))
-            elif isinstance(self.a0, tuple) and all(isinstance(a, Action) for a in self.a0):
-                expected = _name(trivial_reverse(self.a0))
             else:
-                raise ValueError(f"a0 must be an Action or a tuple of Actions, got {self.a0!r}")
+                expected = _name(trivial_reverse(self.a0))
             raise ValueError(
                 f"a1 = {_name(self.a1)} is not the counter-action of a0 = {_name(self.a0)}"
                 f" (expected {expected})"

@@ -95,6 +95,17 @@ def test_a1_must_be_the_counter(a1):
         Reversibility((1,), F, (1,), a1, (1,))
 
 
+@pytest.mark.parametrize(
+    "a0, a1, field",
+    [("f", B, "a0"), (F, "-f", "a1"), ((F, "x"), (B,), "a0"), (None, B, "a0")],
+    ids=["a0-name", "a1-name", "composite-of-text", "none"],
+)
+def test_actions_must_be_actions(a0, a1, field):
+    """An action that is not an Action (or a tuple of them) is a ValueError naming it."""
+    with pytest.raises(ValueError, match=f"{field} must be an Action"):
+        Reversibility((1,), a0, (1,), a1, (1,))
+
+
 def test_composite_actions_need_the_trivial_reverse():
     """A composite a0 pairs with its trivial reverse only (§3.4 back-path reversibility)."""
     seq = (action("a5"), action("a6"), action("a1"))
