@@ -10,7 +10,9 @@ whether it :func:`holds` (``d_rev(s0, s2) <= eps_rev``), :func:`fails`, or
 The worked cases of §3.3.1, in the thesis' "comparable units": the state is one proximity
 value, the distance to the wall, and moving ``n`` wheel units forward brings the robot ``n``
 units nearer. With Euclidean metrics, ``eps_rev = 1`` (a unit of sensor noise is forgiven) and
-``eps_move = eps_rev`` (§3.6's own suggestion):
+``eps_move = eps_rev`` (§3.6's own suggestion). In case (4) the robot jams against the object
+and stays there through the counter-action, while the timed-out motor commands report
+success, so it fails like a push:
 
 >>> f = Action("f", 10, 10)
 >>> counter(f)
@@ -19,7 +21,7 @@ Action(name='-f', left=-10, right=-10)
 >>> free = Reversibility((15,), f, (5,), counter(f), (15,))  # (1) no touch
 >>> push = Reversibility((8,), f, (0,), counter(f), (10,))   # (2) the object slides 2 units
 >>> slide = Reversibility((8,), f, (0,), counter(f), (10,))  # (3) the wheels slide: the same
->>> jam = Reversibility((8,), f, (0,), counter(f), (0,))     # (4) jams, the timeout reports success
+>>> jam = Reversibility((8,), f, (0,), counter(f), (0,))     # (4) jams at the object
 >>> [holds(r, criteria) for r in (free, push, slide, jam)]
 [True, False, False, False]
 >>> [round(verdict(r, criteria), 3) for r in (free, push, slide, jam)]
