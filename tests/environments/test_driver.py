@@ -1,0 +1,380 @@
+"""The Khepera II driver and robot environment, end to end through a virtual Khepera on a pty."""
+
+from __future__ import annotations
+
+import errno
+import math
+
+import pytest
+import serial
+
+from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port
+from pathrev.environments.khepera.robot import COUNTER_ORIGIN, integrate
+from pathrev.environments.virtual import TinyBox, VirtualKhepera
+from pathrev.errors import PortError, ProtocolError, RobotRebooted
+from pathrev.theory.actions import ACTIONS, Action
+
+FAST = {"timeout": 0.05, "stall_time": 0.02, "poll_interval": 0.002}
+
+
+class Recorder(Environment):
+    """A TinyBox backend that keeps every outcome it produced."""
+
+    def __init__(self, size: float = 400.0) -> None:
+        self.inner = TinyBox(size)
+        self.outcomes: list[Outcome] = []
+        self.homes = 0
+
+    def read(self) -> Reading:
+        return self.inner.read()
+
+    def act(self, action: Action) -> Outcome:
+        out = self.inner.act(action)
+        self.outcomes.append(out)
+        return out
+
+    def home(self) -> None:
+        self.homes += 1
+        self.inner.home()
+
+    def odometry(self) -> Pose:
+        return self.inner.odometry()
+
+
+@pytest.fixture
+def virtual():
+    """Start VirtualKheperas (closed afterwards, their threads joined)."""
+    started = []
+
+    def start(backend=None, **options):
+        vk = VirtualKhepera(backend if backend is not None else Recorder(), **options)
+        started.append(vk)
+        return vk
+
+    yield start
+    for vk in started:
+        vk.close()
+        assert vk.error is None
+
+
+@pytest.fixture
+def robot(virtual):
+    """Open Kheperas on virtual ones (closed afterwards)."""
+    opened = []
+
+    def start(backend=None, vk_options=None, **options):
+        vk = virtual(backend, **(vk_options or {}))
+        kw = {**FAST, "home": "virtual", **options}
+        k = open_khepera(vk.path, **kw)
+        opened.append(k)
+        return k, vk
+
+    yield start
+    for k in opened:
+        k.close()
+
+
+# -- ports -----------------------------------------------------------------------------
+def test_no_such_port(tmp_path):
+    """A missing device is a PortError 'no such port' naming it."""
+    with pytest.raises(PortError, match=r"^no such port .*ttyNONE$"):
+        open_port(str(tmp_path / "ttyNONE"))
+
+
+def test_port_in_use(virtual):
+    """A second exclusive open of the same port is 'port X is in use'."""
+    vk = virtual()
+    first = open_port(vk.path)
+    try:
+        with pytest.raises(PortError, match=f"port {vk.path} is in use"):
+            open_port(vk.path)
+    finally:
+        first.close()
+    open_port(vk.path).close()  # free again once closed
+
+
+def test_permission_denied(monkeypatch):
+    """A permission error opening the port is one clear line."""
+
+    def refuse(*a, **k):
+        raise serial.SerialException(errno.EACCES, "could not open port /dev/ttyS9: Permission denied")
+
+    monkeypatch.setattr(serial, "Serial", refuse)
+    with pytest.raises(PortError, match=r"^permission denied on port /dev/ttyS9"):
+        open_port("/dev/ttyS9")
+
+
+def test_not_a_serial_port(tmp_path):
+    """A plain file is not a serial port."""
+    path = tmp_path / "plain"
+    path.write_text("")
+    with pytest.raises(PortError, match="not a serial port"):
+        open_port(str(path))
+
+
+@pytest.mark.parametrize("baud", [4800, 0, 14400, True], ids=["4800", "zero", "14400", "bool"])
+def test_unsupported_baud(baud):
+    """A baud the Khepera II does not offer is a PortError naming it."""
+    with pytest.raises(PortError, match=f"unsupported baud rate {baud}"):
+        open_port("/dev/null", baud)
+
+
+def test_line_settings(virtual):
+    """The port is opened 8N2, no flow control, at the asked baud."""
+    link = open_port(virtual().path, 38400)
+    try:
+        assert (link.bytesize, link.parity, link.stopbits) == (8, "N", 2)
+        assert not (link.xonxoff or link.rtscts or link.dsrdtr)
+        assert link.baudrate == 38400
+    finally:
+        link.close()
+
+
+# -- the driver ------------------------------------------------------------------------
+def driver_on(vk, **kw) -> Driver:
+    return Driver(open_port(vk.path), **{"timeout": 0.05, **kw})
+
+
+def test_driver_commands(virtual):
+    """Basic commands come back parsed."""
+    d = driver_on(virtual())
+    try:
+        assert d.versions() == ("5", "1")
+        assert d.command("G", 5, -5) == ()
+        assert d.command("H") == (5, -5)
+        assert len(d.command("N")) == 8 and len(d.command("O")) == 8
+        d.configure("J", 10, 32, 10, 32)
+        assert d.settings == {"J": (10, 32, 10, 32)}
+        assert d.events == []
+    finally:
+        d.close()
+
+
+def test_driver_retries_dropped_replies(virtual):
+    """Dropped replies are retried; each silence is a 'timeout' event; values stay right."""
+    seen = []
+    d = driver_on(virtual(drop=0.4, seed=3), retries=8, on_event=seen.append)
+    try:
+        d.command("G", 11, 22)
+        for _ in range(15):
+            assert d.command("H") == (11, 22)
+        assert seen == d.events and seen and {e.kind for e in seen} == {"timeout"}
+    finally:
+        d.close()
+
+
+def test_driver_retries_corrupted_replies(virtual):
+    """Corrupted replies are noticed and retried ('garbled' events); values stay right."""
+    vk = virtual(corrupt=0.02, seed=5)
+    d = driver_on(vk, retries=8)
+    try:
+        d.command("G", 123, -456)
+        for _ in range(30):
+            assert d.command("H") == (123, -456)
+        assert vk.stats["corrupted"] > 0
+        assert {e.kind for e in d.events} <= {"garbled", "timeout"} and d.events
+    finally:
+        d.close()
+
+
+def test_driver_gives_up_after_bounded_retries(virtual):
+    """When nothing answers, the driver stops after retries+1 tries with a ProtocolError."""
+    d = driver_on(virtual(drop=1.0), retries=2)
+    try:
+        with pytest.raises(ProtocolError, match="no answer to N after 3 tries"):
+            d.command("N")
+        assert [e.kind for e in d.events] == ["timeout"] * 3
+    finally:
+        d.close()
+
+
+def test_driver_raises_reboot_on_banner(virtual):
+    """A banner in place of a reply raises RobotRebooted and is a 'reboot' event."""
+    d = driver_on(virtual(reboot_every=2))
+    try:
+        d.command("G", 1, 1)
+        with pytest.raises(RobotRebooted):
+            d.command("H")
+        assert d.events[-1].kind == "reboot" and b"ROM of minirobot" in d.events[-1].raw
+        assert d.command("H") == (0, 0)  # the rest of the banner was consumed
+    finally:
+        d.close()
+
+
+def test_driver_refused_command(virtual):
+    """A z line (the robot does not know the command) is a ProtocolError after the retries."""
+    d = driver_on(virtual(), retries=1)
+    try:
+        with pytest.raises(ProtocolError, match="refused"):
+            d.exchange("Q")
+        assert [e.kind for e in d.events] == ["refused", "refused"]
+    finally:
+        d.close()
+
+
+# -- the robot -------------------------------------------------------------------------
+def test_initialisation_parks_counters_and_sends_profile(robot):
+    """Opening sets the profile and parks the counters at the origin (never zero)."""
+    k, vk = robot()
+    assert vk.counters == [COUNTER_ORIGIN, COUNTER_ORIGIN]
+    assert vk.settings["J"] == (20, 64, 20, 64)
+    assert k.versions == ("5", "1")
+
+
+@pytest.mark.parametrize("name", sorted(ACTIONS), ids=sorted(ACTIONS))
+def test_act_matches_the_backend(robot, name):
+    """Each thesis action: the achieved travel is the backend's, and odometry integrates it."""
+    backend = Recorder()
+    k, vk = robot(backend)
+    out = k.act(ACTIONS[name])
+    assert backend.outcomes[-1].achieved == out.achieved == ACTIONS[name].wheels
+    assert not out.collided and out.info["status"] == "reached"
+    assert k.odometry() == out.pose == integrate(Pose(0, 0, 0), *out.achieved)
+    assert out.true_pose is None
+
+
+def test_collision_is_a_shortfall_above_tolerance(robot):
+    """Driving into a wall stops short: collided, a stall, the error is the shortfall."""
+    backend = Recorder(size=120)
+    k, vk = robot(backend)
+    out = k.act(Action("long", 3000, 3000))
+    assert out.collided and out.info["status"] == "stall"
+    assert out.achieved == backend.outcomes[-1].achieved
+    assert out.error[0] == 3000 - out.achieved[0] > k.tolerance
+    assert vk.targets == vk.counters  # the driver stopped the motors pushing
+    assert k.act(ACTIONS["a4"]).achieved == (-300, -300)
+
+
+def test_tolerance_decides_collided(robot):
+    """The same small shortfall is a collision only when it exceeds the tolerance."""
+    for tolerance, expected in ((1000, False), (5, True)):
+        k, vk = robot(Recorder(size=120), tolerance=tolerance)
+        out = k.act(Action("fwd", 400, 400))
+        assert 0 < out.error[0] <= 1000 and out.collided is expected
+
+
+def test_reboot_before_a_move_is_retried(robot):
+    """A reboot noticed before the move started is recovered and the move retried."""
+    backend = Recorder()
+    k, vk = robot(backend)
+    vk._next_reboot = vk.stats["commands"] + 1  # the next command (H) meets a reboot
+    out = k.act(ACTIONS["a1"])
+    assert out.info["rebooted"] and out.info["travel_known"]
+    assert out.achieved == (300, 300) and len(backend.outcomes) == 1
+    assert vk.counters == [COUNTER_ORIGIN + 300] * 2
+    assert k.reboots == 1 and "reboot" in out.info["faults"] and "restored" in out.info["faults"]
+
+
+def test_reboot_after_the_move_is_reported(robot):
+    """A reboot noticed after C was acknowledged is reported, with the travel unknown."""
+    backend = Recorder()
+    k, vk = robot(backend)
+    vk._next_reboot = vk.stats["commands"] + 3  # H, C, then the K poll meets the reboot
+    out = k.act(ACTIONS["a1"])
+    assert out.info["rebooted"] and not out.info["travel_known"] and not out.collided
+    assert backend.outcomes[-1].achieved == (300, 300)
+    assert out.achieved == (0, 0)
+    assert vk.counters == [COUNTER_ORIGIN] * 2  # set back to the last known
+    assert k.act(ACTIONS["a2"]).achieved == (100, 100)
+
+
+def test_silent_reboot_noticed_by_zero_counters(robot):
+    """Without a banner, zeroed counters reveal the reboot; settings are restored."""
+    k, vk = robot(vk_options={"banner": False})
+    k.driver.configure("A", 1, 2, 3)
+    vk._next_reboot = vk.stats["commands"] + 1
+    out = k.act(ACTIONS["a2"])
+    assert out.info["rebooted"] and out.achieved == (100, 100)
+    assert vk.settings["A"] == (1, 2, 3) and vk.settings["J"] == (20, 64, 20, 64)
+    assert any(e.kind == "reboot" and "zero" in e.detail for e in k.events)
+
+
+def test_backend_reboot_is_reported_not_dropped(robot):
+    """A reboot the world schedules during a move shows in the outcome's info."""
+
+    class Rebooting(Recorder):
+        def act(self, action):
+            out = super().act(action)
+            if len(self.outcomes) == 2:
+                out.info["rebooted"] = True
+            return out
+
+    k, vk = robot(Rebooting())
+    first, second, third = (k.act(ACTIONS["a2"]) for _ in range(3))
+    assert not first.info["rebooted"]
+    assert second.info["rebooted"] and not second.info["travel_known"]
+    assert not third.info["rebooted"] and third.achieved == (100, 100)
+
+
+def test_random_faults_never_lose_a_step(robot):
+    """Under reboots, drops and corruption every step returns an outcome; known travel is true."""
+    backend = Recorder(size=600)
+    k, vk = robot(backend, vk_options={"reboot_every": (8, 30), "drop": 0.03, "corrupt": 0.002,
+                                       "seed": 2}, retries=6)  # fmt: skip
+    names = ["a1", "a4", "a6", "a7", "a2", "a3"] * 5
+    for name in names:
+        before = len(backend.outcomes)
+        out = k.act(ACTIONS[name])
+        new = backend.outcomes[before:]
+        if not out.info["rebooted"]:
+            assert [o.achieved for o in new] == [out.achieved]
+        elif out.info["travel_known"]:
+            assert new and new[-1].achieved == out.achieved
+    assert vk.stats["reboots"] > 0 and k.reboots == vk.stats["reboots"]
+
+
+def test_home_modes(robot):
+    """prompt asks the operator, auto records the drift, virtual moves the robot home."""
+    asked = []
+    backend = Recorder()
+    k, vk = robot(backend, prompt=asked.append)
+    k.act(ACTIONS["a1"])
+    k.home("auto")
+    assert k.drift == [integrate(Pose(0, 0, 0), 300, 300)] and k.odometry() == Pose(0, 0, 0)
+    assert backend.homes == 0 and k.events[-1].kind == "drift"
+    k.act(ACTIONS["a1"])
+    k.home("prompt")
+    assert len(asked) == 1 and "HOME" in asked[0] and backend.homes == 0
+    k.act(ACTIONS["a6"])
+    k.home()  # the default given at opening: virtual
+    assert backend.homes == 1 and backend.inner.true_pose == Pose(200, 200, 0)
+    assert k.odometry() == Pose(0, 0, 0) and vk.counters == [COUNTER_ORIGIN] * 2
+    with pytest.raises(ValueError, match="unknown home mode 'teleport'"):
+        k.home("teleport")
+
+
+def test_read_has_eight_values_and_optional_ambient(robot):
+    """read() gives 8 proximity values; ambient only when asked for."""
+    k, _ = robot()
+    assert len(k.read().proximity) == 8 and k.read().ambient is None
+    k2, _ = robot(ambient=True)
+    assert k2.read().ambient == (500,) * 8
+
+
+def test_no_answer_at_open_closes_the_port(virtual):
+    """A robot that never answers fails the opening with one ProtocolError; the port is free."""
+    vk = virtual(drop=1.0)
+    with pytest.raises(ProtocolError, match="no answer to B"):
+        open_khepera(vk.path, timeout=0.02, retries=0)
+    open_port(vk.path).close()
+
+
+def test_turn_in_place_odometry(robot):
+    """A rotation changes the heading by (dr - dl) / wheel base and leaves x, y in place."""
+    k, _ = robot()
+    out = k.act(ACTIONS["a6"])
+    assert out.pose.heading == pytest.approx(400 * 0.08 / 53.0)
+    assert math.hypot(out.pose.x, out.pose.y) == pytest.approx(0, abs=1e-9)
+
+
+def test_khepera_constructor_checks(virtual):
+    """Bad options name the value."""
+    d = driver_on(virtual())
+    try:
+        with pytest.raises(ValueError, match="unknown home mode 'x'"):
+            Khepera(d, home_mode="x")
+        with pytest.raises(ValueError, match="tolerance"):
+            Khepera(d, tolerance=-1)
+    finally:
+        d.close()
