@@ -36,16 +36,18 @@ range), ``corrupt`` (chance per reply byte of being replaced by a byte the proto
 sends, so a driver can notice it; a real line could also flip digits, undetectably),
 ``drop`` (chance per reply of not sending it).
 
+With no backend it serves a :class:`~pathrev.environments.simbox.SimBox` of the thesis'
+box (:data:`DEFAULT_WORLD`, the world of the embedded default scenario):
+
 >>> from pathrev.environments.khepera import open_khepera
 >>> from pathrev.theory.actions import action
->>> with VirtualKhepera(TinyBox()) as vk, open_khepera(vk.path, home="virtual") as robot:
-...     robot.act(action("a1")).achieved, robot.read().proximity[2] > 0
-((300, 300), True)
+>>> with VirtualKhepera(seed=1) as vk, open_khepera(vk.path, home="virtual") as robot:
+...     robot.act(action("a1")).achieved, len(robot.read().proximity)
+((300, 300), 8)
 """
 
 from __future__ import annotations
 
-import math
 import os
 import select
 import termios
@@ -55,12 +57,15 @@ import tty
 
 import numpy as np
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment
 from pathrev.environments.khepera import protocol
-from pathrev.environments.robot import RADIUS_MM, RESPONSE_TABLE, SENSOR_ANGLES_DEG
+from pathrev.environments.simbox import SimBox, WorldSpec
 from pathrev.errors import ProtocolError
 from pathrev.theory.actions import Action
 
+#: The default backend's world: the thesis' box of the embedded default scenario (``box.toml``,
+#: 500 x 350 mm, HOME in the upper-left corner), the world's models at their defaults.
+DEFAULT_WORLD = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(40, 310, 0))
 #: Versions the virtual robot reports for ``B``.
 VERSIONS = (5, 1)
 #: Defaults a reboot restores.
@@ -74,11 +79,14 @@ _SPEEDS = {getattr(termios, f"B{b}"): b for b in protocol.BAUDS}
 
 
 class VirtualKhepera:
-    """Serve the Khepera II protocol for ``backend`` on a pseudo-terminal (see the module doc)."""
+    """Serve the Khepera II protocol for ``backend`` on a pseudo-terminal (see the module doc).
+
+    ``backend`` defaults to ``SimBox(DEFAULT_WORLD, seed)``.
+    """
 
     def __init__(
         self,
-        backend: Environment,
+        backend: Environment | None = None,
         baud: int | None = None,
         line_rate: bool = False,
         reboot_every: int | tuple[int, int] | None = None,
@@ -96,7 +104,7 @@ class VirtualKhepera:
             reboot_every = (reboot_every, reboot_every)
         if reboot_every is not None and not 1 <= reboot_every[0] <= reboot_every[1]:
             raise ValueError(f"reboot_every must be 1 <= min <= max, got {reboot_every}")
-        self.backend = backend
+        self.backend = backend if backend is not None else SimBox(DEFAULT_WORLD, seed)
         self.baud = baud
         self.line_rate = line_rate
         self.reboot_every = reboot_every
@@ -335,73 +343,3 @@ def _first_break(buf: bytearray) -> int:
     if cr < 0:
         return lf
     return min(lf, cr)
-
-
-class TinyBox(Environment):
-    """A minimal noise-free world: the robot in an empty square box (for tests and examples).
-
-    The arena is ``size`` mm square with HOME at its centre facing +x. Moves are integrated
-    in small steps and stop where the body would touch a wall (``collided``); proximity is
-    the response table of :mod:`pathrev.environments.robot` along each sensor's single ray.
-    Deliberately simple: the project's simulator is :mod:`pathrev.environments.simbox`.
-
-    >>> box = TinyBox(size=200)
-    >>> box.act(Action("a1", 300, 300)).achieved
-    (300, 300)
-    >>> out = box.act(Action("a1", 3000, 3000))
-    >>> out.collided, out.achieved[0] < 3000
-    (True, True)
-    """
-
-    def __init__(self, size: float = 400.0) -> None:
-        self.size = size
-        self.home()
-
-    def home(self) -> None:
-        self.true_pose = Pose(self.size / 2, self.size / 2, 0.0)
-        self._odometry = Pose(0.0, 0.0, 0.0)
-
-    def _inside(self, pose: Pose) -> bool:
-        return RADIUS_MM <= pose.x <= self.size - RADIUS_MM and RADIUS_MM <= pose.y <= self.size - RADIUS_MM
-
-    def act(self, action: Action) -> Outcome:
-        from pathrev.environments.khepera.robot import integrate
-
-        steps = max(1, math.ceil(max(abs(action.left), abs(action.right)) / 5))
-        done, collided = 0, False
-        pose, odo = self.true_pose, self._odometry
-        for i in range(1, steps + 1):
-            dl = round(action.left * i / steps) - round(action.left * (i - 1) / steps)
-            dr = round(action.right * i / steps) - round(action.right * (i - 1) / steps)
-            nxt = integrate(pose, dl, dr)
-            if not self._inside(nxt):
-                collided = True
-                break
-            pose, odo, done = nxt, integrate(odo, dl, dr), i
-        achieved = (round(action.left * done / steps), round(action.right * done / steps))
-        self.true_pose, self._odometry = pose, odo
-        return Outcome(action, action.wheels, achieved, collided, odo, pose)
-
-    def read(self) -> Reading:
-        p = self.true_pose
-        values = []
-        for angle in SENSOR_ANGLES_DEG:
-            a = p.heading + math.radians(angle)
-            c, s = math.cos(a), math.sin(a)
-            hits = [t for t in (
-                (self.size - p.x) / c if c > 1e-9 else math.inf,
-                -p.x / c if c < -1e-9 else math.inf,
-                (self.size - p.y) / s if s > 1e-9 else math.inf,
-                -p.y / s if s < -1e-9 else math.inf,
-            )]  # fmt: skip
-            values.append(_response(min(hits) - RADIUS_MM))
-        return Reading(tuple(values))
-
-    def odometry(self) -> Pose:
-        return self._odometry
-
-
-def _response(mm: float) -> int:
-    """Proximity reading at ``mm`` from a white wall (the response table, floor 20)."""
-    xs, ys = zip(*RESPONSE_TABLE, (200.0, 20.0))
-    return int(round(float(np.interp(mm, xs, ys, left=1023, right=20))))

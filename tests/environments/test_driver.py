@@ -11,18 +11,26 @@ import serial
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port
 from pathrev.environments.khepera.robot import COUNTER_ORIGIN, integrate
-from pathrev.environments.virtual import TinyBox, VirtualKhepera
+from pathrev.environments.simbox import SimBox, WorldSpec
+from pathrev.environments.virtual import VirtualKhepera
 from pathrev.errors import PortError, ProtocolError, RobotRebooted
 from pathrev.theory.actions import ACTIONS, Action
 
 FAST = {"timeout": 0.05, "stall_time": 0.02, "poll_interval": 0.002}
 
 
+
+def square(size: float = 400.0) -> SimBox:
+    """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
+    world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
+                      home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
+    return SimBox(world, seed=0)
+
 class Recorder(Environment):
-    """A TinyBox backend that keeps every outcome it produced."""
+    """A square SimBox backend that keeps every outcome it produced."""
 
     def __init__(self, size: float = 400.0) -> None:
-        self.inner = TinyBox(size)
+        self.inner = square(size)
         self.outcomes: list[Outcome] = []
         self.homes = 0
 

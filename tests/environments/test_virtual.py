@@ -9,15 +9,23 @@ import serial
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera import protocol
-from pathrev.environments.virtual import TinyBox, VirtualKhepera
+from pathrev.environments.simbox import SimBox, WorldSpec
+from pathrev.environments.virtual import VirtualKhepera
 from pathrev.theory.actions import Action
 
 
+
+def square(size: float = 400.0) -> SimBox:
+    """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
+    world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
+                      home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
+    return SimBox(world, seed=0)
+
 class Recorder(Environment):
-    """A backend that forwards to a TinyBox and records every call."""
+    """A backend that forwards to a square SimBox and records every call."""
 
     def __init__(self, reboot_on_move: int | None = None) -> None:
-        self.inner = TinyBox()
+        self.inner = square()
         self.calls: list[tuple] = []
         self.reboot_on_move = reboot_on_move
 
@@ -165,7 +173,7 @@ def test_reboot_intervals_within_bounds_and_seeded():
     """Reboots come after a number of commands drawn from the range, the same for a seed."""
 
     def schedule(seed):
-        vk = VirtualKhepera(TinyBox(), reboot_every=(3, 6), seed=seed)
+        vk = VirtualKhepera(square(), reboot_every=(3, 6), seed=seed)
         try:
             draws = []
             for _ in range(20):
@@ -229,7 +237,7 @@ def test_line_rate_emulation_takes_the_line_time(serve, baud):
 
 def test_close_joins_and_frees():
     """close() stops the thread and is idempotent; the path stops being served."""
-    vk = VirtualKhepera(TinyBox())
+    vk = VirtualKhepera(square())
     assert vk._thread.is_alive()
     vk.close()
     vk.close()
@@ -244,4 +252,13 @@ def test_close_joins_and_frees():
 def test_bad_options(options):
     """Bad options are a ValueError before any pty is opened."""
     with pytest.raises(ValueError):
-        VirtualKhepera(TinyBox(), **options)
+        VirtualKhepera(square(), **options)
+
+
+def test_default_backend_is_the_default_scenario_box():
+    """With no backend, the virtual robot serves a SimBox of the embedded default world."""
+    from pathrev.scenarios import load
+
+    with VirtualKhepera(seed=3) as vk:
+        assert isinstance(vk.backend, SimBox)
+        assert vk.backend.world == load(None).world and vk.backend.seed == 3
