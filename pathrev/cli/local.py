@@ -1,0 +1,168 @@
+"""``pathrev local``: a local 1D/2D experiment (thesis §4.6.1), recorded to a folder.
+
+The folder holds ``events.jsonl`` (the record, appended and flushed per event),
+``summary.json`` (derived from it by replaying the recorded transitions through fresh
+predictors) and ``session.rrd`` (the Rerun view). ``--resume`` continues an interrupted run
+from its ``events.jsonl``; the result equals an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from pathrev.cli._args import count, seed
+from pathrev.cli._env import add_environment_args, open_environment
+from pathrev.errors import RecordingError, UsageError
+
+DESCRIPTION = """\
+Run the local 1D/2D experiment of the thesis (§4.6.1): random actions, their counter-actions
+and exploration moves, with the predictors (IRR, REW, REW2, RL, RL2, RND, IRR-strong, MAJ)
+predicting each action's success and scored against what happened. Writes events.jsonl,
+summary.json and session.rrd to --out (default recordings/<time-stamp>/).
+"""
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("local", help="run a local 1D/2D experiment (thesis §4.6.1)",
+                              description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenario", metavar="PATH", help="scenario file with [world] and [local] tables "
+                   "(required unless --resume)")
+    p.add_argument("--steps", type=count, metavar="N", help="actions to execute, three per cycle "
+                   "(default: the scenario's [local] steps)")
+    p.add_argument("--seed", type=seed, default=None, metavar="S", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default recordings/<time-stamp>/)")
+    p.add_argument("--predictors", metavar="NAMES", help="comma-separated predictors, e.g. IRR,REW,RND "
+                   "(default: the scenario's list, else all)")
+    p.add_argument("--censor", metavar="PREDICTOR", help="refuse actions this predictor predicts will fail "
+                   "(obstacle avoidance from reversibility)")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
+    p.add_argument("--viewer", action="store_true", help="open the Rerun viewer and stream to it live")
+    p.add_argument("--connect", metavar="ADDR", help="stream live to a running Rerun viewer at ADDR "
+                   "(e.g. rerun+http://127.0.0.1:9876/proxy)")
+    add_environment_args(p)
+    p.set_defaults(func=run)
+
+
+def _names(text: str | None) -> tuple[str, ...] | None:
+    if text is None:
+        return None
+    from pathrev.experiments.local import check_predictors
+
+    return check_predictors([n.strip() for n in text.split(",") if n.strip()])
+
+
+class Progress:
+    """A tqdm bar over executed actions, on stderr, shown only on a terminal."""
+
+    def __init__(self, total: int) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, unit="action", file=sys.stderr, disable=not sys.stderr.isatty(),
+                        dynamic_ncols=True, leave=False)
+
+    def on_event(self, event: dict) -> None:
+        if event.get("type") == "action":
+            self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _default_out() -> Path:
+    return Path("recordings") / time.strftime("%Y%m%d-%H%M%S")
+
+
+def _print_summary(summary: dict, out: Path, stream=None) -> None:
+    stream = stream or sys.stdout
+    width = max((len(n) for n in summary["predictors"]), default=4)
+    for name, p in summary["predictors"].items():
+        print(f"{name:<{width}}  success {p['success_rate']:.3f}  "
+              f"({p['predictions']} predictions, {p['abstentions']} abstentions)", file=stream)
+    print(f"collisions: {summary['collisions']} of {summary['steps']} actions "
+          f"({summary['collisions_per_1000']:.1f} per 1000)"
+          + (f"; censor {summary['censor']} refused {summary['refused']}" if summary.get("censor") else ""),
+          file=stream)
+    print(f"recording: {out}/ (events.jsonl, summary.json, session.rrd)", file=stream)
+    print(f"open it with: rerun {out / 'session.rrd'}", file=stream)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathrev import scenarios
+    from pathrev.experiments import local
+    from pathrev.recording import EVENTS, RRD, EventLog
+
+    names = _names(args.predictors)
+    if args.censor is not None:
+        local.check_predictors([args.censor], "--censor")
+    if args.resume:
+        if not args.out:
+            raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
+        out = Path(args.out)
+        header, recorded = local.load_for_resume(out)
+        for flag, given, recorded_value in (
+            ("--seed", args.seed, header.get("seed")),
+            ("--predictors", list(names) if names else None, header.get("predictors")),
+            ("--censor", args.censor, header.get("censor")),
+        ):
+            if given is not None and given != recorded_value:
+                raise UsageError(f"{flag} {given!r} differs from the recording's {recorded_value!r}; "
+                                 "a resumed run keeps its own settings")
+        if args.steps is not None:
+            header = {**header, "steps": args.steps}
+        scenario = scenarios.from_dict(header["scenario"], header.get("source", str(out)))
+    else:
+        if not args.scenario:
+            raise UsageError("--scenario PATH is required (or --resume --out DIR)")
+        scenario = scenarios.load(args.scenario)
+        config = local.LocalConfig(scenario, seed=args.seed or 0, steps=args.steps, predictors=names,
+                                   censor=args.censor)
+        environment_name = f"khepera:{args.port}" if args.port else "simbox"
+        header = local.make_header(config, environment_name)
+        local.spec_of(header)  # the recorded table must read back
+        out = Path(args.out) if args.out else _default_out()
+        if (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
+            raise RecordingError(f"{out / EVENTS}: a recording is already there (use --resume or another --out)")
+        recorded = []
+
+    environment = open_environment(args, scenario, int(header["seed"]))
+    try:
+        if args.resume and args.port:
+            from pathrev.environments.replay import ReplayEnvironment
+
+            environment = ReplayEnvironment(recorded, then=environment)
+        from pathrev.viz.local import LocalSink, blueprint, log_walls
+        from pathrev.viz.stream import open_stream
+
+        out.mkdir(parents=True, exist_ok=True)
+        if args.resume:
+            log, _, recorded = EventLog.resume(out / EVENTS)
+        else:
+            log = EventLog.create(out / EVENTS, header)
+        stream = open_stream(out / RRD, blueprint=blueprint(header["predictors"]),
+                             viewer=args.viewer, connect=args.connect)
+        progress = Progress(int(header["steps"]))
+        try:
+            log_walls(stream.rec, header)
+            sink = LocalSink(stream.rec, header["predictors"], window=int(header.get("window", 100)),
+                             batch=64 if (args.viewer or args.connect) else 1024)
+            with log:
+                local.execute(header, environment, log, [sink, progress], recorded=recorded)
+            sink.close()
+        except BaseException:
+            progress.close()
+            stream.abandon()
+            if not isinstance(sys.exc_info()[1], RecordingError):
+                print(f"pathrev local: stopped; continue with: pathrev local --resume --out {out}",
+                      file=sys.stderr)
+            raise
+        progress.close()
+        stream.close()
+    finally:
+        environment.close()
+    summary = local.summarize_dir(out)[0]
+    _print_summary(summary, out)
+    return 0
