@@ -1,0 +1,219 @@
+"""The 8 proximity sensors: cones of rays, and the distance-to-reading response.
+
+Each sensor sits on the body's rim at its angle of :data:`~pathrev.environments.robot.SENSOR_ANGLES_DEG`
+and looks outward along it; its beam is a cone of a few rays. The sensor sees the nearest
+surface along any of its rays (so a wall met head-on reads exactly the response table's value
+at that distance). Where the KHEPERA notes leave a choice, this module decides: a reading is
+``max(baseline, response(d))`` plus gaussian noise, so that beyond the table's last distance
+it falls to the sensor's own baseline.
+
+>>> r = Response(((8, 1023), (10, 1000), (20, 450), (100, 80)))
+>>> r(10), r(15), r(5), r(100), r(100.5)
+(1000.0, 725.0, 1023.0, 80.0, 0.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from pathrev.environments.robot import RADIUS_MM, SENSOR_ANGLES_DEG
+from pathrev.environments.simbox.geometry import INF, Segment, ray_circle, ray_segment
+
+#: One sensor's rays: ``(sensor_cos, sensor_sin, ((ray_cos, ray_sin), ...))`` relative to the heading.
+SensorRays = tuple[float, float, tuple[tuple[float, float], ...]]
+
+
+class Response:
+    """A calibration table ``(mm, reading)`` as a function of distance: linear between the
+    points, the first reading nearer than the first distance, 0 beyond the last.
+
+    Precomputed per millimetre so that a reading costs one index and one multiply.
+    """
+
+    def __init__(self, table: Sequence[tuple[float, float]]) -> None:
+        self.table = tuple((float(d), float(v)) for d, v in table)
+        self.range = self.table[-1][0]
+        n = int(math.floor(self.range)) + 1
+        self._a: list[float] = []
+        self._b: list[float] = []
+        for i in range(n):
+            v0, v1 = self._exact(float(i)), self._exact(float(i + 1))
+            self._a.append(v0)
+            self._b.append(v1 - v0)
+        # Bins crossing a table point are not linear: keep the exact value for those.
+        self._kinks = {int(math.floor(d)) for d, _ in self.table if d != math.floor(d)}
+
+    def _exact(self, d: float) -> float:
+        t = self.table
+        if d <= t[0][0]:
+            return t[0][1]
+        if d > self.range + 1e-9:
+            return 0.0
+        for (d0, v0), (d1, v1) in zip(t, t[1:], strict=False):
+            if d <= d1:
+                return v0 + (v1 - v0) * (d - d0) / (d1 - d0)
+        return t[-1][1]
+
+    def __call__(self, d: float) -> float:
+        if d > self.range + 1e-9:
+            return 0.0
+        i = int(d)
+        if i in self._kinks:
+            return self._exact(d)
+        return self._a[i] + self._b[i] * (d - i)
+
+
+def cone(half_angle_deg: float, rays: int, angles_deg: Sequence[float] = SENSOR_ANGLES_DEG) -> tuple[SensorRays, ...]:
+    """The sensors' directions and their rays' directions, as cosines and sines relative to the
+    heading; ``rays`` evenly spread over ``±half_angle_deg`` (one ray: the axis alone).
+
+    >>> [(round(c, 3), round(s, 3)) for c, s in cone(30, 3, (0,))[0][2]]
+    [(0.866, -0.5), (1.0, 0.0), (0.866, 0.5)]
+    """
+    out = []
+    for a in angles_deg:
+        phi = math.radians(a)
+        if rays == 1:
+            offs = [0.0]
+        else:
+            h = math.radians(half_angle_deg)
+            offs = [-h + 2 * h * k / (rays - 1) for k in range(rays)]
+        out.append((math.cos(phi), math.sin(phi), tuple((math.cos(phi + o), math.sin(phi + o)) for o in offs)))
+    return tuple(out)
+
+
+def distances(
+    x: float,
+    y: float,
+    heading: float,
+    rays: Sequence[SensorRays],
+    segments: Sequence[Segment],
+    circles: Sequence[tuple[float, float, float]] = (),
+    body: float = RADIUS_MM,
+) -> list[float]:
+    """For each sensor, the distance (mm, from the sensor on the rim) to the nearest surface
+    along its rays; ``inf`` when no ray meets any.
+
+    The straightforward loop: every ray against every given segment and circle. The simulator
+    hands it only the segments near the robot.
+
+    >>> from pathrev.environments.simbox.geometry import make_segment
+    >>> wall = make_segment(100, -50, 100, 50)  # 100 mm ahead of the centre
+    >>> d = distances(0, 0, 0, cone(20, 3), [wall])
+    >>> round(d[2], 2), round(d[3], 2), d[0]  # the two front sensors; the left one sees nothing
+    (66.54, 66.54, inf)
+    """
+    ch, sh = math.cos(heading), math.sin(heading)
+    out = []
+    for sc, ss, ray_dirs in rays:
+        ox = x + body * (sc * ch - ss * sh)
+        oy = y + body * (ss * ch + sc * sh)
+        best = INF
+        for rc, rs in ray_dirs:
+            ux = rc * ch - rs * sh
+            uy = rs * ch + rc * sh
+            for seg in segments:
+                t = ray_segment(ox, oy, ux, uy, seg)
+                if t < best:
+                    best = t
+            for cx, cy, r in circles:
+                t = ray_circle(ox, oy, ux, uy, cx, cy, r)
+                if t < best:
+                    best = t
+        out.append(best)
+    return out
+
+
+class SensorArray:
+    """The 8 sensors' cones as constants of the robot's frame, and the culled ray cast.
+
+    :meth:`distances` gives :func:`distances`'s result wherever the nearest surface is
+    within ``reach`` of the sensor (farther ones may be reported as ``inf``). It works in the
+    robot's frame, where the sensors' origins and rays are constants: only the few segments
+    near the robot are rotated. A segment farther than ``body + reach`` from the centre is
+    dropped; a sensor skips a segment whose line is beyond ``reach`` or that its whole cone
+    faces away from; a ray stops at the best distance found so far. The loops are written out
+    by hand: this is the simulator's hot path.
+
+    >>> from pathrev.environments.simbox.geometry import make_segment
+    >>> s = SensorArray(cone(20, 3))
+    >>> [round(d, 2) for d in s.distances(0, 0, 0, [make_segment(100, -50, 100, 50)])][:4]
+    [inf, inf, 66.54, 66.54]
+    """
+
+    def __init__(self, rays: Sequence[SensorRays], body: float = RADIUS_MM, reach: float = 100.0,
+                 half_angle_deg: float = 25.0) -> None:
+        self.rays = tuple(rays)
+        self.body = float(body)
+        self.reach = float(reach)
+        self._lim2 = (self.body + self.reach) ** 2
+        self._spread = -math.sin(math.radians(half_angle_deg)) - 1e-9
+        self._sensors = tuple(
+            (body * sc, body * ss, sc, ss, tuple(dirs)) for sc, ss, dirs in self.rays
+        )
+        self._none = [INF] * len(self.rays)
+
+    def distances(
+        self,
+        x: float,
+        y: float,
+        heading: float,
+        segments: Sequence[Segment],
+        circles: Sequence[tuple[float, float, float]] = (),
+    ) -> list[float]:
+        """Per sensor, the distance from the sensor to the nearest surface along its rays."""
+        lim2 = self._lim2
+        ch, sh = math.cos(heading), math.sin(heading)
+        keep = []
+        for ax, ay, ex, ey, inv in segments:
+            wx, wy = x - ax, y - ay
+            s = (wx * ex + wy * ey) * inv
+            s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
+            dx, dy = wx - s * ex, wy - s * ey
+            if dx * dx + dy * dy > lim2:
+                continue
+            # In the robot's frame: a' = R(-h)(a - c), e' = R(-h) e.
+            px, py = -wx * ch - wy * sh, wx * sh - wy * ch
+            qx, qy = ex * ch + ey * sh, ey * ch - ex * sh
+            k = math.sqrt(inv)
+            if qy * px - qx * py > 0.0:  # the robot is left of a→b: the line lies to its right
+                nx, ny = qy * k, -qx * k
+            else:
+                nx, ny = -qy * k, qx * k
+            keep.append((px, py, qx, qy, inv, nx, ny, nx * px + ny * py))
+        near = []
+        reach = self.reach
+        for cx, cy, r in circles:
+            wx, wy = cx - x, cy - y
+            if math.sqrt(wx * wx + wy * wy) - r <= self.body + reach:
+                near.append((wx * ch + wy * sh, wy * ch - wx * sh, r))
+        if not keep and not near:
+            return list(self._none)
+        spread = self._spread
+        out = []
+        for ox, oy, sx, sy, dirs in self._sensors:
+            best = INF
+            for px, py, qx, qy, inv, nx, ny, c in keep:
+                if sx * nx + sy * ny <= spread:
+                    continue
+                p = c - nx * ox - ny * oy
+                if p > reach or p >= best or p < 0.0:
+                    continue
+                for ux, uy in dirs:
+                    un = ux * nx + uy * ny
+                    if un <= 1e-12:
+                        continue
+                    t = p / un
+                    if t >= best:
+                        continue
+                    s = ((ox + t * ux - px) * qx + (oy + t * uy - py) * qy) * inv
+                    if 0.0 <= s <= 1.0:
+                        best = t
+            for cx, cy, r in near:
+                for ux, uy in dirs:
+                    t = ray_circle(ox, oy, ux, uy, cx, cy, r)
+                    if t < best:
+                        best = t
+            out.append(best)
+        return out

@@ -1,0 +1,412 @@
+"""The simulated Khepera II in a box: :class:`SimBox`.
+
+The robot is a disc on two wheels (the numbers of :mod:`pathrev.environments.robot`). A move
+turns the wheels in proportion, so the centre follows an arc; the body collides with the
+walls (arena and obstacles) and with movable objects. Ground truth and odometry are kept
+apart: odometry integrates the *encoders*, which report the commanded travel unless the
+wheels stalled, while the true travel of each wheel is the command scaled by per-action
+noise (slip on the floor), so long sequences drift (DESIGN finding 6).
+
+>>> from pathrev.theory.actions import action
+>>> box = SimBox(WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0)), seed=1)
+>>> out = box.act(action("a5"))
+>>> out.collided, out.achieved, round(out.pose.x, 2)
+(False, (200, 200), 16.0)
+>>> len(box.read().proximity), box.steps
+(8, 1)
+
+Decisions where the thesis and the KHEPERA notes are silent:
+
+- Odometry is in the HOME frame: :meth:`SimBox.home` zeroes it to ``Pose(0, 0, 0)``, x
+  forward along HOME's heading, as a driver counting encoder pulses from HOME would. The
+  true pose is in the world's frame (mm, the scenario's coordinates).
+- ``collided`` is the "real result" of thesis §4: true when the body touched a wall or an
+  object during the move, *and* during a jam (the wheels stall; on a Khepera that is the
+  same motion-controller position error a collision causes, which is why REW and REW2 saw
+  jams as failures, §5.1.2). ``info["jammed"]`` tells the two apart.
+- A reboot happens as the action starts: the move is lost (the robot stays, the encoders
+  report 0), odometry and counters restart at zero, ``info["rebooted"]`` is true.
+- Each action's random numbers come from ``(seed, step)`` and each reading's from
+  ``(seed, step, reads since that step)``, looked up in one fixed table of standard normals,
+  so a run re-driven with the same calls is identical and costs no generator per call.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from functools import lru_cache
+
+import numpy as np
+
+from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.robot import MM_PER_PULSE, PROXIMITY_MAX, WHEEL_BASE_MM
+from pathrev.environments.simbox import geometry
+from pathrev.environments.simbox.sensors import Response, SensorArray, cone
+from pathrev.environments.simbox.world import Movable, WorldSpec
+from pathrev.theory.actions import Action
+
+_MASK64 = (1 << 64) - 1
+_TABLE_BITS = 16
+_TABLE_MASK = (1 << _TABLE_BITS) - 1
+#: Bisection steps that locate a contact within a sub-step (1 mm / 2**12 ≈ 0.25 µm).
+_BISECT = 12
+#: Penetration tolerance, mm: a body closer than ``radius - _EPS`` to a surface touches it.
+_EPS = 1e-6
+_PI = math.pi
+_TWO_PI = 2 * math.pi
+
+
+@lru_cache(maxsize=1)
+def _normals() -> tuple[float, ...]:
+    """A fixed table of standard normal numbers, shared by every simulator."""
+    return tuple(np.random.default_rng(20_090_601).standard_normal((1 << _TABLE_BITS) + 16).tolist())
+
+
+def _mix(seed: int, step: int, salt: int) -> int:
+    """A 64-bit hash of ``(seed, step, salt)`` (splitmix64 finaliser)."""
+    z = (seed * 0x9E3779B97F4A7C15 + step * 0xD1B54A32D192ED03 + salt * 0x8CB92BA72F3D8DD7 + 0x632BE59BD9B4E019) & _MASK64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return z ^ (z >> 31)
+
+
+class SimBox(Environment):
+    """A simulated Khepera II in the box of ``world``; see the module's notes.
+
+    ``steps`` counts :meth:`act` calls over the simulator's life (HOME does not reset it):
+    the jams and reboots of the world are scheduled on it.
+    """
+
+    def __init__(self, world: WorldSpec, seed: int = 0) -> None:
+        if not isinstance(world, WorldSpec):
+            raise TypeError(f"world must be a WorldSpec, got {type(world).__name__}")
+        self.world = world
+        self.seed = int(seed)
+        self._radius = float(world.radius)
+        self._segments = tuple(world.segments())
+        s = world.sensors
+        self._range = s.range_mm
+        self._index = geometry.StaticIndex(self._segments, reach=self._radius + self._range + 40.0)
+        self._sensors = SensorArray(cone(s.half_angle_deg, s.rays), self._radius, self._range, s.half_angle_deg)
+        self._response = Response(s.calibration)
+        self._baselines = tuple(float(b) for b in s.baselines)
+        self._noise = float(s.noise)
+        m = world.motion
+        self._wheel_noise = float(m.wheel_noise)
+        self._slide = float(m.slide_mm)
+        self._substep = float(m.substep_mm)
+        self._jam_travel = float(m.jam_travel)
+        self._collision = world.collision
+        self._jams = world.jams
+        self._reboots = frozenset(world.reboots)
+        self._table = _normals()
+        self._objects: tuple[Movable, ...] = world.movables
+        self._steps = 0
+        self._reads = 0
+        self._homes = 0
+        self.home()
+
+    # ----------------------------------------------------------------- construction helpers
+    @classmethod
+    def from_scenario(cls, scenario, seed: int = 0) -> SimBox:
+        """The simulator of a loaded :class:`~pathrev.scenarios.Scenario`'s ``[world]``."""
+        return cls(scenario.world, seed=seed)
+
+    # ----------------------------------------------------------------------------- state
+    @property
+    def steps(self) -> int:
+        """How many :meth:`act` calls so far."""
+        return self._steps
+
+    @property
+    def true_pose(self) -> Pose:
+        """The ground-truth pose in the world's frame (heading in radians)."""
+        return Pose(self._x, self._y, self._h)
+
+    @property
+    def objects(self) -> tuple[tuple[float, float], ...]:
+        """The movable objects' current centres, in the order of ``world.movables``."""
+        return tuple((p[0], p[1]) for p in self._obj_pos)
+
+    def odometry(self) -> Pose:
+        """The encoders' pose since HOME (or the last reboot), in the HOME frame."""
+        return Pose(self._ox, self._oy, self._oh)
+
+    # ------------------------------------------------------------------------------ home
+    def home(self) -> None:
+        """Reset to HOME with the world's placement noise; objects back; odometry zeroed."""
+        hx, hy, hdeg = self.world.home
+        rng = random.Random(_mix(self.seed, self._homes, -1))
+        self._homes += 1
+        self._obj_pos = [[o.x, o.y] for o in self._objects]
+        self._refresh_objects()
+        r_noise, h_noise = self.world.home_noise_mm, math.radians(self.world.home_heading_noise_deg)
+        x, y = hx, hy
+        for _ in range(20):
+            rho = r_noise * math.sqrt(rng.random())
+            ang = rng.uniform(-math.pi, math.pi)
+            x, y = hx + rho * math.cos(ang), hy + rho * math.sin(ang)
+            if self._touching(x, y, self._segments) is None:
+                break
+        else:
+            x, y = hx, hy
+        self._x, self._y = x, y
+        self._h = math.radians(hdeg) + rng.uniform(-h_noise, h_noise)
+        self._ox = self._oy = self._oh = 0.0
+        self._reads = 0
+
+    # ------------------------------------------------------------------------------ read
+    def read(self) -> Reading:
+        """The 8 proximity readings at the true pose (ints 0..1023, higher = nearer)."""
+        x, y = self._x, self._y
+        clear, segs = self._index.lookup(x, y)
+        table = self._table
+        base = _mix(self.seed, self._steps, 1 + self._reads) & _TABLE_MASK
+        self._reads += 1
+        noise = self._noise
+        if self._obj_segs:
+            segs = segs + self._obj_segs
+        if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
+            values = self._baselines
+        else:
+            dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles)
+            values = []
+            rng_ = self._range + 1e-9
+            resp = self._response
+            for d, b in zip(dist, self._baselines, strict=True):
+                if d <= rng_:
+                    r = resp(d)
+                    if r > b:
+                        b = r
+                values.append(b)
+        out = []
+        for i, v in enumerate(values):
+            v += noise * table[base + i]
+            out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
+        return Reading(tuple(out))
+
+    # ------------------------------------------------------------------------------- act
+    def act(self, action: Action) -> Outcome:
+        """Execute ``action`` (any relative wheel move, in pulses) and report what happened."""
+        cl, cr = int(action.left), int(action.right)
+        step = self._steps
+        self._steps = step + 1
+        self._reads = 0
+        jammed = any(a <= step < b for a, b in self._jams)
+        rebooted = step in self._reboots
+        contact = None
+        collided = False
+        idx = _mix(self.seed, step, 0) & _TABLE_MASK
+        table = self._table
+        if rebooted:
+            al = ar = 0
+            self._ox = self._oy = self._oh = 0.0
+        elif jammed:
+            f = min(abs(table[idx]) / 3.0, 1.0) * self._jam_travel
+            al, ar = round(cl * f), round(cr * f)
+            collided = True
+        else:
+            sigma = self._wheel_noise
+            zl, zr = table[idx], table[idx + 1]
+            zl = -3.0 if zl < -3.0 else 3.0 if zl > 3.0 else zl
+            zr = -3.0 if zr < -3.0 else 3.0 if zr > 3.0 else zr
+            frac, contact, full = self._move(cl * MM_PER_PULSE * (1 + sigma * zl), cr * MM_PER_PULSE * (1 + sigma * zr))
+            if contact is None or full:
+                al, ar = cl, cr
+            else:
+                al, ar = round(cl * frac), round(cr * frac)
+            collided = contact is not None
+        if al or ar:
+            ox, oy, oh = geometry.arc(self._ox, self._oy, self._oh, al * MM_PER_PULSE, ar * MM_PER_PULSE, WHEEL_BASE_MM)
+            self._ox, self._oy, self._oh = ox, oy, (oh + _PI) % _TWO_PI - _PI
+        self._h = (self._h + _PI) % _TWO_PI - _PI
+        return Outcome(
+            action=action,
+            commanded=(cl, cr),
+            achieved=(al, ar),
+            collided=collided,
+            pose=Pose(self._ox, self._oy, self._oh),
+            true_pose=Pose(self._x, self._y, self._h),
+            info={"jammed": jammed and not rebooted, "rebooted": rebooted, "contact": contact},
+        )
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    # --------------------------------------------------------------------------- physics
+    def _refresh_objects(self) -> None:
+        circles, segs = [], []
+        for obj, (x, y) in zip(self._objects, self._obj_pos, strict=True):
+            if obj.shape == "circle":
+                circles.append((x, y, obj.radius))
+            else:
+                segs.extend(geometry.polygon_segments(obj.polygon(x, y)))
+        self._obj_circles = tuple(circles)
+        self._obj_segs = tuple(segs)
+
+    def _touching(self, x: float, y: float, segs, objects=None):
+        """What the body at ``(x, y)`` penetrates: ``("wall", seg)``, ``("object", i)`` or ``None``."""
+        lim = self._radius - _EPS
+        lim2 = lim * lim
+        for seg in segs:
+            ax, ay, ex, ey, inv = seg
+            wx, wy = x - ax, y - ay
+            s = (wx * ex + wy * ey) * inv
+            s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
+            dx, dy = wx - s * ex, wy - s * ey
+            if dx * dx + dy * dy < lim2:
+                return ("wall", seg)
+        for i in range(len(self._objects)) if objects is None else objects:
+            if self._overlap(i, x, y) > 0.0:
+                return ("object", i)
+        return None
+
+    def _overlap(self, i: int, x: float, y: float) -> float:
+        """How deep the body at ``(x, y)`` is in object ``i`` (mm, > 0 when touching)."""
+        obj = self._objects[i]
+        ox, oy = self._obj_pos[i]
+        if obj.shape == "circle":
+            return self._radius + obj.radius - math.hypot(ox - x, oy - y) - _EPS
+        hw, hh = obj.width / 2, obj.height / 2
+        qx = min(max(x, ox - hw), ox + hw)
+        qy = min(max(y, oy - hh), oy + hh)
+        return self._radius - math.hypot(x - qx, y - qy) - _EPS
+
+    def _push(self, i: int, x: float, y: float) -> bool:
+        """Slide object ``i`` out of the body at ``(x, y)``; ``False`` (and no move) when a wall
+        or another object is in its way."""
+        obj = self._objects[i]
+        ox, oy = self._obj_pos[i]
+        if obj.shape == "circle":
+            dx, dy = ox - x, oy - y
+        else:
+            hw, hh = obj.width / 2, obj.height / 2
+            dx = min(max(x, ox - hw), ox + hw) - x
+            dy = min(max(y, oy - hh), oy + hh) - y
+            dx, dy = (ox - x, oy - y) if dx == dy == 0.0 else (dx, dy)
+        n = math.hypot(dx, dy)
+        if n == 0.0:
+            return False
+        depth = self._overlap(i, x, y) + 2 * _EPS
+        nx, ny = ox + dx / n * depth, oy + dy / n * depth
+        if obj.shape == "circle":
+            if any(geometry.segment_distance(s, nx, ny) < obj.radius for s in self._segments):
+                return False
+        else:
+            box = (nx - obj.width / 2, ny - obj.height / 2, nx + obj.width / 2, ny + obj.height / 2)
+            if any(geometry.segment_hits_box(s, *box) for s in self._segments):
+                return False
+        for j, other in enumerate(self._objects):
+            if j != i and _objects_overlap(obj, nx, ny, other, *self._obj_pos[j]):
+                return False
+        self._obj_pos[i] = [nx, ny]
+        return True
+
+    def _move(self, dl: float, dr: float) -> tuple[float, str | None, bool]:
+        """Move the true pose by wheel travel ``dl``, ``dr`` (mm) with collisions.
+
+        Returns ``(fraction travelled, contact, encoders full)``.
+        """
+        x, y, h = self._x, self._y, self._h
+        ds = (dl + dr) / 2
+        dth = (dr - dl) / WHEEL_BASE_MM
+        reach = abs(ds)
+        if reach == 0.0:  # a disc turning in place touches nothing new
+            self._h = h + dth
+            return 1.0, None, True
+        radius = self._radius
+        clear, segs = self._index.lookup(x, y)
+        objs = [
+            i
+            for i, o in enumerate(self._objects)
+            if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius <= reach + 1.0
+        ]
+        if clear - radius > reach + 1e-6 and not objs:
+            self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
+            return 1.0, None, True
+        if reach + radius > self._index.reach:
+            segs = self._segments
+        cos_h, sin_h = math.cos(h), math.sin(h)
+        straight = -1e-12 < dth < 1e-12
+        rad = 0.0 if straight else ds / dth
+
+        def pose(t: float) -> tuple[float, float, float]:
+            if straight:
+                return x + t * ds * cos_h, y + t * ds * sin_h, h
+            h1 = h + t * dth
+            return x + rad * (math.sin(h1) - sin_h), y - rad * (math.cos(h1) - cos_h), h1
+
+        n = max(1, math.ceil(reach / self._substep))
+        push = self._collision == "push"
+        pushed = False
+        prev = 0.0
+        for k in range(1, n + 1):
+            t = k / n
+            px, py, _ = pose(t)
+            hit = self._touching(px, py, segs, objs)
+            if hit is not None and hit[0] == "object" and push:
+                ok = True
+                for i in objs:
+                    if self._overlap(i, px, py) > 0.0:
+                        ok = self._push(i, px, py) and ok
+                if ok:
+                    self._refresh_objects()
+                    pushed = True
+                    hit = self._touching(px, py, segs, objs)
+                    if hit is None:
+                        prev = t
+                        continue
+                if hit is not None and hit[0] == "object":
+                    self._x, self._y, self._h = pose(prev)
+                    self._refresh_objects()
+                    return prev, "object", False
+            if hit is None:
+                prev = t
+                continue
+            lo, hi = prev, t
+            for _ in range(_BISECT):
+                mid = (lo + hi) / 2
+                if self._touching(*pose(mid)[:2], segs, objs) is None:
+                    lo = mid
+                else:
+                    hi = mid
+            px, py, ph = pose(lo)
+            hit = self._touching(*pose(hi)[:2], segs, objs) or hit
+            px, py = self._slide_along(px, py, ph, ds, (1 - lo) * reach, hit, segs, objs)
+            self._x, self._y, self._h = px, py, ph
+            return lo, hit[0], self._collision == "slip"
+        self._x, self._y, self._h = pose(1.0)
+        return 1.0, ("object" if pushed else None), True
+
+    def _slide_along(self, x, y, heading, ds, remaining, hit, segs, objs) -> tuple[float, float]:
+        """The small slide along the touched surface after a stall (KHEPERA notes)."""
+        if self._slide <= 0.0 or remaining <= 0.0:
+            return x, y
+        if hit[0] == "wall":
+            _, nx, ny = geometry.segment_normal(hit[1], x, y)
+        else:
+            ox, oy = self._obj_pos[hit[1]]
+            d = math.hypot(x - ox, y - oy) or 1.0
+            nx, ny = (x - ox) / d, (y - oy) / d
+        sign = 1.0 if ds > 0 else -1.0
+        ux, uy = sign * math.cos(heading), sign * math.sin(heading)
+        tx, ty = -ny, nx
+        along = (ux * tx + uy * ty) * remaining
+        along = max(-self._slide, min(self._slide, along))
+        sx, sy = x + along * tx, y + along * ty
+        if self._touching(sx, sy, segs, objs) is None:
+            return sx, sy
+        return x, y
+
+
+def _objects_overlap(a: Movable, ax: float, ay: float, b: Movable, bx: float, by: float) -> bool:
+    """Whether two movable objects overlap (boxes and circles; a box as its bounding box)."""
+    if a.shape == "circle" and b.shape == "circle":
+        return math.hypot(ax - bx, ay - by) < a.radius + b.radius
+    if a.shape == "box" and b.shape == "box":
+        return abs(ax - bx) < (a.width + b.width) / 2 and abs(ay - by) < (a.height + b.height) / 2
+    c, cx, cy, box, bx_, by_ = (a, ax, ay, b, bx, by) if a.shape == "circle" else (b, bx, by, a, ax, ay)
+    qx = min(max(cx, bx_ - box.width / 2), bx_ + box.width / 2)
+    qy = min(max(cy, by_ - box.height / 2), by_ + box.height / 2)
+    return math.hypot(cx - qx, cy - qy) < c.radius

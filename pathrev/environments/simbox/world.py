@@ -1,0 +1,289 @@
+"""The world a :class:`~pathrev.environments.simbox.SimBox` simulates, as frozen values.
+
+A :class:`WorldSpec` is checked once when it is built: a bad one raises :class:`WorldError`
+(a ``ValueError``) whose ``key`` names the offending field in the scenario's ``[world]``
+table, so the scenario reader can name file and key.
+
+>>> w = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(40, 310, 0))
+>>> w.collision, w.motion.wheel_noise, w.sensors.rays
+('stop', 0.03, 3)
+>>> WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(20, 310, 0))
+Traceback (most recent call last):
+pathrev.environments.simbox.world.WorldError: home: the robot's body (radius 35 mm) at (20, 310) overlaps a wall (nearest 20.0 mm away)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+from pathrev.environments.robot import RADIUS_MM, RESPONSE_TABLE
+from pathrev.environments.simbox import geometry
+
+Collision = Literal["stop", "push", "slip"]
+COLLISIONS: tuple[str, ...] = ("stop", "push", "slip")
+SHAPES: tuple[str, ...] = ("circle", "box")
+
+#: Default per-sensor baselines (readings with nothing in range), within the 20–150 of real
+#: robots and below the table's 80 at 100 mm, so that the response stays monotonic.
+DEFAULT_BASELINES: tuple[float, ...] = (52.0, 38.0, 61.0, 47.0, 33.0, 70.0, 44.0, 56.0)
+
+
+class WorldError(ValueError):
+    """A world that cannot be simulated; ``key`` names the field (``"home"``, ``"obstacles[1]"``)."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        self.message = message
+        super().__init__(f"{key}: {message}")
+
+
+@dataclass(frozen=True)
+class Movable:
+    """An object the robot can push (§3.3.1 case 2): a circle (``radius``) or an axis-aligned
+    box (``width`` × ``height``), centred at ``(x, y)`` at HOME."""
+
+    shape: Literal["circle", "box"]
+    x: float
+    y: float
+    radius: float = 0.0
+    width: float = 0.0
+    height: float = 0.0
+
+    @property
+    def bound(self) -> float:
+        """Radius of a circle around the centre that holds the whole object."""
+        if self.shape == "circle":
+            return self.radius
+        return math.hypot(self.width, self.height) / 2
+
+    def polygon(self, x: float | None = None, y: float | None = None) -> geometry.Polygon:
+        """The outline as a polygon (a box's four corners; a circle's 24-gon), at ``(x, y)``."""
+        x = self.x if x is None else x
+        y = self.y if y is None else y
+        if self.shape == "box":
+            w, h = self.width / 2, self.height / 2
+            return ((x - w, y - h), (x + w, y - h), (x + w, y + h), (x - w, y + h))
+        return tuple(
+            (x + self.radius * math.cos(2 * math.pi * k / 24), y + self.radius * math.sin(2 * math.pi * k / 24))
+            for k in range(24)
+        )
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """How the wheels move the robot.
+
+    ``wheel_noise`` is the relative σ of each wheel's true travel per action (gaussian, clipped
+    at ±3σ): 0.03 puts nearly all moves within 0.91–1.09 of the command, as in the simulators
+    of the KHEPERA notes, and makes long sequences drift (DESIGN finding 6). The encoders still
+    report the command: the difference is slip on the floor. ``slide_mm`` bounds the slide
+    along a surface after a stall; ``substep_mm`` is the collision search's step.
+    ``jam_travel`` is the largest fraction of a command the encoders make during a jam.
+    """
+
+    wheel_noise: float = 0.03
+    slide_mm: float = 1.0
+    substep_mm: float = 1.0
+    jam_travel: float = 0.05
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """How the 8 proximity sensors respond.
+
+    Each sensor is a cone of ``rays`` rays over ``±half_angle_deg``; it sees the nearest
+    surface along them, mapped through ``calibration`` (``(mm, reading)`` pairs, increasing
+    mm, interpolated linearly; the K-Team table by default). Nearer than the first distance
+    it saturates; beyond the last it falls to its ``baselines`` value. The reading is
+    ``max(baseline, response) + N(0, noise²)``, rounded and clipped to 0..1023.
+    """
+
+    noise: float = 10.0
+    baselines: tuple[float, ...] = DEFAULT_BASELINES
+    half_angle_deg: float = 25.0
+    rays: int = 3
+    calibration: tuple[tuple[float, float], ...] = RESPONSE_TABLE
+
+    @property
+    def range_mm(self) -> float:
+        """The farthest distance with a response: the calibration's last distance."""
+        return float(self.calibration[-1][0])
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """A box world: the arena, its obstacles and movable objects, HOME, and the robot's models.
+
+    ``arena`` is the boundary polygon (mm, the robot stays inside); ``obstacles`` are
+    polygons inside it; ``home = (x, y, heading_deg)``. ``home_noise_mm`` is the radius of the
+    disc the robot is placed in at HOME (uniform), ``home_heading_noise_deg`` the heading's
+    (uniform ±). ``collision`` is what a contact does: ``stop`` (the wheels stall),
+    ``push`` (movable objects slide along; walls stall), ``slip`` (the wheels turn fully, the
+    robot does not follow). ``jams`` are ``(start, end)`` step ranges, end excluded, where the
+    wheels stall; ``reboots`` the steps at which the robot reboots.
+    """
+
+    arena: geometry.Polygon
+    home: tuple[float, float, float]
+    obstacles: tuple[geometry.Polygon, ...] = ()
+    movables: tuple[Movable, ...] = ()
+    home_noise_mm: float = 1.5
+    home_heading_noise_deg: float = 1.0
+    collision: Collision = "stop"
+    motion: MotionModel = field(default_factory=MotionModel)
+    sensors: SensorModel = field(default_factory=SensorModel)
+    jams: tuple[tuple[int, int], ...] = ()
+    reboots: tuple[int, ...] = ()
+    radius: float = RADIUS_MM
+
+    def __post_init__(self) -> None:
+        arena = _polygon("arena", self.arena)
+        object.__setattr__(self, "arena", arena)
+        object.__setattr__(
+            self, "obstacles", tuple(_polygon(f"obstacles[{i}]", p) for i, p in enumerate(self.obstacles))
+        )
+        object.__setattr__(self, "movables", tuple(self.movables))
+        object.__setattr__(self, "home", tuple(float(v) for v in self.home))
+        object.__setattr__(self, "jams", tuple((int(a), int(b)) for a, b in self.jams))
+        object.__setattr__(self, "reboots", tuple(int(s) for s in self.reboots))
+        _check(self)
+
+    def segments(self) -> list[geometry.Segment]:
+        """The static walls: the arena's edges and every obstacle's."""
+        out = geometry.polygon_segments(self.arena)
+        for poly in self.obstacles:
+            out += geometry.polygon_segments(poly)
+        return out
+
+    def clearance(self, x: float, y: float) -> float:
+        """Distance from ``(x, y)`` to the nearest static wall, mm."""
+        return min(geometry.segment_distance(s, x, y) for s in self.segments())
+
+    def free(self, x: float, y: float, radius: float | None = None) -> bool:
+        """Whether a body of ``radius`` (the robot's by default) fits at ``(x, y)``: inside the
+        arena, outside every obstacle, touching no wall."""
+        r = self.radius if radius is None else radius
+        return (
+            geometry.inside(self.arena, x, y)
+            and not any(geometry.inside(p, x, y) for p in self.obstacles)
+            and self.clearance(x, y) >= r
+        )
+
+
+def _polygon(key: str, points) -> geometry.Polygon:
+    try:
+        poly = tuple((float(p[0]), float(p[1])) for p in points)
+        if any(len(p) != 2 for p in points):
+            raise TypeError
+    except (TypeError, ValueError, IndexError):
+        raise WorldError(key, "expected a list of [x, y] points") from None
+    if len(poly) > 1 and poly[0] == poly[-1]:
+        poly = poly[:-1]  # closed explicitly: drop the repeated first point
+    if len(poly) < 3:
+        raise WorldError(key, f"a polygon needs at least 3 points, got {len(poly)}")
+    if any(not (math.isfinite(x) and math.isfinite(y)) for x, y in poly):
+        raise WorldError(key, "points must be finite")
+    if not geometry.is_simple(poly):
+        raise WorldError(key, "the polygon crosses itself")
+    if any(poly[i] == poly[(i + 1) % len(poly)] for i in range(len(poly))):
+        raise WorldError(key, "the polygon repeats a point")
+    if geometry.polygon_area(poly) <= 0:
+        raise WorldError(key, "the polygon has zero area (its points are on one line)")
+    return poly
+
+
+def _check(w: WorldSpec) -> None:
+    if w.radius <= 0:
+        raise WorldError("radius", f"must be > 0, got {w.radius:g}")
+    if w.collision not in COLLISIONS:
+        raise WorldError("collision", f"unknown value {w.collision!r} (known: {', '.join(COLLISIONS)})")
+    for name in ("home_noise_mm", "home_heading_noise_deg"):
+        if not getattr(w, name) >= 0:
+            raise WorldError(name, f"must be >= 0, got {getattr(w, name)!r}")
+    m = w.motion
+    for name, low in (("wheel_noise", 0), ("slide_mm", 0), ("jam_travel", 0)):
+        if not getattr(m, name) >= low:
+            raise WorldError(f"motion.{name}", f"must be >= {low}, got {getattr(m, name)!r}")
+    if not m.substep_mm > 0:
+        raise WorldError("motion.substep_mm", f"must be > 0, got {m.substep_mm!r}")
+    if m.jam_travel > 1:
+        raise WorldError("motion.jam_travel", f"must be <= 1, got {m.jam_travel!r}")
+    s = w.sensors
+    if not s.noise >= 0:
+        raise WorldError("sensors.noise", f"must be >= 0, got {s.noise!r}")
+    if len(s.baselines) != 8 or any(not 0 <= b <= 1023 for b in s.baselines):
+        raise WorldError("sensors.baselines", "expected 8 values within 0..1023")
+    if not 0 <= s.half_angle_deg < 90:
+        raise WorldError("sensors.half_angle_deg", f"must be within 0..90 (excluded), got {s.half_angle_deg!r}")
+    if not (isinstance(s.rays, int) and s.rays >= 1):
+        raise WorldError("sensors.rays", f"must be a whole number >= 1, got {s.rays!r}")
+    cal = s.calibration
+    if len(cal) < 2 or any(len(p) != 2 for p in cal):
+        raise WorldError("sensors.calibration", "expected at least 2 [mm, reading] pairs")
+    if any(not cal[i][0] < cal[i + 1][0] for i in range(len(cal) - 1)) or cal[0][0] < 0:
+        raise WorldError("sensors.calibration", "distances must be >= 0 and increase")
+    if any(not 0 <= v <= 1023 for _, v in cal):
+        raise WorldError("sensors.calibration", "readings must be within 0..1023")
+    for i, (a, b) in enumerate(w.jams):
+        if not 0 <= a < b:
+            raise WorldError(f"jams[{i}]", f"expected [start, end] with 0 <= start < end, got [{a}, {b}]")
+    for i, step in enumerate(w.reboots):
+        if step < 0:
+            raise WorldError(f"reboots[{i}]", f"must be >= 0, got {step}")
+    for i, poly in enumerate(w.obstacles):
+        if not all(geometry.inside(w.arena, x, y) or _on_boundary(w.arena, x, y) for x, y in poly):
+            raise WorldError(f"obstacles[{i}]", "the obstacle reaches outside the arena")
+    for i, obj in enumerate(w.movables):
+        key = f"movables[{i}]"
+        if obj.shape not in SHAPES:
+            raise WorldError(f"{key}.shape", f"unknown value {obj.shape!r} (known: {', '.join(SHAPES)})")
+        sizes = ("radius",) if obj.shape == "circle" else ("width", "height")
+        for name in sizes:
+            if not getattr(obj, name) > 0:
+                raise WorldError(f"{key}.{name}", f"must be > 0, got {getattr(obj, name)!r}")
+        if not _object_free(w, obj):
+            raise WorldError(key, f"the object at ({obj.x:g}, {obj.y:g}) is outside the arena or overlaps a wall")
+    x, y, _ = w.home
+    if not geometry.inside(w.arena, x, y):
+        raise WorldError("home", f"({x:g}, {y:g}) is outside the arena")
+    for i, poly in enumerate(w.obstacles):
+        if geometry.inside(poly, x, y):
+            raise WorldError("home", f"({x:g}, {y:g}) is inside obstacles[{i}]")
+    clear = w.clearance(x, y)
+    if clear < w.radius:
+        raise WorldError(
+            "home",
+            f"the robot's body (radius {w.radius:g} mm) at ({x:g}, {y:g}) overlaps a wall "
+            f"(nearest {clear:.1f} mm away)",
+        )
+    for i, obj in enumerate(w.movables):
+        if _overlaps_robot(obj, obj.x, obj.y, x, y, w.radius):
+            raise WorldError("home", f"the robot at HOME overlaps movables[{i}]")
+
+
+def _on_boundary(poly: geometry.Polygon, x: float, y: float) -> bool:
+    return any(geometry.segment_distance(s, x, y) < 1e-9 for s in geometry.polygon_segments(poly))
+
+
+def _object_free(w: WorldSpec, obj: Movable) -> bool:
+    if not geometry.inside(w.arena, obj.x, obj.y):
+        return False
+    if any(geometry.inside(p, obj.x, obj.y) for p in w.obstacles):
+        return False
+    if obj.shape == "circle":
+        return w.clearance(obj.x, obj.y) >= obj.radius
+    hw, hh = obj.width / 2, obj.height / 2
+    return not any(
+        geometry.segment_hits_box(s, obj.x - hw, obj.y - hh, obj.x + hw, obj.y + hh) for s in w.segments()
+    )
+
+
+def _overlaps_robot(obj: Movable, ox: float, oy: float, x: float, y: float, radius: float) -> bool:
+    if obj.shape == "circle":
+        return math.hypot(ox - x, oy - y) < radius + obj.radius
+    hw, hh = obj.width / 2, obj.height / 2
+    qx = min(max(x, ox - hw), ox + hw)
+    qy = min(max(y, oy - hh), oy + hh)
+    return math.hypot(x - qx, y - qy) < radius

@@ -1,0 +1,155 @@
+"""The ``[world]`` table of a scenario: the box, HOME, the robot's models, faults.
+
+``parse(table)`` reads it into a :class:`~pathrev.environments.simbox.world.WorldSpec`;
+every error names the file and the key. The format is documented in ``scenarios/README.md``.
+
+>>> from pathrev.scenarios import loads
+>>> w = loads('''
+... [world]
+... arena = [[0, 0], [500, 0], [500, 350], [0, 350]]
+... home = [40, 310, 0]
+... jams = [[1300, 1600]]
+... [world.sensors]
+... noise = 0
+... ''').world
+>>> w.jams, w.sensors.noise, w.collision
+(((1300, 1600),), 0.0, 'stop')
+>>> loads('[world]\\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\\nhome = [10, 10, 0]', "box.toml")
+Traceback (most recent call last):
+pathrev.errors.ScenarioError: box.toml: key 'world.home': the robot's body (radius 35 mm) at (10, 10) overlaps a wall (nearest 10.0 mm away)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pathrev.environments.simbox.world import (
+    COLLISIONS,
+    SHAPES,
+    Movable,
+    MotionModel,
+    SensorModel,
+    WorldError,
+    WorldSpec,
+)
+from pathrev.errors import ScenarioError
+from pathrev.scenarios._table import Table, _as_number
+
+_MOTION = MotionModel()
+_SENSORS = SensorModel()
+_WORLD_DEFAULTS = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0))
+
+
+def _points(table: Table, name: str, value: Any) -> list[tuple[float, float]]:
+    """A polygon: a list of ``[x, y]`` points (closed implicitly or by repeating the first)."""
+    if not isinstance(value, list):
+        raise table.error(name, f"expected a list of [x, y] points, got {value!r}")
+    out = []
+    for item in value:
+        if not isinstance(item, list) or len(item) != 2:
+            raise table.error(name, f"expected [x, y] points, got {item!r}")
+        x, y = _as_number(item[0]), _as_number(item[1])
+        if x is None or y is None:
+            raise table.error(name, f"expected numbers in [x, y], got {item!r}")
+        out.append((x, y))
+    return out
+
+
+def _pairs(table: Table, name: str, integer: bool) -> list[tuple[float, float]]:
+    value = table.raw(name, [])
+    if not isinstance(value, list):
+        raise table.error(name, f"expected a list of [a, b] pairs, got {value!r}")
+    out = []
+    for item in value:
+        ok = isinstance(item, list) and len(item) == 2
+        nums = [_as_number(v) for v in item] if ok else []
+        if not ok or None in nums or (integer and any(not isinstance(v, int) or isinstance(v, bool) for v in item)):
+            kind = "whole numbers" if integer else "numbers"
+            raise table.error(name, f"expected [a, b] pairs of {kind}, got {item!r}")
+        out.append((int(item[0]), int(item[1])) if integer else (nums[0], nums[1]))
+    return out
+
+
+def _motion(table: Table | None) -> MotionModel:
+    if table is None:
+        return _MOTION
+    m = MotionModel(
+        wheel_noise=table.number("wheel_noise", _MOTION.wheel_noise, minimum=0),
+        slide_mm=table.number("slide_mm", _MOTION.slide_mm, minimum=0),
+        substep_mm=table.number("substep_mm", _MOTION.substep_mm, minimum=0, strict_minimum=True),
+        jam_travel=table.number("jam_travel", _MOTION.jam_travel, minimum=0, maximum=1),
+    )
+    table.done()
+    return m
+
+
+def _sensors(table: Table | None) -> SensorModel:
+    if table is None:
+        return _SENSORS
+    baselines: Any = _SENSORS.baselines
+    if table.has("baselines"):
+        raw = table.raw("baselines")
+        if _as_number(raw) is not None:
+            baselines = (table.number("baselines", minimum=0, maximum=1023),) * 8
+        else:
+            baselines = tuple(table.numbers("baselines", length=8, minimum=0))
+    calibration = _SENSORS.calibration
+    if table.has("calibration"):
+        calibration = tuple(_pairs(table, "calibration", integer=False))
+        if len(calibration) < 2:
+            raise table.error("calibration", "expected at least 2 [mm, reading] pairs")
+    s = SensorModel(
+        noise=table.number("noise", _SENSORS.noise, minimum=0),
+        baselines=baselines,
+        half_angle_deg=table.number("half_angle_deg", _SENSORS.half_angle_deg, minimum=0, maximum=89),
+        rays=table.integer("rays", _SENSORS.rays, minimum=1, maximum=64),
+        calibration=calibration,
+    )
+    table.done()
+    return s
+
+
+def _movable(table: Table) -> Movable:
+    shape = table.string("shape", choices=SHAPES)
+    x, y = table.numbers("center", length=2)
+    if shape == "circle":
+        obj = Movable("circle", x, y, radius=table.number("radius", minimum=0, strict_minimum=True))
+    else:
+        w, h = table.numbers("size", length=2)
+        table.check("size", w > 0 and h > 0, f"sizes must be > 0, got [{w:g}, {h:g}]")
+        obj = Movable("box", x, y, width=w, height=h)
+    table.done()
+    return obj
+
+
+def parse(table: Table) -> WorldSpec:
+    """Read the ``[world]`` table (the caller checks unknown keys with ``table.done()``)."""
+    arena = _points(table, "arena", table.raw("arena"))
+    obstacles_raw = table.raw("obstacles", [])
+    if not isinstance(obstacles_raw, list):
+        raise table.error("obstacles", f"expected a list of polygons, got {obstacles_raw!r}")
+    obstacles = [_points(table, f"obstacles[{i}]", p) for i, p in enumerate(obstacles_raw)]
+    home = table.numbers("home", length=3)
+    movables = [_movable(t) for t in table.tables("movables")]
+    d = _WORLD_DEFAULTS
+    kwargs = dict(
+        arena=arena,
+        home=home,
+        obstacles=obstacles,
+        movables=movables,
+        home_noise_mm=table.number("home_noise_mm", d.home_noise_mm, minimum=0),
+        home_heading_noise_deg=table.number("home_heading_noise_deg", d.home_heading_noise_deg, minimum=0),
+        collision=table.string("collision", d.collision, choices=COLLISIONS),
+        motion=_motion(table.table("motion")),
+        sensors=_sensors(table.table("sensors")),
+        jams=_pairs(table, "jams", integer=True),
+        reboots=[],
+    )
+    reboots = table.raw("reboots", [])
+    if not isinstance(reboots, list) or any(not isinstance(v, int) or isinstance(v, bool) for v in reboots):
+        raise table.error("reboots", f"expected a list of whole numbers (steps), got {reboots!r}")
+    kwargs["reboots"] = reboots
+    try:
+        return WorldSpec(**kwargs)
+    except WorldError as exc:
+        raise ScenarioError(f"{table.source}: key '{table.key(exc.key)}': {exc.message}") from None
