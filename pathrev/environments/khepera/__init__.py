@@ -20,6 +20,7 @@ from pathrev.environments.khepera.driver import (
     open_port,
 )
 from pathrev.environments.khepera.robot import HOME_MODES, TOLERANCE, Khepera
+from pathrev.errors import ProtocolError
 
 __all__ = ["Driver", "FaultEvent", "Khepera", "open_khepera", "open_port"]
 
@@ -48,6 +49,13 @@ def open_khepera(
     driver = Driver(open_port(port, baud), timeout=timeout, retries=retries, on_event=on_event)
     try:
         return Khepera(driver, home_mode=home, tolerance=tolerance, **options)
+    except ProtocolError as exc:
+        driver.close()
+        hint = "no answer" if exc.raw is None else "garbled answers (wrong baud?)"
+        raise ProtocolError(
+            f"the robot on {port} at {baud} baud does not start: {hint}; "
+            f"'pathrev probe --port {port} --baud auto' checks the connection ({exc})"
+        ) from None
     except BaseException:
         driver.close()
         raise
