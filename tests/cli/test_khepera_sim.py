@@ -1,0 +1,94 @@
+"""``pathrev khepera-sim``: the pty path first, the scenario's robot behind it, a clean stop."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from pathrev.environments.khepera import open_khepera
+from pathrev.environments.simbox import SimBox
+from pathrev.scenarios import load
+from pathrev.theory.actions import actions
+
+FAST = {"timeout": 0.5, "stall_time": 0.02, "poll_interval": 0.002}
+
+
+@pytest.fixture
+def khepera_sim():
+    """Start ``pathrev khepera-sim`` with arguments; yield (process, path); stop it afterwards."""
+    procs = []
+
+    def start(*args):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "pathrev", "khepera-sim", *args],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        procs.append(proc)
+        path = proc.stdout.readline().strip()
+        return proc, path
+
+    yield start
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait(timeout=10)
+        proc.stdout.close()
+        proc.stderr.close()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_serves_the_scenario_world_and_stops_cleanly(khepera_sim, sig):
+    """The first line is a pty serving the seeded default box; a signal stops it with status 0."""
+    proc, path = khepera_sim("--seed", "4")
+    assert path.startswith("/dev/") and os.path.exists(path)
+    direct = SimBox.from_scenario(load(None), 4)
+    with open_khepera(path, home="virtual", **FAST) as k:
+        for a in actions(["a6", "a5", "a1", "a7"]):
+            assert k.read().proximity == direct.read().proximity
+            assert k.act(a).achieved == direct.act(a).achieved
+    proc.send_signal(sig)
+    assert proc.wait(timeout=10) == 0
+    assert "stopped" in proc.stderr.read()
+
+
+def test_scenario_and_faults(khepera_sim, tmp_path):
+    """--scenario picks the world; fault flags reach the virtual robot (reboots show)."""
+    scenario = tmp_path / "wide.toml"
+    scenario.write_text(textwrap.dedent("""
+        [world]
+        arena = [[0, 0], [2000, 0], [2000, 2000], [0, 2000]]
+        home = [1000, 1000, 0]
+        [world.sensors]
+        noise = 0
+    """))
+    proc, path = khepera_sim("--scenario", str(scenario), "--reboot-every", "6:6", "--baud", "19200")
+    with open_khepera(path, 19200, home="virtual", **FAST) as k:
+        assert max(k.read().proximity) < 100  # nothing near in the wide box
+        outs = [k.act(a) for a in actions(["a1"] * 4)]
+        assert any(o.info["rebooted"] for o in outs) and k.reboots >= 1
+    proc.terminate()
+    assert proc.wait(timeout=10) == 0
+    assert "reboots" in proc.stderr.read()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--scenario", "no/such.toml"], "no such scenario file"),
+        (["--reboot-every", "9:3"], "MIN:MAX"),
+        (["--corrupt", "1.5"], "between 0 and 1"),
+        (["--baud", "4800"], "invalid choice"),
+    ],
+    ids=["missing-scenario", "bad-interval", "bad-rate", "bad-baud"],
+)
+def test_bad_input_exits_2_with_one_line(args, message):
+    """Bad arguments exit 2 with a message naming the value, and print no path."""
+    proc = subprocess.run([sys.executable, "-m", "pathrev", "khepera-sim", *args],
+                          capture_output=True, text=True, timeout=30)  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stdout == "" and message in proc.stderr and "Traceback" not in proc.stderr
