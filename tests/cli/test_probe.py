@@ -54,7 +54,7 @@ def test_auto_finds_the_baud(virtual, capsys):
 
 def test_noisy_line_still_probes(virtual, capsys):
     """A few dropped replies are retried; the report counts them."""
-    vk = virtual(drop=0.2, seed=2)
+    vk = virtual(drop=0.3, seed=5)
     status, out, _ = probe(capsys, "--port", vk.path, "--timeout", "0.05")
     assert status == 0 and vk.stats["dropped"] > 0
     assert f"line faults while probing: {vk.stats['dropped']} (a noisy line?)" in out
