@@ -1,0 +1,157 @@
+"""``pathrev explore``: the global reversibility explorer (thesis §4.6.2), the main job.
+
+With no arguments it explores the embedded default box on the simulator and records the
+session in ``recordings/<time-stamp>/``: ``events.jsonl`` (the record), ``tree.json``,
+``summary.json`` and ``session.rrd`` (derived). ``--resume --out DIR`` continues an
+interrupted session from its events; ``--viewer``/``--connect`` stream the maps live.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from pathrev.cli._args import count, seed
+from pathrev.cli._env import add_environment_args, open_environment
+
+DESCRIPTION = """\
+Run action sequences from HOME and learn which are reversible (thesis section 4.6.2): each
+run walks the tree of known sequences, tries a new action or follows a known one, executes
+the sequence, tests the local reversibility of its last action (the counter-action, compared
+with the state before it) and the back-path reversibility of the whole (the trivial reverse
+path, compared with HOME). With no options it explores the default box on the simulator."""
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "explore", help="explore action sequences from HOME: global reversibility (the main job)",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--scenario", metavar="PATH", help="scenario file (default: the embedded box)")
+    p.add_argument("--runs", type=count, metavar="N",
+                   help="random runs (default: the scenario's [explore] runs, 200 in the default box)")
+    p.add_argument("--seed", type=seed, metavar="S", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="recording folder (default recordings/<time-stamp>/)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted session in --out DIR from its events.jsonl")
+    p.add_argument("--territorial", action="store_true", default=None,
+                   help="never extend a sequence known to be irreversible (stay in the safe area)")
+    p.add_argument("--viewer", action="store_true", help="open the Rerun viewer and stream the maps live")
+    p.add_argument("--connect", metavar="ADDR",
+                   help="stream the maps to a running Rerun viewer (e.g. rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_environment_args(p, home_modes=True)
+    p.set_defaults(func=run)
+
+
+def default_out(root: Path | str = "recordings") -> Path:
+    """A new folder name ``recordings/<YYYYmmdd-HHMMSS>`` (with ``-2``, ``-3``… if taken)."""
+    root = Path(root)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    out = root / stamp
+    n = 2
+    while out.exists():
+        out = root / f"{stamp}-{n}"
+        n += 1
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from pathrev.errors import UsageError
+    from pathrev.explorer import session as ses
+    from pathrev.explorer.explorer import Explorer, plan
+    from pathrev.recording import RRD, SUMMARY, TREE, atomic_write_json, read_events
+    from pathrev.scenarios import from_dict, load
+    from pathrev.scenarios.explore import ExploreSpec
+    from pathrev.viz import maps
+    from pathrev.viz.stream import open_stream
+
+    if args.resume:
+        if not args.out:
+            raise UsageError("--resume needs --out DIR: the folder of the session to continue")
+        if args.scenario or args.seed is not None or args.territorial:
+            raise UsageError("--resume continues the recorded session: its scenario, seed and "
+                             "--territorial cannot be changed")
+        out = Path(args.out)
+        log, header, events = ses.open_session(out, None, resume=True)
+        try:
+            scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / "events.jsonl")))
+        except Exception:
+            log.close()
+            raise
+        seed_value = int(header["seed"])
+        territorial = bool(header.get("options", {}).get("territorial", False))
+        runs = args.runs if args.runs is not None else int(header["runs"])
+    else:
+        scenario = load(args.scenario)
+        seed_value = 0 if args.seed is None else args.seed
+        spec0 = scenario.explore or ExploreSpec()
+        territorial = spec0.territorial if args.territorial is None else True
+        runs = args.runs if args.runs is not None else spec0.runs
+        out = Path(args.out) if args.out else default_out()
+        if (out / "events.jsonl").exists():
+            raise UsageError(f"{out}: a recording is already there (use --resume or another --out)")
+        log = events = header = None
+    spec = scenario.explore or ExploreSpec()
+    planned = plan(spec, runs)
+    start = ses.completed_runs(events) if events else 0
+
+    env = open_environment(args, scenario, seed_value)
+    stream = None
+    try:
+        if log is None:
+            options = {"territorial": territorial, "environment": "khepera" if args.port else "simbox"}
+            if args.port:
+                options.update(port=args.port, baud=args.baud, home=args.home or "prompt")
+            header = ses.make_header(seed=seed_value, runs=runs, scenario=scenario, options=options)
+        stream = open_stream(out / RRD, recording_id=header.get("recording_id"), blueprint=maps.blueprint(),
+                             viewer=args.viewer, connect=args.connect)
+        sink = maps.MapSink(stream.rec, maps.Arena.from_world(scenario.world),
+                            every=maps.snapshot_every(len(planned)))
+        if log is None:
+            log, header, events = ses.open_session(out, header, resume=False)
+        elif start < len(planned):
+            log.append({"type": "resume", "run": start, "runs": runs})
+        for e in events:
+            sink(e)
+        explorer = Explorer(env, spec, seed=seed_value, territorial=territorial, tree=ses.replay(events),
+                            record=log.append, observers=[sink])
+        bar = tqdm(total=len(planned), initial=start, unit="run", desc="explore", file=sys.stderr,
+                   disable=args.no_progress, leave=False)
+        interrupted = False
+        try:
+            explorer.explore(planned, start, progress=bar.update)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            bar.close()
+        if not interrupted and start < len(planned):
+            log.append({"type": "end", "runs": len(planned)})
+        sink.close()
+        stream.close()
+        stream = None
+    finally:
+        env.close()
+        if stream is not None:
+            stream.abandon()
+        if log is not None:
+            log.close()
+
+    header, events = read_events(out)
+    tree = ses.write_tree(out, events)
+    summary = ses.summarize(header, events, tree)
+    atomic_write_json(out / SUMMARY, summary)
+    if interrupted:
+        print(f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",
+              file=sys.stderr)
+        raise KeyboardInterrupt
+    print(f"recorded {out}/ (events.jsonl, {TREE}, {SUMMARY}, {RRD})")
+    print(f"open it with: rerun {out / RRD}")
+    print(f"{summary['runs']} runs, {summary['nodes']} nodes, {summary['safe']} safe, "
+          f"{summary['irreversible_frontier']} on the irreversible frontier, "
+          f"{summary['collision_runs']} runs with a collision")
+    return 0

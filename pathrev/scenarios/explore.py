@@ -1,0 +1,159 @@
+"""The ``[explore]`` table: the global reversibility explorer (thesis §4.6.2, §5.2).
+
+>>> from pathrev.scenarios._table import Table
+>>> spec = parse(Table({"runs": 50, "eps_back_path": 400}, "box.toml", "explore"))
+>>> spec.runs, spec.actions, spec.eps_local, spec.eps_back_path
+(50, ('a5', 'a6', 'a7', 'a8'), 150.0, 400.0)
+>>> spec = parse(Table({"predefined": [{"name": "wall", "sequence": ["a5", "a5"]}]}, "w.toml", "explore"))
+>>> spec.predefined[0].prefixes()
+(('a5',), ('a5', 'a5'))
+>>> parse(Table({"p_novel": 1.5}, "box.toml", "explore"))
+Traceback (most recent call last):
+pathrev.errors.ScenarioError: box.toml: key 'explore.p_novel': must be <= 1, got 1.5
+
+Keys (all optional; see ``scenarios/README.md``):
+
+- ``actions`` — the actions the explorer may append to a sequence (default the 2D set
+  ``a5``..``a8``, thesis §4.6.2). Each needs its counter-action for the reverse path.
+- ``weights`` — one relative weight per action, used when a novel action is drawn
+  (default uniform). The thesis says only "pseudo-random"; the default box weighs the
+  forward step higher so that sequences leave HOME's corner.
+- ``runs`` — random runs of a session (default 400; ``--runs`` overrides). May be 0 when the
+  scenario has predefined runs.
+- ``p_novel`` — at each node of the walk from HOME, the probability of trying an action not
+  yet tried there instead of following a known child (default 0.05). A run ends at its first
+  novel action, so every run but those that reach ``max_depth`` tests a new sequence.
+- ``follow`` — how a known child is picked: ``"subtree"`` (default), in proportion to the
+  size of its subtree, so walks deepen the paths already explored instead of spreading over
+  short ones; ``"weights"``, by the action weights.
+- ``max_depth`` — the longest sequence a random run may test (default 40).
+- ``d_rev``, ``components`` — the (hemi)metric on logical-sensor states that both tests use
+  (default ``"euclidean"`` over all four sensors ``(front, rear, left, right)``).
+- ``eps_local`` — the threshold of the local test: the state after the last action and its
+  counter-action against the state before that action (default 150).
+- ``eps_back_path`` — the threshold of the back-path test: the state at the end of the whole
+  trivial reverse path against the HOME state of that run (default 150).
+- ``territorial`` — never extend a sequence known to be irreversible (default false;
+  ``--territorial`` turns it on).
+- ``[[explore.predefined]]`` — runs along a fixed path (Fig. 16–18): ``name``,
+  ``sequence`` (action names) and ``repeat`` (default 1). Every prefix of the path is one run;
+  predefined runs come before the random ones.
+
+The thresholds are not the thesis' 2D value (2200 in raw sensor units), decided here: the
+simulated sensors read their baselines (33–70) away from walls and rise steeply within
+~60 mm, so a Euclidean distance over four sensors stays near ~2000 at most and 2200 would
+accept every test. On the default box, tests with no contact stay below ~90 (sensor noise),
+while a last action that hit a wall gives a median of ~350: 150 separates the two.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pathrev.scenarios._table import Table
+from pathrev.theory.actions import ACTIONS, ACTIONS_2D, COUNTERS
+from pathrev.theory.metrics import Distance, distance
+
+#: Defaults of the ``[explore]`` table.
+DEFAULT_RUNS = 400
+DEFAULT_P_NOVEL = 0.05
+DEFAULT_MAX_DEPTH = 40
+DEFAULT_EPS = 150.0
+#: How a walk picks among known children: in proportion to their subtrees, or to ``weights``.
+FOLLOW = ("subtree", "weights")
+
+
+@dataclass(frozen=True)
+class PredefinedRun:
+    """A fixed path from HOME; each of its prefixes is tested by one run (Fig. 16–18)."""
+
+    name: str
+    sequence: tuple[str, ...]
+    repeat: int = 1
+
+    def prefixes(self) -> tuple[tuple[str, ...], ...]:
+        """Every non-empty prefix of the path, shortest first, ``repeat`` times over."""
+        one = tuple(self.sequence[:k] for k in range(1, len(self.sequence) + 1))
+        return one * self.repeat
+
+
+@dataclass(frozen=True)
+class ExploreSpec:
+    """The explorer's settings, validated."""
+
+    actions: tuple[str, ...] = ACTIONS_2D
+    weights: tuple[float, ...] | None = None
+    runs: int = DEFAULT_RUNS
+    p_novel: float = DEFAULT_P_NOVEL
+    follow: str = "subtree"
+    max_depth: int = DEFAULT_MAX_DEPTH
+    d_rev: str = "euclidean"
+    components: tuple[int, ...] | None = None
+    eps_local: float = DEFAULT_EPS
+    eps_back_path: float = DEFAULT_EPS
+    territorial: bool = False
+    predefined: tuple[PredefinedRun, ...] = field(default=())
+
+    def action_weights(self) -> tuple[float, ...]:
+        """The relative weight of each action when a novel one is drawn (uniform by default)."""
+        return self.weights if self.weights is not None else (1.0,) * len(self.actions)
+
+    def metric(self) -> Distance:
+        """The (hemi)metric ``d_rev`` both tests use."""
+        return distance(self.d_rev, self.components)
+
+    def predefined_sequences(self) -> tuple[tuple[str, ...], ...]:
+        """The sequences of the predefined runs, in the order they are run."""
+        return tuple(p for run in self.predefined for p in run.prefixes())
+
+
+def _action_names(table: Table, key: str, default) -> tuple[str, ...]:
+    names = table.strings(key, default, choices=ACTIONS, nonempty=True)
+    for n in names:
+        table.check(key, n in COUNTERS, f"action {n!r} has no counter-action")
+    return tuple(names)
+
+
+def parse(table: Table) -> ExploreSpec:
+    """Read an ``[explore]`` table into an :class:`ExploreSpec`."""
+    actions = _action_names(table, "actions", list(ACTIONS_2D))
+    table.check("actions", len(set(actions)) == len(actions), f"repeated action in {list(actions)}")
+    weights = table.numbers("weights", None, minimum=0)
+    if weights is not None:
+        table.check("weights", len(weights) == len(actions),
+                    f"expected one weight per action ({len(actions)}), got {len(weights)}")
+        table.check("weights", sum(weights) > 0, "at least one weight must be > 0")
+        weights = tuple(weights)
+    runs = table.integer("runs", DEFAULT_RUNS, minimum=0)
+    p_novel = table.number("p_novel", DEFAULT_P_NOVEL, minimum=0, maximum=1)
+    table.check("p_novel", p_novel > 0, "must be > 0 (a run must be able to try something new)")
+    follow = table.string("follow", "subtree", choices=FOLLOW)
+    max_depth = table.integer("max_depth", DEFAULT_MAX_DEPTH, minimum=1)
+    d_rev = table.string("d_rev", "euclidean")
+    components = table.raw("components", None)
+    if components is not None:
+        table.check("components", isinstance(components, list) and components
+                    and all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c < 4 for c in components),
+                    f"expected a list of sensor indices 0..3 (front, rear, left, right), got {components!r}")
+        components = tuple(components)
+    table.convert("d_rev", lambda name: distance(name, components), d_rev)
+    eps_local = table.number("eps_local", DEFAULT_EPS, minimum=0)
+    eps_back_path = table.number("eps_back_path", DEFAULT_EPS, minimum=0)
+    territorial = table.boolean("territorial", False)
+    predefined = []
+    for t in table.tables("predefined"):
+        name = t.string("name")
+        seq = t.strings("sequence", choices=ACTIONS, nonempty=True)
+        for n in seq:
+            t.check("sequence", n in COUNTERS, f"action {n!r} has no counter-action")
+        repeat = t.integer("repeat", 1, minimum=1)
+        t.done()
+        predefined.append(PredefinedRun(name, tuple(seq), repeat))
+    names = [p.name for p in predefined]
+    table.check("predefined", len(set(names)) == len(names), f"repeated predefined run name in {names}")
+    table.check("runs", runs > 0 or predefined, "must be >= 1 when there are no predefined runs")
+    return ExploreSpec(
+        actions=actions, weights=weights, runs=runs, p_novel=p_novel, follow=follow, max_depth=max_depth, d_rev=d_rev,
+        components=components, eps_local=eps_local, eps_back_path=eps_back_path,
+        territorial=territorial, predefined=tuple(predefined),
+    )
