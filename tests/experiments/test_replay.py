@@ -1,0 +1,90 @@
+"""Scoring, and the summary derived from a recording by replaying it through fresh predictors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from pathrev.errors import RecordingError
+from pathrev.experiments.local import build_panel, replay, spec_of
+from pathrev.experiments.replay import rescore, summarize, windows
+from pathrev.recording import read_events
+
+
+def scored(collided: bool, **predictions) -> dict:
+    return {"type": "action", "role": "action", "collided": collided, "predictions": predictions}
+
+
+def test_abstention_counts_as_a_miss():
+    """A right prediction scores, a wrong one and an abstention do not; counts add up."""
+    events = [
+        scored(False, RIGHT=True, WRONG=False, SHY=None),
+        scored(True, RIGHT=False, WRONG=True, SHY=None),
+        {"type": "action", "role": "explore", "collided": True},
+        scored(False, RIGHT=True, WRONG=False, SHY=True),
+    ]
+    s = summarize({"predictors": ["RIGHT", "WRONG", "SHY"]}, events, window=3)
+    p = s["predictors"]
+    assert (p["RIGHT"]["success_rate"], p["WRONG"]["success_rate"]) == (1.0, 0.0)
+    assert p["SHY"]["success_rate"] == pytest.approx(1 / 3)
+    assert (p["SHY"]["predictions"], p["SHY"]["abstentions"]) == (1, 2)
+    assert p["SHY"]["accuracy_when_predicting"] == 1.0
+    assert p["RIGHT"]["windows"] == [1.0]
+    assert (s["steps"], s["collisions"], s["scored"]) == (4, 2, 3)
+
+
+@given(st.lists(st.sampled_from([True, False, None]), max_size=400), st.integers(1, 50))
+def test_windows_average_to_the_rate(marks, window):
+    """Each window is its block's share of correct marks; complete windows only."""
+    ws = windows(marks, window)
+    assert len(ws) == len(marks) // window
+    covered = marks[: len(ws) * window]
+    if ws:
+        assert sum(ws) / len(ws) == pytest.approx(sum(1 for m in covered if m) / len(covered))
+
+
+def test_replay_reproduces_the_live_predictions(tmp_path, scenario_1d, run_local):
+    """Fresh predictors fed the recorded run predict exactly what the live ones predicted."""
+    run_local(tmp_path, scenario_1d, seed=2, steps=240)
+    header, events = read_events(tmp_path)
+    panel = build_panel(header["predictors"], spec_of(header), header["seed"])
+    again = rescore(events, panel)
+    assert [e.get("predictions") for e in again] == [e.get("predictions") for e in events]
+
+
+def test_summary_of_run_equals_summary_of_replay(tmp_path, scenario_1d, run_local):
+    """summary.json of a run is what replaying its recording with its parameters gives."""
+    written = run_local(tmp_path, scenario_1d, seed=4, steps=300)
+    header, events = read_events(tmp_path)
+    again, _ = replay(header, events)
+    assert again == written == json.loads((tmp_path / "summary.json").read_text())
+
+
+def test_replay_with_other_parameters_changes_results(tmp_path, scenario_1d, run_local):
+    """A smaller eps_rev makes IRR judge more reversibilities failed: other predictions."""
+    run_local(tmp_path, scenario_1d, seed=1, steps=300, predictors=("IRR", "RND"))
+    header, events = read_events(tmp_path)
+    same, _ = replay(header, events)
+    tight, _ = replay(header, events, overrides={"eps_rev": 5})
+    assert tight["params"]["eps_rev"] == 5.0 and same["params"]["eps_rev"] == 100.0
+    assert tight["predictors"]["IRR"] != same["predictors"]["IRR"]
+    assert tight["predictors"]["RND"] == same["predictors"]["RND"]  # RND ignores eps_rev
+    assert (tight["steps"], tight["collisions"]) == (same["steps"], same["collisions"])
+
+
+def test_replay_through_other_predictors(tmp_path, scenario_1d, run_local):
+    """Predictors the run did not have can be replayed on it."""
+    run_local(tmp_path, scenario_1d, seed=1, steps=150, predictors=("RND",))
+    header, events = read_events(tmp_path)
+    s, _ = replay(header, events, names=["IRR", "MAJ"])
+    assert list(s["predictors"]) == ["IRR", "MAJ"]
+    assert s["predictors"]["IRR"]["predictions"] > 0
+
+
+def test_replay_needs_actions():
+    """A recording with no executed action cannot be summarized."""
+    with pytest.raises(RecordingError, match="no executed action"):
+        replay({"kind": "local", "scenario": {"local": {}}}, [{"type": "read", "i": 0}])
