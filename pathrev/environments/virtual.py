@@ -29,7 +29,9 @@ What it does, strictly (be strict in what you send):
 
 Options: ``baud`` is the rate the robot's switch is set to (a client at another rate gets
 junk; ``None`` accepts any); ``line_rate`` delays each exchange by the time its bytes take
-on the line, 11 bits a byte at the robot's baud (or the client's, when ``baud`` is None).
+on the line, 11 bits a byte at the robot's baud (or the client's, when ``baud`` is None);
+the emulator's own lateness in waking up is credited to the next exchange, so that on a
+loaded machine the long-run rate is still the line's (and never more).
 Faults, each from its own stream of a generator seeded by ``seed``: ``reboot_every``
 (``n`` or ``(min, max)``: reboot after a number of commands drawn uniformly from that
 range), ``corrupt`` (chance per reply byte of being replaced by a byte the protocol never
@@ -118,6 +120,7 @@ class VirtualKhepera:
         self._reset_state()
         self._next_reboot = self._draw_reboot()
         self._clock = 0.0
+        self._late = 0.0
         self._error: BaseException | None = None
         self._master, self._slave = os.openpty()
         tty.setraw(self._slave)
@@ -246,11 +249,16 @@ class VirtualKhepera:
                 self.stats["corrupted"] += int(hits.sum())
                 reply = bytes(out)
         if self.line_rate:
+            # The line is busy for the bytes' time from when the command arrived. The
+            # emulator's own lateness in waking up (a loaded machine) is credited to the
+            # next exchange, so the long-run rate is the line's, never more.
             baud = self.baud or self._client_baud() or 9600
-            self._clock = max(self._clock, arrived) + protocol.line_seconds(received + len(reply), baud)
+            start = max(self._clock, arrived - self._late)
+            self._clock = start + protocol.line_seconds(received + len(reply), baud)
             delay = self._clock - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
+            self._late = max(0.0, time.monotonic() - self._clock)
         if reply:
             os.write(self._master, reply)
 
