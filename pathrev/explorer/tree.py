@@ -56,6 +56,8 @@ where it is, and ``d(s, s) = 0``), ``recursive`` is ``True``; it takes no observ
 
 from __future__ import annotations
 
+import functools
+import gc
 import json
 import math
 from collections import deque
@@ -181,8 +183,28 @@ def _observation(obs: Any, where: str) -> dict:
     if "pose" in out:
         out["pose"] = _pose(out["pose"], f"{where}: observation 'pose'")
     if "collided" in out and not isinstance(out["collided"], bool):
-        raise ValueError(f"{where}: observation 'collided' must be true or false, got {out['collided']!r}")
+        raise ValueError(
+            f"{where}: observation 'collided' must be true or false, got {out['collided']!r}"
+        )
     return out
+
+
+def _pausing_gc(build):
+    """Pause the cyclic garbage collector during a bulk build: creating millions of dicts
+    otherwise triggers collections that scan them all, again and again (none is garbage).
+    """
+
+    @functools.wraps(build)
+    def wrapper(*args, **kwargs):
+        enabled = gc.isenabled()
+        gc.disable()
+        try:
+            return build(*args, **kwargs)
+        finally:
+            if enabled:
+                gc.enable()
+
+    return wrapper
 
 
 def _root_attributes() -> dict:
@@ -234,7 +256,11 @@ class SequenceTree:
         return iter(self.G)
 
     def _check(self, node: Any) -> int:
-        if isinstance(node, bool) or not isinstance(node, int | np.integer) or node not in self.G._node:
+        if (
+            isinstance(node, bool)
+            or not isinstance(node, int | np.integer)
+            or node not in self.G._node
+        ):
             raise ValueError(f"no node {node!r} in the tree (ids are 0..{len(self) - 1})")
         return int(node)
 
@@ -358,7 +384,9 @@ class SequenceTree:
             attrs["pose"] = obs["pose"]
         for key, dkey in VERDICTS.items():
             attrs[key] = majority(o[key] for o in attrs["observations"] if o.get(key) is not None)
-            attrs[dkey] = upper_median(o[dkey] for o in attrs["observations"] if o.get(dkey) is not None)
+            attrs[dkey] = upper_median(
+                o[dkey] for o in attrs["observations"] if o.get(dkey) is not None
+            )
         return self._update(node)
 
     def plant(
@@ -440,6 +468,7 @@ class SequenceTree:
     # -- bulk construction ---------------------------------------------------------------------
 
     @classmethod
+    @_pausing_gc
     def from_parents(
         cls,
         parents: Sequence[int] | np.ndarray,
@@ -481,7 +510,9 @@ class SequenceTree:
             uniq, first, counts = np.unique(pairs, return_index=True, return_counts=True)
             if len(uniq) != n - 1:
                 i = int(first[np.flatnonzero(counts > 1)[0]]) + 1
-                raise ValueError(f"node {i}: its parent {int(par[i])} has two children by action {actions[i]!r}")
+                raise ValueError(
+                    f"node {i}: its parent {int(par[i])} has two children by action {actions[i]!r}"
+                )
         columns = {}
         for key, values, check in (
             ("local", local, _verdict), ("back_path", back_path, _verdict),
@@ -495,7 +526,9 @@ class SequenceTree:
             values = values.tolist() if isinstance(values, np.ndarray) else list(values)
             for i in range(1, n):
                 v = values[i]
-                if v is not None and not (isinstance(v, bool) if check is _verdict else isinstance(v, float) and v >= 0):
+                if v is not None and not (
+                    isinstance(v, bool) if check is _verdict else isinstance(v, float) and v >= 0
+                ):
                     values[i] = check(v, f"node {i}: {key}")
             columns[key] = values
         plist = par.tolist()
@@ -558,6 +591,7 @@ class SequenceTree:
             raise RecordingError(f"{path}: {exc}") from None
 
     @classmethod
+    @_pausing_gc
     def from_node_link(cls, data: dict) -> SequenceTree:
         """The tree of :meth:`to_json`'s output (``"links"`` is accepted for ``"edges"``).
 
@@ -590,7 +624,9 @@ class SequenceTree:
             except (TypeError, KeyError):
                 raise ValueError(f"edge {e!r}: needs 'source' and 'target'") from None
             if not (isinstance(t, int) and 0 < t < n and isinstance(s, int) and 0 <= s < t):
-                raise ValueError(f"edge {s!r} -> {t!r}: a parent's id must be smaller than its child's")
+                raise ValueError(
+                    f"edge {s!r} -> {t!r}: a parent's id must be smaller than its child's"
+                )
             if parents[t] != -1:
                 raise ValueError(f"node {t}: two parents ({parents[t]} and {s})")
             parents[t] = s
@@ -600,7 +636,9 @@ class SequenceTree:
         seqs: list[list[str]] = [[] for _ in range(n)]
         for i, rec in enumerate(records):
             if not isinstance(rec, dict) or rec.get("id") != i:
-                raise ValueError(f"node record {i}: expected id {i}, got {rec.get('id') if isinstance(rec, dict) else rec!r}")
+                raise ValueError(
+                    f"node record {i}: expected id {i}, got {rec.get('id') if isinstance(rec, dict) else rec!r}"
+                )
             missing = [k for k in ("sequence", *ATTRIBUTES) if k not in rec]
             if missing:
                 raise ValueError(f"node {i}: missing {', '.join(missing)}")
@@ -614,11 +652,17 @@ class SequenceTree:
                 raise ValueError(f"node {i}: observations must be a list")
             attrs["observations"] = [_observation(o, f"node {i}") for o in attrs["observations"]]
             if attrs["visits"] != len(attrs["observations"]):
-                raise ValueError(f"node {i}: visits {attrs['visits']!r} but {len(attrs['observations'])} observations")
+                raise ValueError(
+                    f"node {i}: visits {attrs['visits']!r} but {len(attrs['observations'])} observations"
+                )
             if i == HOME:
                 home = _root_attributes()
-                if rec["sequence"] != [] or any(attrs[k] != home[k] for k in ATTRIBUTES if k != "pose"):
-                    raise ValueError("node 0 must be HOME: the empty sequence, reversible by definition")
+                if rec["sequence"] != [] or any(
+                    attrs[k] != home[k] for k in ATTRIBUTES if k != "pose"
+                ):
+                    raise ValueError(
+                        "node 0 must be HOME: the empty sequence, reversible by definition"
+                    )
                 tree.G._node[HOME].update(attrs)
                 continue
             if parents[i] == -1:
@@ -628,10 +672,16 @@ class SequenceTree:
                 raise ValueError(f"node {i}: action must be a non-empty name, got {action!r}")
             seqs[i] = [*seqs[parents[i]], action]
             if rec["sequence"] != seqs[i]:
-                raise ValueError(f"node {i}: sequence {rec['sequence']!r} is not its parent's plus {action!r}")
-            want = kleene_and(attrs["local"], nodes[parents[i] - 1]["recursive"] if parents[i] else True)
+                raise ValueError(
+                    f"node {i}: sequence {rec['sequence']!r} is not its parent's plus {action!r}"
+                )
+            want = kleene_and(
+                attrs["local"], nodes[parents[i] - 1]["recursive"] if parents[i] else True
+            )
             if attrs["recursive"] is not want:
-                raise ValueError(f"node {i}: recursive is {attrs['recursive']!r}, local AND parent's gives {want!r}")
+                raise ValueError(
+                    f"node {i}: recursive is {attrs['recursive']!r}, local AND parent's gives {want!r}"
+                )
             nodes.append(attrs)
         tree.G.add_nodes_from(zip(range(1, n), nodes, strict=True))
         tree.G.add_edges_from((parents[i], i) for i in range(1, n))
@@ -639,6 +689,8 @@ class SequenceTree:
         for i in range(1, n):
             key = (parents[i], nodes[i - 1]["action"])
             if key in seen:
-                raise ValueError(f"node {i}: its parent {parents[i]} has two children by action {key[1]!r}")
+                raise ValueError(
+                    f"node {i}: its parent {parents[i]} has two children by action {key[1]!r}"
+                )
             seen[key] = i
         return tree

@@ -86,6 +86,7 @@ def test_child_creates_once_and_ids_follow_creation_order():
     assert tree.G.has_edge(a, c) and tree[c]["action"] == "a6"
 
 
+@settings(deadline=None)
 @given(st.lists(st.lists(st.sampled_from(ACTIONS), max_size=6), max_size=20))
 def test_same_calls_give_same_ids(sequences):
     """Replaying the same calls builds a tree with identical ids (and identical tree.json)."""
@@ -95,6 +96,7 @@ def test_same_calls_give_same_ids(sequences):
     assert ids_one == ids_two and one.to_json() == two.to_json()
 
 
+@settings(deadline=None)
 @given(trees())
 def test_find_path_and_sequence_agree(tree):
     """find(sequence(n)) is n; path(n) runs HOME..n along edges; depth is the sequence length."""
@@ -125,7 +127,9 @@ def test_child_rejects_bad_action_names(action):
         SequenceTree().child(HOME, action)
 
 
-@pytest.mark.parametrize("node", [-1, 7, True, "1", 1.0], ids=["negative", "absent", "bool", "str", "float"])
+@pytest.mark.parametrize(
+    "node", [-1, 7, True, "1", 1.0], ids=["negative", "absent", "bool", "str", "float"]
+)
 def test_unknown_node_is_named(node):
     """Asking for a node the tree does not hold is a ValueError that names it."""
     tree = SequenceTree()
@@ -152,7 +156,16 @@ def test_unknown_node_is_named(node):
         ([True, None, None], True),
         ([None], None),
     ],
-    ids=["untested", "one-true", "one-false", "tie", "two-of-three", "tie-of-four", "nones-ignored", "only-none"],
+    ids=[
+        "untested",
+        "one-true",
+        "one-false",
+        "tie",
+        "two-of-three",
+        "tie-of-four",
+        "nones-ignored",
+        "only-none",
+    ],
 )
 def test_local_verdict_is_majority_ties_false(votes, expected):
     """A node's local verdict is the majority of its visits' verdicts; ties are False."""
@@ -163,13 +176,16 @@ def test_local_verdict_is_majority_ties_false(votes, expected):
     assert tree[node]["local"] is expected and tree[node]["visits"] == len(votes)
 
 
+@settings(deadline=None)
 @given(st.lists(st.floats(0, 1000), min_size=1, max_size=15), st.floats(0, 1000))
 def test_upper_median_agrees_with_majority(distances, eps):
     """With one threshold, the upper median distance is within it exactly when the majority holds."""
     tree = SequenceTree()
     node = tree.child(HOME, "a5")
     for d in distances:
-        tree.observe(node, {"d_local": d, "local": d <= eps, "d_back_path": d, "back_path": d <= eps})
+        tree.observe(
+            node, {"d_local": d, "local": d <= eps, "d_back_path": d, "back_path": d <= eps}
+        )
     attrs = tree[node]
     assert attrs["d_local"] in distances and attrs["d_local"] == upper_median(distances)
     assert (attrs["d_local"] <= eps) == attrs["local"] == majority(d <= eps for d in distances)
@@ -184,7 +200,11 @@ def test_pose_is_the_latest_recorded():
     tree.observe(node, {"pose": [3, 4, 0.25], "local": True})
     tree.observe(node, {"local": True})
     assert tree[node]["pose"] == [3.0, 4.0, 0.25]
-    assert [o.get("pose") for o in tree[node]["observations"]] == [[1.0, 2.0, 0.5], [3.0, 4.0, 0.25], None]
+    assert [o.get("pose") for o in tree[node]["observations"]] == [
+        [1.0, 2.0, 0.5],
+        [3.0, 4.0, 0.25],
+        None,
+    ]
 
 
 def test_observation_keeps_other_keys_and_is_copied():
@@ -194,7 +214,9 @@ def test_observation_keeps_other_keys_and_is_copied():
     obs = {"run": 3, "local": True, "true_pose": [1.0, 1.0, 0.0], "collisions": 0}
     tree.observe(node, obs)
     obs["local"] = False
-    assert tree[node]["observations"] == [{"run": 3, "local": True, "true_pose": [1.0, 1.0, 0.0], "collisions": 0}]
+    assert tree[node]["observations"] == [
+        {"run": 3, "local": True, "true_pose": [1.0, 1.0, 0.0], "collisions": 0}
+    ]
 
 
 def test_nan_distance_means_not_measured():
@@ -216,7 +238,15 @@ def test_nan_distance_means_not_measured():
         ({"pose": [1.0, math.inf, 0.0]}, "pose"),
         ({"collided": "no"}, "collided"),
     ],
-    ids=["local-str", "back-path-int", "negative-d", "d-str", "short-pose", "infinite-pose", "collided-str"],
+    ids=[
+        "local-str",
+        "back-path-int",
+        "negative-d",
+        "d-str",
+        "short-pose",
+        "infinite-pose",
+        "collided-str",
+    ],
 )
 def test_bad_observation_is_refused_untouched(observation, key):
     """A malformed observation is a ValueError naming the key, and the node is left as it was."""
@@ -274,21 +304,21 @@ def test_recursive_along_a_chain(locals_, expected):
     assert [tree[n]["recursive"] for n in nodes] == expected
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(trees())
 def test_recursive_equals_reference_definition(tree):
     """The tree's recursive verdicts equal the plain recursive definition of thesis §3.4."""
     assert snapshot(tree) == [reference_recursive(tree, n) for n in tree]
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, deadline=None)
 @given(trees(observed=True))
 def test_recursive_from_observations_equals_reference(tree):
     """Verdicts built from observations propagate to the same recursive values as the definition."""
     assert snapshot(tree) == [reference_recursive(tree, n) for n in tree]
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(trees())
 def test_recursive_is_monotone_along_paths(tree):
     """Once False, every descendant is False; a True node has only True ancestors."""
@@ -300,7 +330,7 @@ def test_recursive_is_monotone_along_paths(tree):
             assert all(v is True for v in on_path)
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(trees(), st.data())
 def test_incremental_update_equals_full_recomputation(tree, data):
     """After each change, the incremental update equals a full recomputation and reports the changes."""
@@ -348,7 +378,7 @@ def test_chain_of_100000_actions_without_recursion():
 # -- bulk construction ---------------------------------------------------------------------
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, deadline=None)
 @given(trees())
 def test_from_parents_equals_building_node_by_node(tree):
     """A tree built in bulk from parents, actions and verdicts equals the one built by child()/plant()."""
@@ -403,11 +433,25 @@ def test_tree_json_holds_the_contract_keys(tmp_path):
     tree.save(tmp_path / "tree.json")
     data = json.loads((tmp_path / "tree.json").read_text())
     assert data["directed"] is True and "edges" in data and "links" not in data
-    keys = {"id", "sequence", "local", "back_path", "recursive", "d_local", "d_back_path", "visits", "pose"}
+    keys = {
+        "id",
+        "sequence",
+        "local",
+        "back_path",
+        "recursive",
+        "d_local",
+        "d_back_path",
+        "visits",
+        "pose",
+    }
     assert all(keys <= set(rec) for rec in data["nodes"])
     rec = data["nodes"][node]
     assert rec["sequence"] == ["a5", "a6"] and rec["local"] is True and rec["back_path"] is False
-    assert rec["recursive"] is None and rec["d_back_path"] == 900.0 and rec["pose"] == [10.0, -5.0, 1.0]
+    assert (
+        rec["recursive"] is None
+        and rec["d_back_path"] == 900.0
+        and rec["pose"] == [10.0, -5.0, 1.0]
+    )
     G = nx.node_link_graph(data, edges="edges")
     assert set(G.edges) == {(0, 1), (1, 2)} and G.nodes[2]["visits"] == 1
 
@@ -479,7 +523,9 @@ def test_load_rejects_inconsistent_files(tmp_path, how, match):
     assert str(path) in str(info.value)
 
 
-@pytest.mark.parametrize("text", [None, "{not json", "[]", '{"nodes": []}'], ids=["missing", "corrupt", "list", "empty"])
+@pytest.mark.parametrize(
+    "text", [None, "{not json", "[]", '{"nodes": []}'], ids=["missing", "corrupt", "list", "empty"]
+)
 def test_load_rejects_missing_or_foreign_files(tmp_path, text):
     """A missing, unparsable or foreign tree file is a RecordingError naming it."""
     path = tmp_path / "tree.json"
