@@ -19,7 +19,8 @@ What it does, strictly (be strict in what you send):
   answered; a blocked wheel stays short of its target, as a stalled motor would.
 - Speed mode (``D``) is recorded and reported by ``E`` but does not drive the backend,
   which moves in relative steps only.
-- ``N`` reads the backend's proximity; ``O`` its ambient light (500, dark, if it has none).
+- ``N`` reads the backend's proximity; ``O`` its ambient light (500, dark, if it has none),
+  from the same reading when an ``N`` came since the last move.
 - ``Y`` (pathrev-specific, see :data:`~pathrev.environments.khepera.protocol.VIRTUAL_HOME`)
   places the backend at HOME and zeroes the counters.
 - A reboot zeroes counters, targets and settings, discards buffered input, loses the
@@ -164,6 +165,7 @@ class VirtualKhepera:
         self.speeds = [0, 0]
         self.settings = {"A": DEFAULT_SPEED_PID, "F": DEFAULT_POSITION_PID, "J": DEFAULT_PROFILE}
         self.led = [0, 0]
+        self._reading = None
 
     def _draw_reboot(self) -> int | None:
         if self.reboot_every is None:
@@ -287,6 +289,7 @@ class VirtualKhepera:
         dl, dr = left - self.counters[0], right - self.counters[1]
         if (dl, dr) == (0, 0):
             return protocol.encode_reply("c")
+        self._reading = None
         outcome = self.backend.act(Action("C", dl, dr))
         self.counters[0] += int(outcome.achieved[0])
         self.counters[1] += int(outcome.achieved[1])
@@ -326,15 +329,19 @@ class VirtualKhepera:
         return protocol.encode_reply("l")
 
     def _cmd_N(self) -> bytes:
-        reading = self.backend.read()
+        reading = self._reading = self.backend.read()
         return protocol.encode_reply("n", [int(round(v)) for v in reading.proximity])
 
     def _cmd_O(self) -> bytes:
-        reading = self.backend.read()
+        # The light of the last reading since the robot last moved, so that ``O`` after
+        # ``N`` does not draw another (noisy) reading from the backend.
+        reading = self._reading if self._reading is not None else self.backend.read()
+        self._reading = reading
         ambient = reading.ambient if reading.ambient is not None else (500,) * 8
         return protocol.encode_reply("o", [int(round(v)) for v in ambient])
 
     def _cmd_Y(self) -> bytes:
+        self._reading = None
         self.backend.home()
         self._reset_counters()
         return protocol.encode_reply("y")

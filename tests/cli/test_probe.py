@@ -120,3 +120,11 @@ def test_unsupported_baud_is_a_usage_error(capsys):
         cli.main(["probe", "--port", "/dev/null", "--baud", "4800"])
     assert info.value.code == 2
     assert "unsupported baud rate '4800'" in capsys.readouterr().err
+
+
+@pytest.mark.hardware
+def test_a_real_robot(request, capsys):
+    """A real Khepera on --port answers the probe at some baud (nothing moves)."""
+    status, out, err = probe(capsys, "--port", request.config.getoption("--port"), "--baud", "auto")
+    assert status == 0, err
+    assert "a Khepera answers" in out

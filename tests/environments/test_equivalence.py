@@ -79,3 +79,14 @@ def test_jams_and_reboots_agree():
         if o1.info["rebooted"]:
             assert not o1.info["travel_known"] and not o1.collided
     assert k.reboots == 2
+
+
+def test_ambient_reads_do_not_disturb_the_proximity_stream():
+    """Reading N then O through the serial path gives the same proximity as N alone."""
+    world = load(None).world
+    seq = sequence(12, 5)
+    plain, _ = run_both(world, 5, seq)
+    with VirtualKhepera(SimBox(world, 5)) as vk, open_khepera(vk.path, home="virtual", ambient=True, **FAST) as k:
+        with_light = [(k.read(), k.act(a)) for a in seq]
+    assert [r.proximity for r, _ in with_light] == [r.proximity for r, _ in plain[1]]
+    assert all(r.ambient == (500,) * 8 for r, _ in with_light)

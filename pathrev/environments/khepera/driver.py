@@ -222,7 +222,15 @@ class Driver:
         banner). When the retries run out the last error is raised: a
         :class:`ProtocolError` "no answer" for silence, else the last garbled line's.
         """
+        return self._request(command, args)[0]
+
+    def command(self, command: str, *args: int) -> tuple[int, ...]:
+        """Send a command; return the integers of its reply (see :meth:`exchange`)."""
+        return self._request(command, args)[1]
+
+    def _request(self, command: str, args: tuple[int, ...]) -> tuple[bytes, tuple]:
         data = protocol.encode(command, *args)
+        parse = protocol.parse_versions if command == "B" else protocol.parse_reply
         last: ProtocolError | None = None
         for attempt in range(self.retries + 1):
             if attempt:
@@ -234,10 +242,7 @@ class Driver:
                 last = None
                 continue
             try:
-                if command == "B":
-                    protocol.parse_versions(line)
-                else:
-                    protocol.parse_reply(line, command)
+                values = parse(line) if command == "B" else parse(line, command)
             except RobotRebooted:
                 rest = self.flush(quiet=min(self.timeout, 0.05))
                 self.report("reboot", command, "banner", line + b"".join(rest))
@@ -247,18 +252,14 @@ class Driver:
                 self.report(kind, command, str(exc).split(" (raw line")[0], line)
                 last = exc
                 continue
-            return line
+            return line, values
         if last is None:
             raise ProtocolError(f"no answer to {command} after {self.retries + 1} tries")
         raise last
 
-    def command(self, command: str, *args: int) -> tuple[int, ...]:
-        """Send a command; return the integers of its reply (see :meth:`exchange`)."""
-        return protocol.parse_reply(self.exchange(command, *args), command)
-
     def versions(self) -> tuple[str, str]:
         """The robot's ``(bios, protocol)`` versions (``B``)."""
-        return protocol.parse_versions(self.exchange("B"))
+        return self._request("B", ())[1]
 
     def configure(self, command: str, *args: int) -> None:
         """Send a setting (``A`` speed PID, ``F`` position PID, ``J`` profile) and remember it."""
