@@ -1,0 +1,116 @@
+"""``pathrev local``: a recorded run in a folder; bad input is one line, exit 2, nothing written."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pathrev import cli
+
+ROOT = Path(__file__).resolve().parents[2]
+S1D = str(ROOT / "scenarios" / "local-1d.toml")
+BOX = str(ROOT / "scenarios" / "box.toml")
+
+
+def local(*args: str) -> int:
+    return cli.main(["local", *args])
+
+
+def test_run_writes_the_recording_and_says_where(tmp_path, capsys):
+    """A run writes events.jsonl, summary.json and session.rrd, and prints how to open it."""
+    out = tmp_path / "run"
+    assert local("--scenario", S1D, "--steps", "61", "--seed", "3", "--out", str(out),
+                 "--predictors", "IRR,RND") == 0
+    assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "session.rrd", "summary.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["kind"] == "local" and summary["steps"] == 61 and list(summary["predictors"]) == ["IRR", "RND"]
+    assert set(summary["predictors"]["IRR"]) >= {"success_rate", "predictions", "abstentions", "windows"}
+    printed = capsys.readouterr().out
+    assert f"rerun {out / 'session.rrd'}" in printed
+
+
+def test_default_folder_is_under_recordings(tmp_path, monkeypatch):
+    """Without --out the run goes to recordings/<time-stamp>/ of the working folder."""
+    monkeypatch.chdir(tmp_path)
+    assert local("--scenario", S1D, "--steps", "6", "--predictors", "RND") == 0
+    (folder,) = (tmp_path / "recordings").iterdir()
+    assert (folder / "summary.json").exists()
+
+
+def test_censor_flag_is_recorded(tmp_path):
+    """--censor runs the censor and says so in the summary."""
+    out = tmp_path / "c"
+    assert local("--scenario", S1D, "--steps", "90", "--out", str(out), "--predictors", "IRR",
+                 "--censor", "IRR") == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["censor"] == "IRR" and summary["refused"] >= 0
+
+
+def test_resume_from_the_command_line(tmp_path):
+    """A cut recording resumed with --resume ends as the uninterrupted run."""
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    args = ["--scenario", S1D, "--steps", "120", "--seed", "4", "--predictors", "IRR,REW2"]
+    assert local(*args, "--out", str(whole)) == 0
+    lines = (whole / "events.jsonl").read_bytes().split(b"\n")
+    cut.mkdir()
+    (cut / "events.jsonl").write_bytes(b"\n".join(lines[:77]) + b"\n")
+    assert local("--resume", "--out", str(cut)) == 0
+    assert (cut / "events.jsonl").read_bytes() == (whole / "events.jsonl").read_bytes()
+    assert (cut / "summary.json").read_text() == (whole / "summary.json").read_text()
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--scenario", "no-such.toml", "--out", "OUT"], "no-such.toml"),
+    (["--scenario", S1D, "--predictors", "IRR,NOPE", "--out", "OUT"], "'NOPE'"),
+    (["--scenario", S1D, "--censor", "NOPE", "--out", "OUT"], "'NOPE'"),
+    (["--scenario", BOX, "--out", "OUT"], "no [local] table"),
+    (["--out", "OUT"], "--scenario"),
+    (["--resume"], "--out"),
+], ids=["missing-scenario", "unknown-predictor", "unknown-censor", "no-local-table", "no-scenario",
+        "resume-without-out"])
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, args, says):
+    """Bad input is one stderr line naming the culprit, exit 2, and no output folder."""
+    out = tmp_path / "out"
+    assert local(*[str(out) if a == "OUT" else a for a in args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err
+    assert not out.exists()
+
+
+def test_resume_of_an_empty_folder_exits_2(tmp_path, capsys):
+    """--resume on a folder without a recording is a clear error, exit 2."""
+    assert local("--resume", "--out", str(tmp_path)) == 2
+    assert "no recording to resume" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_existing_recording_is_not_overwritten(tmp_path, capsys):
+    """A folder that holds a recording is refused without --resume and left as it was."""
+    out = tmp_path / "r"
+    assert local("--scenario", S1D, "--steps", "9", "--out", str(out), "--predictors", "RND") == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+    assert local("--scenario", S1D, "--steps", "9", "--out", str(out)) == 2
+    assert "already there" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_resume_refuses_other_settings(tmp_path, capsys):
+    """A resumed run keeps its own seed: another --seed is an error."""
+    out = tmp_path / "r"
+    assert local("--scenario", S1D, "--steps", "9", "--seed", "1", "--out", str(out), "--predictors", "RND") == 0
+    capsys.readouterr()
+    assert local("--resume", "--out", str(out), "--seed", "2") == 2
+    assert "--seed" in capsys.readouterr().err
+
+
+def test_bad_steps_exit_2_without_traceback(tmp_path):
+    """The real command: a bad --steps is argparse's usage error, exit 2."""
+    proc = subprocess.run([sys.executable, "-m", "pathrev", "local", "--scenario", S1D, "--steps", "0",
+                           "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--steps" in proc.stderr
+    assert not (tmp_path / "x").exists()
