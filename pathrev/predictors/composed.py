@@ -18,9 +18,10 @@ Feedback — what one experience is worth:
 
 - *reversibility* (:class:`Reversibility`): an experienced reversibility ``(s0, a0, s1, a1,
   s2)`` gives one experience, for the forward action ``a0`` from ``s0``, valued ``d_rev(s0,
-  s2)``. With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam,
-  ``d_move(s0, s1) <= eps_move`` and ``d_move(s1, s2) <= eps_move``) is valued ``inf``, i.e.
-  irreversible. A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
+  s2)``. With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam —
+  ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move`` and neither action's wheels
+  achieved ``move_fraction`` of their command, see
+  :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible. A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
   correction of the thesis' ``eps_orig``) and ``v`` is finite.
 - *reward* (:class:`Reward`): each transition gives an experience for its own action from its
   own ``before`` state, valued by RL's reward (:func:`reward`). A joined value predicts
@@ -133,17 +134,29 @@ class Reversibility:
         self.strong = strong
         self.d_move = distance(params.move_metric, params.components)
         self.eps_move = params.move_threshold
+        self.move_fraction = params.move_fraction
         self.gap = params.eps_rev if params.cluster_gap is None else params.cluster_gap
+
+    def _wheels_moved(self, t: Transition) -> bool:
+        if self.move_fraction is None:
+            return False
+        wanted = abs(t.commanded[0]) + abs(t.commanded[1])
+        done = abs(t.achieved[0]) + abs(t.achieved[1])
+        return wanted > 0 and done >= self.move_fraction * wanted
+
+    def moved(self, r: Experienced) -> bool:
+        """Whether something moved during ``r``: the sensors (``d_move``) or the wheels."""
+        return (
+            self.d_move(r.s0, r.s1) > self.eps_move
+            or self.d_move(r.s1, r.s2) > self.eps_move
+            or self._wheels_moved(r.forward)
+            or self._wheels_moved(r.reverse)
+        )
 
     def value(self, r: Experienced) -> float:
         """``d_rev(s0, s2)``; ``inf`` for a weak hold when ``strong`` (§3.6)."""
         v = self.d_rev(r.s0, r.s2)
-        if (
-            self.strong
-            and v <= self.eps_rev
-            and self.d_move(r.s0, r.s1) <= self.eps_move
-            and self.d_move(r.s1, r.s2) <= self.eps_move
-        ):
+        if self.strong and v <= self.eps_rev and not self.moved(r):
             return math.inf
         return v
 

@@ -2,7 +2,10 @@
 
 A memory holds experiences ``(point, value)`` in insertion order and answers three queries
 about a query point ``q``, each as a list of hits ``(distance, index, value)`` sorted by
-distance, ties broken by insertion order (``index``, the earlier first):
+distance, ties broken by insertion order, the more recent first (``index`` descending: in
+a changing world — a jam — the newest of equally similar experiences is the likeliest to
+hold again; with exact repeats of a reading, common when the sensors see nothing, the oldest
+first would never let new experience in):
 
 - :meth:`~LinearMemory.within` — every experience with ``d(q, point) <= radius``;
 - :meth:`~LinearMemory.nearest` — the first ``k`` of those;
@@ -22,8 +25,8 @@ again by the same code as the scan, so the two cannot disagree by rounding.
 ...     for i, p in enumerate([(0, 0), (3, 4), (0, 0), (6, 8)]):
 ...         _ = mem.add(p, f"v{i}")
 ...     print(mem.nearest((0, 0), 3), mem.within((3, 4), 5.0)[-1], mem.recent((0, 0), 1, 5.0))
-[(0.0, 0, 'v0'), (0.0, 2, 'v2'), (5.0, 1, 'v1')] (5.0, 3, 'v3') [(0.0, 2, 'v2')]
-[(0.0, 0, 'v0'), (0.0, 2, 'v2'), (5.0, 1, 'v1')] (5.0, 3, 'v3') [(0.0, 2, 'v2')]
+[(0.0, 2, 'v2'), (0.0, 0, 'v0'), (5.0, 1, 'v1')] (5.0, 0, 'v0') [(0.0, 2, 'v2')]
+[(0.0, 2, 'v2'), (0.0, 0, 'v0'), (5.0, 1, 'v1')] (5.0, 0, 'v0') [(0.0, 2, 'v2')]
 """
 
 from __future__ import annotations
@@ -130,10 +133,10 @@ class _Base(Generic[V]):
             self.add(point, value)
 
     def _hits(self, d: np.ndarray, idx: np.ndarray) -> list[Hit]:
-        """Hits for insertion indices ``idx`` at distances ``d``, sorted by (distance, index)."""
-        order = np.lexsort((idx, d))
+        """Hits for insertion indices ``idx`` at distances ``d``: nearest first, ties newest first."""
+        order = np.lexsort((-idx, d))
         values = self._values
-        return [(float(d[o]), int(idx[o]), values[idx[o]]) for o in order]
+        return [(dd, i, values[i]) for dd, i in zip(d[order].tolist(), idx[order].tolist())]
 
     def add(self, point: Sequence[float], value: V) -> int:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -176,12 +179,12 @@ class LinearMemory(_Base[V]):
         return d[idx], idx
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
-        """Every experience at distance ``<= radius``, by (distance, index)."""
+        """Every experience at distance ``<= radius``, nearest first, ties newest first."""
         d, idx = self._scan(point, radius)
         return self._hits(d, idx)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` nearest experiences at distance ``<= radius``, by (distance, index)."""
+        """The ``k`` nearest experiences at distance ``<= radius``, nearest first, ties newest first."""
         k = _k(k)
         d, idx = self._scan(point, radius)
         if len(d) > k:
@@ -191,7 +194,7 @@ class LinearMemory(_Base[V]):
         return self._hits(d, idx)[:k]
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` most recent experiences at distance ``<= radius``, by (distance, index)."""
+        """The ``k`` most recent experiences at distance ``<= radius``, nearest first, ties newest first."""
         k = _k(k)
         d, idx = self._scan(point, radius)
         return self._hits(d[-k:], idx[-k:])
@@ -201,18 +204,21 @@ class IndexedMemory(_Base[V]):
     """The same queries as :class:`LinearMemory`, answered through k-d trees.
 
     The distinct points are numbered in order of first appearance; each keeps the insertion
-    indices of its experiences. A large tree covers the oldest distinct points, a small tree
-    the next ones, and a linear buffer of fewer than ``buffer`` points the newest. When the
-    buffer fills, the small tree is rebuilt over itself and the buffer; when the small tree
-    would outgrow a quarter of the large one, the large tree is rebuilt over everything. Each
-    point is thus rebuilt O(log n) times into the large tree, and a query visits at most two
-    trees and the buffer.
+    indices of its experiences, so repeated readings cost no index work. A large tree covers
+    the oldest distinct points, a small tree the next ones, and a linear buffer of fewer than
+    ``buffer`` points the newest (a memory with fewer distinct points is a plain scan). When
+    the buffer fills, the small tree is rebuilt over itself and the buffer; when the small
+    tree would outgrow a quarter of the large one, the large tree is rebuilt over everything.
+    Each point is thus rebuilt into the large tree O(log n) times, and a query visits at most
+    two trees and the buffer. The trees only propose candidates: distances are recomputed by
+    the scan's own formula and ties (same distance) are resolved by insertion index after
+    asking the trees for every point at the tie distance.
 
     >>> mem = IndexedMemory(buffer=4)
     >>> for i in range(100):
     ...     _ = mem.add((i % 10, i // 10), i)
     >>> mem.nearest((4, 4.5), k=3), len(mem.within((0, 0), 1.0))
-    ([(0.5, 44, 44), (0.5, 54, 54), (1.118033988749895, 43, 43)], 3)
+    ([(0.5, 54, 54), (0.5, 44, 44), (1.118033988749895, 55, 55)], 3)
     """
 
     def __init__(
@@ -220,13 +226,14 @@ class IndexedMemory(_Base[V]):
         metric: str = "euclidean",
         components: Sequence[int] | None = None,
         *,
-        buffer: int = 256,
+        buffer: int = 2048,
     ):
         super().__init__(metric, components)
         self._buffer = _k(buffer)
         self._uid: dict[tuple[float, ...], int] = {}  # distinct point -> its number
         self._upts = np.empty((0, 0))  # distinct points, by number
         self._members: list[list[int]] = []  # insertion indices of each distinct point
+        self._counts = np.empty(0, dtype=np.intp)  # len(_members[u])
         self._where = np.empty(0, dtype=np.intp)  # distinct point of each insertion index
         self._big = None  # (tree, first number, end)
         self._small = None
@@ -242,10 +249,13 @@ class IndexedMemory(_Base[V]):
         if uid is None:
             uid = len(self._members)
             if uid == len(self._upts):
-                grown = np.empty((max(16, 2 * uid), len(q)))
+                cap = max(16, 2 * uid)
+                grown = np.empty((cap, len(q)))
+                counts = np.zeros(cap, dtype=np.intp)
                 if uid:
                     grown[:uid] = self._upts[:uid]
-                self._upts = grown
+                    counts[:uid] = self._counts[:uid]
+                self._upts, self._counts = grown, counts
             self._upts[uid] = q
             self._uid[q] = uid
             self._members.append([n])
@@ -253,6 +263,7 @@ class IndexedMemory(_Base[V]):
                 self._rebuild()
         else:
             self._members[uid].append(n)
+        self._counts[uid] += 1
         if n == len(self._where):
             grown_w = np.empty(max(16, 2 * n), dtype=np.intp)
             grown_w[:n] = self._where[:n]
@@ -281,10 +292,16 @@ class IndexedMemory(_Base[V]):
 
     # -- queries -------------------------------------------------------------------------
 
-    def _ball(self, q: tuple[float, ...], radius: float) -> np.ndarray:
+    def _exact(self, q, uids: np.ndarray, radius: float):
+        """``uids`` with their exact distances, kept within ``radius``."""
+        d = _distances(self._upts[uids], q, self._p)
+        keep = d <= radius
+        return uids[keep], d[keep]
+
+    def _ball(self, q, radius: float) -> np.ndarray:
         """Distinct points that may lie within ``radius`` (a superset), as numbers."""
         nu = len(self._members)
-        if math.isinf(radius):
+        if math.isinf(radius) or not self._indexed:
             return np.arange(nu)
         parts = [np.arange(self._indexed, nu)]
         r = _slack(radius)
@@ -294,85 +311,106 @@ class IndexedMemory(_Base[V]):
                 parts.append(np.asarray(found, dtype=np.intp) + start)
         return np.concatenate(parts)
 
-    def _expand(self, q, uids: np.ndarray, radius: float, per_point: int | None):
-        """Exact distances of ``uids``, kept within ``radius``, expanded to their experiences.
-
-        ``per_point`` keeps only each distinct point's first experiences (enough for
-        :meth:`nearest`).
-        """
-        if len(uids) == 0:
-            return np.empty(0), np.empty(0, dtype=np.intp)
-        d = _distances(self._upts[uids], q, self._p)
-        keep = d <= radius
-        uids, d = uids[keep], d[keep]
-        members = self._members
-        if per_point is None:
-            lists = [members[u] for u in uids]
-        else:
-            lists = [members[u][:per_point] for u in uids]
-        counts = np.fromiter((len(m) for m in lists), dtype=np.intp, count=len(lists))
+    def _collect(self, uids: np.ndarray, d: np.ndarray, per_point: int | None, k: int | None):
+        """Hits of the experiences of ``uids`` (at distances ``d``), sorted, the first ``k``."""
+        members, values = self._members, self._values
+        if len(uids) <= 64:
+            pairs = []
+            for u, du in zip(uids.tolist(), d.tolist()):
+                m = members[u] if per_point is None else members[u][-per_point:]
+                pairs.extend((du, -i) for i in m)
+            pairs.sort()
+            if k is not None:
+                pairs = pairs[:k]
+            return [(du, -i, values[-i]) for du, i in pairs]
+        lists = [members[u] if per_point is None else members[u][-per_point:] for u in uids]
+        counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
         idx = np.fromiter(
             (i for m in lists for i in m), dtype=np.intp, count=int(counts.sum())
         )
-        return np.repeat(d, counts), idx
+        hits = self._hits(np.repeat(d, counts), idx)
+        return hits if k is None else hits[:k]
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
-        """Every experience at distance ``<= radius``, by (distance, index)."""
+        """Every experience at distance ``<= radius``, nearest first, ties newest first.
+
+        When the candidates hold many of the experiences (a wide radius), a scan of every
+        experience is cheaper than expanding the candidates: the answer is the same.
+        """
         radius = _radius(radius)
-        if not self._values:
+        n = len(self._values)
+        if not n:
             return []
         q = self._project(point)
-        d, idx = self._expand(q, self._ball(q, radius), radius, None)
-        return self._hits(d, idx)
+        uids, d = self._exact(q, self._ball(q, radius), radius)
+        if len(uids) > 64 and 8 * int(self._counts[uids].sum()) > n:
+            d = _distances(self._upts[self._where[:n]], q, self._p)
+            idx = np.flatnonzero(d <= radius)
+            return self._hits(d[idx], idx)
+        return self._collect(uids, d, None, None)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` nearest experiences at distance ``<= radius``, by (distance, index)."""
+        """The ``k`` nearest experiences at distance ``<= radius``, nearest first, ties newest first."""
         k = _k(k)
         radius = _radius(radius)
         if not self._values:
             return []
         q = self._project(point)
         nu = len(self._members)
-        # Candidates: the k + 1 nearest distinct points of each tree, and the whole buffer.
-        parts = [np.arange(self._indexed, nu)]
+        # Candidates: the whole buffer, and the k + 1 nearest distinct points of each tree.
+        d = _distances(self._upts[self._indexed : nu], q, self._p)
+        keep = np.flatnonzero(d <= radius)
+        uids, d = keep + self._indexed, d[keep]
         open_trees = []  # trees whose unseen points may still lie within the bound
-        ub = _slack(radius)
-        for tree, start, end in self._trees():
-            kq = min(k + 1, end - start)
-            dd, ii = tree.query(q, k=kq, p=self._p, distance_upper_bound=ub)
-            dd, ii = np.atleast_1d(dd), np.atleast_1d(ii)
-            found = ii < (end - start)
-            parts.append(ii[found].astype(np.intp) + start)
-            if found.sum() == kq and kq < end - start:
-                open_trees.append((tree, start, float(dd[found][-1])))
-        uids = np.concatenate(parts)
-        d = _distances(self._upts[uids], q, self._p)
-        keep = d <= radius
-        uids, d = uids[keep], d[keep]
-        # The distance of the k-th experience among the candidates bounds the answer.
-        order = np.argsort(d, kind="stable")
-        counts = np.fromiter(
-            (len(self._members[u]) for u in uids[order]), dtype=np.intp, count=len(order)
-        )
-        cum = np.cumsum(counts)
-        reach = np.searchsorted(cum, k)
-        bound = float(d[order[reach]]) if reach < len(order) else radius
-        # A tree whose k + 1-th point is not clearly beyond the bound may hide ties: ask it.
-        extra = [uids]
+        if self._indexed:
+            ub = _slack(radius)
+            parts = [uids]
+            for tree, start, end in self._trees():
+                size = end - start
+                kq = min(k + 1, size)
+                dd, ii = tree.query(q, k=kq, p=self._p, distance_upper_bound=ub)
+                dd, ii = np.atleast_1d(dd), np.atleast_1d(ii)
+                found = ii < size
+                nfound = int(found.sum())
+                parts.append(ii[found] + start)
+                if nfound == kq and kq < size:
+                    open_trees.append((tree, start, float(dd[nfound - 1])))
+            tree_uids, tree_d = self._exact(q, np.concatenate(parts[1:]), radius)
+            uids, d = np.concatenate((uids, tree_uids)), np.concatenate((d, tree_d))
+        if not len(uids):
+            if not open_trees:
+                return []
+            bound = radius
+        else:
+            # The distance of the k-th experience among the candidates bounds the answer; the
+            # k nearest distinct candidates hold at least k experiences.
+            if len(uids) > k:
+                near = np.argpartition(d, k - 1)[:k]
+            else:
+                near = np.arange(len(uids))
+            counts = self._counts[uids[near]]
+            if counts.sum() < k:
+                bound = radius
+            else:
+                order = near[np.argsort(d[near], kind="stable")]
+                reach = int(np.searchsorted(np.cumsum(self._counts[uids[order]]), k))
+                bound = float(d[order[reach]])
+        # A tree whose (k + 1)-th point is not clearly beyond the bound may hide ties: ask it.
+        extra = [uids[d <= bound]]
         for tree, start, last in open_trees:
             if last <= _slack(bound):
                 found = tree.query_ball_point(q, _slack(bound), p=self._p)
                 if found:
                     extra.append(np.asarray(found, dtype=np.intp) + start)
         if len(extra) > 1:
-            uids = np.unique(np.concatenate(extra))
+            uids, d = self._exact(q, np.unique(np.concatenate(extra)), bound)
         else:
-            uids = uids[d <= bound]
-        d, idx = self._expand(q, uids, bound, k)
-        return self._hits(d, idx)[:k]
+            keep = d <= bound
+            uids, d = uids[keep], d[keep]
+        return self._collect(uids, d, k, k)
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` most recent experiences at distance ``<= radius``, by (distance, index).
+        """The ``k`` most recent experiences at distance ``<= radius``, nearest first, ties newest first.
 
         Scans backward from the newest experience in growing chunks until ``k`` are found.
         """
@@ -384,15 +422,14 @@ class IndexedMemory(_Base[V]):
         q = self._project(point)
         found_d: list[np.ndarray] = []
         found_i: list[np.ndarray] = []
-        total, end, chunk = 0, n, 64
+        total, end, chunk = 0, n, 4 * k + 60
         while end > 0 and total < k:
             start = max(0, end - chunk)
-            idx = np.arange(start, end)
             d = _distances(self._upts[self._where[start:end]], q, self._p)
-            keep = d <= radius
-            found_d.append(d[keep])
-            found_i.append(idx[keep])
-            total += int(keep.sum())
+            idx = np.flatnonzero(d <= radius)
+            found_d.append(d[idx])
+            found_i.append(idx + start)
+            total += len(idx)
             end, chunk = start, chunk * 2
         d = np.concatenate(found_d)
         idx = np.concatenate(found_i)

@@ -66,7 +66,12 @@ class PredictorParams:
       prediction would compare with is not known before the action is made, so a finite
       ``eps_dest`` cannot be applied (the thesis uses ``inf`` throughout, §4.6.1).
     - ``d_move``, ``eps_move``: the strong-holding test of §3.6 (IRR-strong); ``None`` means
-      the same as ``d_rev`` / ``eps_rev``, the thesis' suggestion.
+      the same as ``d_rev`` / ``eps_rev``, the thesis' suggestion. Something moved when the
+      sensors did (``d_move(s0, s1) > eps_move`` or ``d_move(s1, s2) > eps_move``) or, with
+      ``move_fraction``, when the wheels did: either action achieved at least that fraction of
+      its commanded travel. The wheel encoders are an internal sensor in §3.6's sense; without
+      them every reversibility in free space, where the proximity sensors read nothing before
+      and after, would count as a jam. ``None`` keeps the sensors-only test.
     - ``components``: the state components every metric and the regions look at; ``(0, 1)``
       (front, rear) in 1D, ``None`` (all four) in 2D.
     - ``alpha``: RL's learning rate, ``0 < alpha <= 1``.
@@ -74,7 +79,7 @@ class PredictorParams:
       ``[0, sensor_max]`` per component.
     - ``select``, ``k``: ``"nearest"`` (the ``k`` nearest), ``"within"`` (all within
       ``eps_orig``) or ``"count"`` (up to ``k`` of them: the ``k`` most recent); ties in
-      distance go to the earlier experience.
+      distance go to the more recent experience.
     - ``cluster``, ``cluster_gap``: keep only the largest cluster of the selected values
       (values split where neighbours differ by more than the gap; ``None`` = ``eps_rev`` for
       reversibility values, 1 reward unit for rewards).
@@ -95,6 +100,7 @@ class PredictorParams:
     eps_rev: float = 100.0
     eps_dest: float = math.inf
     eps_move: float | None = None
+    move_fraction: float | None = 0.5
     alpha: float = 0.1
     regions: int = 6
     sensor_max: float = 1023.0
@@ -134,6 +140,14 @@ class PredictorParams:
             )
         if self.eps_move is not None:
             set_(self, "eps_move", _threshold("eps_move", self.eps_move))
+        if self.move_fraction is not None:
+            try:
+                frac = float(self.move_fraction)
+            except (TypeError, ValueError):
+                frac = math.nan
+            if not 0 < frac <= 1:
+                raise ValueError(f"move_fraction must be in (0, 1] or None, got {self.move_fraction!r}")
+            set_(self, "move_fraction", frac)
         if self.cluster_gap is not None:
             set_(self, "cluster_gap", _threshold("cluster_gap", self.cluster_gap))
         if not isinstance(self.cluster, bool):
