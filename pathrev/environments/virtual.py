@@ -230,8 +230,10 @@ class VirtualKhepera:
         except ProtocolError as exc:
             return (protocol.UNKNOWN if str(exc).startswith("unknown") else protocol.BAD_ARGUMENTS), False
         handler = getattr(self, f"_cmd_{letter}", None)
+        if handler is None:
+            return protocol.UNKNOWN, False
         try:
-            reply = handler(*args) if handler else protocol.encode_reply(letter)
+            reply = handler(*args)
         except ValueError:
             return protocol.BAD_ARGUMENTS, False
         if isinstance(reply, tuple):  # (reply, reboot after it)

@@ -153,7 +153,11 @@ def test_driver_commands(virtual):
         assert d.command("H") == (5, -5)
         assert len(d.command("N")) == 8 and len(d.command("O")) == 8
         d.configure("J", 10, 32, 10, 32)
-        assert d.settings == {"J": (10, 32, 10, 32)}
+        d.configure("A", 3000, 700, 90)
+        d.configure("F", 2500, 10, 3000)
+        assert d.settings == {"J": (10, 32, 10, 32), "A": (3000, 700, 90), "F": (2500, 10, 3000)}
+        assert d.command("D", 10, -10) == () and d.command("E") == (10, -10)
+        assert d.command("L", 0, 2) == ()
         assert d.events == []
     finally:
         d.close()
@@ -386,3 +390,27 @@ def test_khepera_constructor_checks(virtual):
             Khepera(d, tolerance=-1)
     finally:
         d.close()
+
+
+def test_virtual_home_on_a_robot_without_it(robot):
+    """home('virtual') on a robot that refuses Y says it needs a virtual Khepera."""
+    k, vk = robot()
+    vk._cmd_Y = None  # as a real Khepera: no such command
+    with pytest.raises(ProtocolError, match="needs a virtual Khepera"):
+        k.home("virtual")
+
+
+def test_prompt_without_a_terminal(robot, monkeypatch):
+    """home('prompt') with stdin closed is a UsageError, not a silent HOME."""
+    import io
+    import sys
+
+    from pathrev.errors import UsageError
+
+    k, _ = robot(home="prompt")
+    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
+    with pytest.raises(UsageError, match="stdin is closed"):
+        k.home()
+    monkeypatch.setattr(sys, "stdin", io.StringIO("\n"))
+    k.home()
+    assert k.odometry() == Pose(0, 0, 0)

@@ -40,7 +40,7 @@ from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera.driver import Driver, FaultEvent
 from pathrev.environments.khepera.protocol import VIRTUAL_HOME
 from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
-from pathrev.errors import ProtocolError, RobotRebooted
+from pathrev.errors import ProtocolError, RobotRebooted, UsageError
 from pathrev.theory.actions import Action
 
 #: Position error (pulses, either wheel) above which a move counts as a collision.
@@ -279,7 +279,16 @@ class Khepera(Environment):
             self.drift.append(self._pose)
             self.driver.report("drift", "home", f"odometry at HOME was {self._pose.as_list()}")
         else:
-            self.driver.command(VIRTUAL_HOME)
+            try:
+                self.driver.command(VIRTUAL_HOME)
+            except RobotRebooted:
+                raise
+            except ProtocolError as exc:
+                raise ProtocolError(
+                    f"home mode 'virtual' needs a virtual Khepera (pathrev khepera-sim); the robot "
+                    f"on {self.driver.port} does not take the {VIRTUAL_HOME} command",
+                    raw=exc.raw,
+                ) from None
         for attempt in range(self.reboot_retries + 1):
             try:
                 self._set_counters((COUNTER_ORIGIN, COUNTER_ORIGIN))
@@ -302,5 +311,10 @@ class Khepera(Environment):
 
 
 def _ask_operator(message: str) -> None:
+    """Print ``message`` on stderr and wait for Enter on stdin (no terminal: a UsageError)."""
     print(message, end="", file=sys.stderr, flush=True)
-    sys.stdin.readline()
+    if not sys.stdin.readline():
+        raise UsageError(
+            "home mode 'prompt' needs an operator at the terminal, but stdin is closed "
+            "(use home mode 'auto', or 'virtual' with a virtual Khepera)"
+        )
