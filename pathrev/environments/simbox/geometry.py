@@ -29,13 +29,28 @@ INF = math.inf
 
 def polygon_area(polygon: Sequence[Point]) -> float:
     """The area of a polygon (shoelace formula), positive whatever the winding."""
+    return abs(signed_area(polygon))
+
+
+def signed_area(polygon: Sequence[Point]) -> float:
+    """The shoelace area, positive for a counter-clockwise polygon.
+
+    >>> signed_area(((0, 0), (1, 0), (0, 1))), signed_area(((0, 0), (0, 1), (1, 0)))
+    (0.5, -0.5)
+    """
     n = len(polygon)
     twice = 0.0
     for i in range(n):
         x0, y0 = polygon[i]
         x1, y1 = polygon[(i + 1) % n]
         twice += x0 * y1 - x1 * y0
-    return abs(twice) / 2
+    return twice / 2
+
+
+def oriented(polygon: Sequence[Point], counter_clockwise: bool = True) -> Polygon:
+    """The polygon's points in counter-clockwise (or clockwise) order."""
+    pts = tuple(tuple(p) for p in polygon)
+    return pts if (signed_area(pts) > 0) == counter_clockwise else pts[::-1]
 
 
 def edges(polygon: Sequence[Point]) -> list[tuple[Point, Point]]:
@@ -273,3 +288,66 @@ class StaticIndex:
         if 0 <= i < self.nx and 0 <= j < self.ny:
             return self._cells[j * self.nx + i]
         return self._outside
+
+
+def sweep_circle(px: float, py: float, vx: float, vy: float, cx: float, cy: float, r: float) -> float:
+    """First ``t`` in [0, 1] at which the point ``p + t v`` is within ``r`` of ``c``; ``inf`` if none.
+
+    A point already within ``r`` gives 0 when it moves closer, ``inf`` when it moves away.
+
+    >>> sweep_circle(0, 0, 10, 0, 8, 0, 3)
+    0.5
+    """
+    wx, wy = px - cx, py - cy
+    a = vx * vx + vy * vy
+    b = wx * vx + wy * vy
+    c = wx * wx + wy * wy - r * r
+    if c <= 0.0:
+        return 0.0 if b < 0.0 else INF
+    if b >= 0.0 or a == 0.0:
+        return INF
+    disc = b * b - a * c
+    if disc < 0.0:
+        return INF
+    t = (-b - math.sqrt(disc)) / a
+    return t if t <= 1.0 else INF
+
+
+def sweep_segment(px: float, py: float, vx: float, vy: float, seg: Segment, r: float) -> float:
+    """First ``t`` in [0, 1] at which a disc of radius ``r`` centred at ``p + t v`` touches the
+    segment; ``inf`` if it never does. A disc already touching gives 0 when it moves closer.
+
+    The disc touches the segment when its centre enters the capsule around it: the two flat
+    sides at distance ``r``, or the round caps at the ends.
+
+    >>> sweep_segment(0, 0, 10, 0, make_segment(8, -5, 8, 5), 3)
+    0.5
+    >>> round(sweep_segment(0, 0, 10, 0, make_segment(8, 2, 8, 9), 3), 4)  # the cap at (8, 2)
+    0.5764
+    """
+    ax, ay, ex, ey, inv = seg
+    wx, wy = px - ax, py - ay
+    # Signed distance of p to the line, positive on p's side.
+    k = math.sqrt(inv)
+    nx, ny = -ey * k, ex * k
+    sd = wx * nx + wy * ny
+    if sd < 0.0:
+        nx, ny, sd = -nx, -ny, -sd
+    vn = vx * nx + vy * ny
+    s0 = (wx * ex + wy * ey) * inv
+    if sd <= r and 0.0 <= s0 <= 1.0:  # already touching the flat side
+        return 0.0 if vn < 0.0 else INF
+    best = INF
+    if vn < 0.0:
+        t = (sd - r) / -vn
+        if 0.0 <= t <= 1.0:
+            s = ((wx + t * vx) * ex + (wy + t * vy) * ey) * inv
+            if 0.0 <= s <= 1.0:
+                return t
+    t = sweep_circle(px, py, vx, vy, ax, ay, r)
+    if t < best:
+        best = t
+    t = sweep_circle(px, py, vx, vy, ax + ex, ay + ey, r)
+    if t < best:
+        best = t
+    return best

@@ -149,8 +149,10 @@ class SensorArray:
         self.reach = float(reach)
         self._lim2 = (self.body + self.reach) ** 2
         self._spread = -math.sin(math.radians(half_angle_deg)) - 1e-9
+        # Per sensor: origin, axis, rays, and the outermost rays (right, left) for culling.
         self._sensors = tuple(
-            (body * sc, body * ss, sc, ss, tuple(dirs)) for sc, ss, dirs in self.rays
+            (body * sc, body * ss, sc, ss, tuple(dirs), dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1])
+            for sc, ss, dirs in self.rays
         )
         self._none = [INF] * len(self.rays)
 
@@ -161,8 +163,14 @@ class SensorArray:
         heading: float,
         segments: Sequence[Segment],
         circles: Sequence[tuple[float, float, float]] = (),
+        one_sided: bool = False,
     ) -> list[float]:
-        """Per sensor, the distance from the sensor to the nearest surface along its rays."""
+        """Per sensor, the distance from the sensor to the nearest surface along its rays.
+
+        ``one_sided``: the segments are edges of closed polygons oriented with the free side
+        on their left (as :meth:`WorldSpec.segments` gives them); an edge the robot is right
+        of faces away and is hidden behind another edge of its polygon, so it is skipped.
+        """
         lim2 = self._lim2
         ch, sh = math.cos(heading), math.sin(heading)
         keep = []
@@ -179,6 +187,8 @@ class SensorArray:
             k = math.sqrt(inv)
             if qy * px - qx * py > 0.0:  # the robot is left of a→b: the line lies to its right
                 nx, ny = qy * k, -qx * k
+            elif one_sided:
+                continue
             else:
                 nx, ny = -qy * k, qx * k
             keep.append((px, py, qx, qy, inv, nx, ny, nx * px + ny * py))
@@ -192,13 +202,36 @@ class SensorArray:
             return list(self._none)
         spread = self._spread
         out = []
-        for ox, oy, sx, sy, dirs in self._sensors:
+        for ox, oy, sx, sy, dirs, rx, ry, lx, ly in self._sensors:
             best = INF
             for px, py, qx, qy, inv, nx, ny, c in keep:
                 if sx * nx + sy * ny <= spread:
                     continue
                 p = c - nx * ox - ny * oy
                 if p > reach or p >= best or p < 0.0:
+                    continue
+                # Both ends beyond the same outermost ray: the segment is outside the cone.
+                ax_, ay_ = px - ox, py - oy
+                bx_, by_ = ax_ + qx, ay_ + qy
+                if (lx * ay_ - ly * ax_ > 0.0 and lx * by_ - ly * bx_ > 0.0) or (
+                    rx * ay_ - ry * ax_ < 0.0 and rx * by_ - ry * bx_ < 0.0
+                ):
+                    continue
+                # The ray most square to the line meets it first; if it meets the segment
+                # too, no other ray can meet the segment nearer.
+                bu = bx = by = 0.0
+                for ux, uy in dirs:
+                    un = ux * nx + uy * ny
+                    if un > bu:
+                        bu, bx, by = un, ux, uy
+                if bu <= 1e-12:
+                    continue
+                t = p / bu
+                if t >= best or t > reach + 1e-9:
+                    continue
+                s = ((ox + t * bx - px) * qx + (oy + t * by - py) * qy) * inv
+                if 0.0 <= s <= 1.0:
+                    best = t
                     continue
                 for ux, uy in dirs:
                     un = ux * nx + uy * ny

@@ -53,6 +53,11 @@ _TABLE_MASK = (1 << _TABLE_BITS) - 1
 _BISECT = 12
 #: Penetration tolerance, mm: a body closer than ``radius - _EPS`` to a surface touches it.
 _EPS = 1e-6
+#: How far short of a contact a swept move stops, mm.
+_BACKOFF = 1e-6
+#: The largest turn of one chord of an arc, radians (a sagitta of 0.15 mm on a 24 mm step).
+_CHORD_TURN = 0.05
+INF = math.inf
 _PI = math.pi
 _TWO_PI = 2 * math.pi
 
@@ -170,7 +175,7 @@ class SimBox(Environment):
         if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
             values = self._baselines
         else:
-            dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles)
+            dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
             values = []
             rng_ = self._range + 1e-9
             resp = self._response
@@ -241,7 +246,7 @@ class SimBox(Environment):
             if obj.shape == "circle":
                 circles.append((x, y, obj.radius))
             else:
-                segs.extend(geometry.polygon_segments(obj.polygon(x, y)))
+                segs.extend(geometry.polygon_segments(geometry.oriented(obj.polygon(x, y), counter_clockwise=False)))
         self._obj_circles = tuple(circles)
         self._obj_segs = tuple(segs)
 
@@ -306,7 +311,76 @@ class SimBox(Environment):
     def _move(self, dl: float, dr: float) -> tuple[float, str | None, bool]:
         """Move the true pose by wheel travel ``dl``, ``dr`` (mm) with collisions.
 
-        Returns ``(fraction travelled, contact, encoders full)``.
+        Returns ``(fraction travelled, contact, encoders full)``. The arc is followed as
+        chords turning at most :data:`_CHORD_TURN` each (the arc's own end pose is exact, the
+        path within a fraction of a millimetre of the arc's), and each chord is swept exactly
+        against the nearby walls and objects: the first contact is found in closed form, not
+        searched. Pushing objects goes through :meth:`_move_substeps`.
+        """
+        x, y, h = self._x, self._y, self._h
+        ds = (dl + dr) / 2
+        dth = (dr - dl) / WHEEL_BASE_MM
+        reach = abs(ds)
+        if reach == 0.0:  # a disc turning in place touches nothing new
+            self._h = h + dth
+            return 1.0, None, True
+        radius = self._radius
+        clear, segs = self._index.lookup(x, y)
+        objs = [
+            i
+            for i, o in enumerate(self._objects)
+            if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius <= reach + 1.0
+        ]
+        if clear - radius > reach + 1e-6 and not objs:
+            self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
+            return 1.0, None, True
+        if objs and self._collision == "push":
+            return self._move_substeps(dl, dr)
+        if reach + radius > self._index.reach:
+            segs = self._segments
+        lim = radius + reach + 1e-3
+        near = [("wall", sg) for sg in segs if geometry.segment_distance(sg, x, y) <= lim]
+        for i in objs:
+            obj = self._objects[i]
+            ox, oy = self._obj_pos[i]
+            if obj.shape == "circle":
+                near.append((("object", i), (ox, oy, radius + obj.radius)))
+            else:
+                near.extend((("object", i), sg) for sg in geometry.polygon_segments(obj.polygon(ox, oy)))
+        end = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
+        k = 1 if -_CHORD_TURN <= dth <= _CHORD_TURN else math.ceil(abs(dth) / _CHORD_TURN)
+        px, py = x, y
+        sweep_segment, sweep_circle = geometry.sweep_segment, geometry.sweep_circle
+        for j in range(k):
+            qx, qy, _ = end if j == k - 1 else geometry.arc(x, y, h, dl * (j + 1) / k, dr * (j + 1) / k, WHEEL_BASE_MM)
+            vx, vy = qx - px, qy - py
+            tmin, what = INF, None
+            for kind, shape in near:
+                if kind == "wall" or len(shape) == 5:
+                    t = sweep_segment(px, py, vx, vy, shape, radius)
+                else:
+                    t = sweep_circle(px, py, vx, vy, *shape)
+                if t < tmin:
+                    tmin, what = t, (kind, shape)
+            if tmin <= 1.0:
+                length = math.hypot(vx, vy)
+                tc = max(0.0, tmin - _BACKOFF / length) if length > 0.0 else 0.0
+                frac = (j + tc) / k
+                cx, cy, ch = px + tc * vx, py + tc * vy, h + frac * dth
+                kind, shape = what
+                hit = ("wall", shape) if kind == "wall" else kind
+                cx, cy = self._slide_along(cx, cy, ch, ds, (1 - frac) * reach, hit, segs, objs)
+                self._x, self._y, self._h = cx, cy, ch
+                return frac, hit[0], self._collision == "slip"
+            px, py = qx, qy
+        self._x, self._y, self._h = end
+        return 1.0, None, True
+
+    def _move_substeps(self, dl: float, dr: float) -> tuple[float, str | None, bool]:
+        """:meth:`_move` by sub-steps of ``substep_mm`` along the exact arc, a contact located by
+        bisection; objects in the way are pushed out of the body at each sub-step (``push``).
+
+        The reference the swept :meth:`_move` is tested against, and the way pushes are done.
         """
         x, y, h = self._x, self._y, self._h
         ds = (dl + dr) / 2

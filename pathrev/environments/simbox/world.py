@@ -151,10 +151,11 @@ class WorldSpec:
         _check(self)
 
     def segments(self) -> list[geometry.Segment]:
-        """The static walls: the arena's edges and every obstacle's."""
-        out = geometry.polygon_segments(self.arena)
+        """The static walls: the arena's edges and every obstacle's, each oriented with the
+        free side on its left (the arena counter-clockwise, obstacles clockwise)."""
+        out = geometry.polygon_segments(geometry.oriented(self.arena, counter_clockwise=True))
         for poly in self.obstacles:
-            out += geometry.polygon_segments(poly)
+            out += geometry.polygon_segments(geometry.oriented(poly, counter_clockwise=False))
         return out
 
     def clearance(self, x: float, y: float) -> float:

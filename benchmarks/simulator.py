@@ -1,0 +1,178 @@
+"""How fast the simulated box runs: actions per second, each an act followed by a read.
+
+Two worlds: the thesis' box (the embedded default) and the same box with a dozen extra wall
+segments (three square posts). Random 2D actions (a5..a8) drive the robot; each action is
+``act`` then ``read`` of the 8 sensors. The same actions then drive a differential-drive
+robot in an equivalent box in ir-sim (``pip install ir-sim``; a benchmark-only dependency),
+set up as closely as it allows: a disc of the Khepera's radius, 8 ``lidar2d`` sensors of 5
+beams over the same cone, mounted by offsets at the Khepera's sensor angles, headless, and
+speed and acceleration limits raised so that one action is one step. Both run in this
+process, one after the other, on one core.
+
+Prints one JSON line last: ``actions_per_s`` and ``ratio_vs_irsim`` (each the lower of the
+two worlds), plus the details. If ir-sim cannot be set up, ``ratio_vs_irsim`` is ``null``
+and ``irsim_error`` says why.
+
+    python benchmarks/simulator.py [--actions N] [--irsim-actions M] [--seed S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import random
+import sys
+import tempfile
+import time
+from dataclasses import replace
+
+from pathrev.environments.robot import MM_PER_PULSE, RADIUS_MM, SENSOR_ANGLES_DEG, WHEEL_BASE_MM
+from pathrev.environments.simbox import SimBox, WorldSpec
+from pathrev.scenarios import load
+from pathrev.theory.actions import ACTIONS, ACTIONS_2D, Action
+
+#: Three square posts, 40 mm wide: twelve extra wall segments inside the 500 x 350 mm box.
+POSTS = (
+    ((150, 110), (190, 110), (190, 150), (150, 150)),
+    ((310, 220), (350, 220), (350, 260), (310, 260)),
+    ((360, 70), (400, 70), (400, 110), (360, 110)),
+)
+#: One ir-sim step per action.
+STEP_TIME = 0.1
+
+
+def worlds() -> dict[str, WorldSpec]:
+    """The two benchmark worlds: the default box, and the box with the posts."""
+    box = load(None).world
+    return {"box": box, "box+12": replace(box, obstacles=POSTS)}
+
+
+def random_actions(n: int, seed: int) -> list[Action]:
+    """``n`` random 2D actions."""
+    rng = random.Random(seed)
+    return [ACTIONS[rng.choice(ACTIONS_2D)] for _ in range(n)]
+
+
+def time_simbox(world: WorldSpec, seq: list[Action], seed: int) -> dict:
+    """Actions per second of SimBox on ``seq`` (act + read each)."""
+    env = SimBox(world, seed=seed)
+    act, read = env.act, env.read
+    collisions = 0
+    start = time.process_time()
+    for a in seq:
+        collisions += act(a).collided
+        read()
+    elapsed = time.process_time() - start
+    return {"actions": len(seq), "seconds": elapsed, "actions_per_s": len(seq) / elapsed, "collisions": collisions}
+
+
+def irsim_yaml(world: WorldSpec, half_angle_deg: float, beams: int) -> str:
+    """An ir-sim world file (YAML, metres) equivalent to ``world``."""
+    m = 0.001
+
+    def pts(poly, close):
+        vs = [[round(x * m, 6), round(y * m, 6)] for x, y in poly]
+        return vs + [vs[0]] if close else vs
+
+    xs = [p[0] for p in world.arena]
+    ys = [p[1] for p in world.arena]
+    hx, hy, hdeg = world.home
+    sensors = []
+    for a in SENSOR_ANGLES_DEG:
+        phi = math.radians(a)
+        sensors.append(
+            {
+                "name": "lidar2d",
+                "range_min": 0.0,
+                "range_max": world.sensors.range_mm * m,
+                "angle_range": 2 * math.radians(half_angle_deg),
+                "number": beams,
+                "offset": [RADIUS_MM * m * math.cos(phi), RADIUS_MM * m * math.sin(phi), phi],
+            }
+        )
+    obstacles = [{"shape": {"name": "linestring", "vertices": pts(world.arena, True)}, "state": [0, 0, 0]}]
+    obstacles += [{"shape": {"name": "polygon", "vertices": pts(p, False)}, "state": [0, 0, 0]} for p in world.obstacles]
+    doc = {
+        "world": {"height": max(ys) * m, "width": max(xs) * m, "step_time": STEP_TIME, "collision_mode": "stop"},
+        "robot": [
+            {
+                "kinematics": {"name": "diff"},
+                "shape": {"name": "circle", "radius": RADIUS_MM * m},
+                "state": [hx * m, hy * m, math.radians(hdeg)],
+                "vel_max": [100.0, 1000.0],
+                "vel_min": [-100.0, -1000.0],
+                "acce": [1e6, 1e6],
+                "sensors": sensors,
+            }
+        ],
+        "obstacle": obstacles,
+    }
+    return json.dumps(doc)  # JSON is YAML
+
+
+def time_irsim(world: WorldSpec, seq: list[Action], half_angle_deg: float, beams: int = 5) -> dict:
+    """Steps per second of ir-sim on ``seq`` (step + read of the 8 lidars each)."""
+    import irsim
+    import numpy as np
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "box.yaml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(irsim_yaml(world, half_angle_deg, beams))
+        env = irsim.make(path, headless=True, log_level="ERROR")
+    robot = env.robot
+    lidars = [s for s in robot.sensors if s.sensor_type == "lidar2d"]
+    if len(lidars) != 8:
+        raise RuntimeError(f"ir-sim built {len(lidars)} lidar2d sensors, expected 8")
+    commands = {}
+    for a in set(seq):
+        ds = (a.left + a.right) / 2 * MM_PER_PULSE / 1000
+        dth = (a.right - a.left) * MM_PER_PULSE / WHEEL_BASE_MM
+        commands[a] = np.array([[ds / STEP_TIME], [dth / STEP_TIME]])
+    start = time.process_time()
+    for a in seq:
+        env.step(commands[a])
+        [s.range_data.copy() for s in lidars]
+    elapsed = time.process_time() - start
+    pose = env.get_robot_state().ravel().tolist()
+    env.end(0) if hasattr(env, "end") else None
+    return {"actions": len(seq), "seconds": elapsed, "actions_per_s": len(seq) / elapsed,
+            "final_pose_m": [round(v, 4) for v in pose[:3]]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--actions", type=int, default=40_000, help="actions per SimBox world")
+    parser.add_argument("--irsim-actions", type=int, default=1_000, help="actions per ir-sim world")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    seq = random_actions(args.actions, args.seed)
+    result: dict = {"benchmark": "simulator", "actions_kind": "random a5..a8, act + read (8 sensors)", "worlds": {}}
+    irsim_error = None
+    for name, world in worlds().items():
+        entry = {"segments": len(world.segments()), "simbox": time_simbox(world, seq, args.seed)}
+        if irsim_error is None:
+            try:
+                entry["irsim"] = time_irsim(world, seq[: args.irsim_actions], world.sensors.half_angle_deg)
+                entry["ratio_vs_irsim"] = entry["simbox"]["actions_per_s"] / entry["irsim"]["actions_per_s"]
+            except Exception as exc:  # any failure to set ir-sim up is reported, not hidden
+                irsim_error = f"{type(exc).__name__}: {exc}"
+        result["worlds"][name] = entry
+        print(f"{name}: SimBox {entry['simbox']['actions_per_s']:,.0f} actions/s"
+              + (f", ir-sim {entry['irsim']['actions_per_s']:,.0f} actions/s" if "irsim" in entry else ""),
+              file=sys.stderr)
+    ws = result["worlds"].values()
+    result["actions_per_s"] = round(min(w["simbox"]["actions_per_s"] for w in ws))
+    if irsim_error is None:
+        result["ratio_vs_irsim"] = round(min(w["ratio_vs_irsim"] for w in ws), 2)
+    else:
+        result["ratio_vs_irsim"] = None
+        result["irsim_error"] = irsim_error
+    print(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
