@@ -114,3 +114,41 @@ def test_bad_steps_exit_2_without_traceback(tmp_path):
                            "--out", str(tmp_path / "x")], capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--steps" in proc.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.fixture
+def virtual_khepera():
+    """A ``pathrev khepera-sim`` of the 1D scenario on a pty; yields its path, stops it afterwards."""
+    proc = subprocess.Popen([sys.executable, "-m", "pathrev", "khepera-sim", "--scenario", S1D, "--seed", "1",
+                             "--baud", "115200"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield proc.stdout.readline().strip()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+        proc.stdout.close()
+        proc.stderr.close()
+
+
+def test_run_on_a_port(tmp_path, virtual_khepera):
+    """--port drives a (virtual) Khepera through the serial protocol; the run is recorded alike."""
+    out = tmp_path / "k"
+    assert local("--scenario", S1D, "--port", virtual_khepera, "--baud", "115200", "--steps", "12",
+                 "--out", str(out), "--predictors", "IRR,RND") == 0
+    summary = json.loads((out / "summary.json").read_text())
+    header = json.loads((out / "events.jsonl").read_text().split("\n")[0])
+    assert summary["steps"] == 12 and header["environment"] == f"khepera:{virtual_khepera}"
+
+
+@pytest.mark.slow
+def test_resume_on_a_port_serves_the_prefix_from_the_recording(tmp_path, virtual_khepera):
+    """Resumed on a port, the recorded prefix is kept as it was and the robot does the rest."""
+    out = tmp_path / "k"
+    args = ["--port", virtual_khepera, "--baud", "115200", "--predictors", "IRR"]
+    assert local("--scenario", S1D, *args, "--steps", "30", "--out", str(out)) == 0
+    lines = (out / "events.jsonl").read_bytes().split(b"\n")
+    (out / "events.jsonl").write_bytes(b"\n".join(lines[:20]) + b"\n")
+    assert local("--resume", "--out", str(out), *args[:4]) == 0
+    again = (out / "events.jsonl").read_bytes().split(b"\n")
+    assert again[:20] == lines[:20]
+    assert json.loads((out / "summary.json").read_text())["steps"] == 30
