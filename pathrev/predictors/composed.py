@@ -21,7 +21,8 @@ Feedback — what one experience is worth:
   s2)``. With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam —
   ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move`` and neither action's wheels
   achieved ``move_fraction`` of their command, see
-  :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible. A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
+  :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible.
+  A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
   correction of the thesis' ``eps_orig``) and ``v`` is finite.
 - *reward* (:class:`Reward`): each transition gives an experience for its own action from its
   own ``before`` state, valued by RL's reward (:func:`reward`). A joined value predicts

@@ -1,11 +1,11 @@
 """Nearest-experience search: the hot path of IRR, REW and REW2 (thesis §4.2.2).
 
 A memory holds experiences ``(point, value)`` in insertion order and answers three queries
-about a query point ``q``, each as a list of hits ``(distance, index, value)`` sorted by
-distance, ties broken by insertion order, the more recent first (``index`` descending: in
-a changing world — a jam — the newest of equally similar experiences is the likeliest to
-hold again; with exact repeats of a reading, common when the sensors see nothing, the oldest
-first would never let new experience in):
+about a query point ``q``, each as a list of hits ``(distance, index, value)`` in *answer
+order*: by distance, ties broken by insertion order, the more recent first (in a changing
+world — a jam — the newest of equally similar experiences is the likeliest to hold again;
+with exact repeats of a reading, common where the sensors see nothing, oldest-first would
+never let new experience in):
 
 - :meth:`~LinearMemory.within` — every experience with ``d(q, point) <= radius``;
 - :meth:`~LinearMemory.nearest` — the first ``k`` of those;
@@ -133,7 +133,7 @@ class _Base(Generic[V]):
             self.add(point, value)
 
     def _hits(self, d: np.ndarray, idx: np.ndarray) -> list[Hit]:
-        """Hits for insertion indices ``idx`` at distances ``d``: nearest first, ties newest first."""
+        """Hits for insertion indices ``idx`` at distances ``d``, in answer order."""
         order = np.lexsort((-idx, d))
         values = self._values
         return [(dd, i, values[i]) for dd, i in zip(d[order].tolist(), idx[order].tolist())]
@@ -179,12 +179,12 @@ class LinearMemory(_Base[V]):
         return d[idx], idx
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
-        """Every experience at distance ``<= radius``, nearest first, ties newest first."""
+        """Every experience at distance ``<= radius``, in answer order."""
         d, idx = self._scan(point, radius)
         return self._hits(d, idx)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` nearest experiences at distance ``<= radius``, nearest first, ties newest first."""
+        """The ``k`` nearest experiences at distance ``<= radius``, in answer order."""
         k = _k(k)
         d, idx = self._scan(point, radius)
         if len(d) > k:
@@ -194,7 +194,7 @@ class LinearMemory(_Base[V]):
         return self._hits(d, idx)[:k]
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` most recent experiences at distance ``<= radius``, nearest first, ties newest first."""
+        """The ``k`` most recent experiences at distance ``<= radius``, in answer order."""
         k = _k(k)
         d, idx = self._scan(point, radius)
         return self._hits(d[-k:], idx[-k:])
@@ -332,7 +332,7 @@ class IndexedMemory(_Base[V]):
         return hits if k is None else hits[:k]
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
-        """Every experience at distance ``<= radius``, nearest first, ties newest first.
+        """Every experience at distance ``<= radius``, in answer order.
 
         When the candidates hold many of the experiences (a wide radius), a scan of every
         experience is cheaper than expanding the candidates: the answer is the same.
@@ -350,7 +350,7 @@ class IndexedMemory(_Base[V]):
         return self._collect(uids, d, None, None)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` nearest experiences at distance ``<= radius``, nearest first, ties newest first."""
+        """The ``k`` nearest experiences at distance ``<= radius``, in answer order."""
         k = _k(k)
         radius = _radius(radius)
         if not self._values:
@@ -410,7 +410,7 @@ class IndexedMemory(_Base[V]):
         return self._collect(uids, d, k, k)
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
-        """The ``k`` most recent experiences at distance ``<= radius``, nearest first, ties newest first.
+        """The ``k`` most recent experiences at distance ``<= radius``, in answer order.
 
         Scans backward from the newest experience in growing chunks until ``k`` are found.
         """

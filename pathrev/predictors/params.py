@@ -146,7 +146,9 @@ class PredictorParams:
             except (TypeError, ValueError):
                 frac = math.nan
             if not 0 < frac <= 1:
-                raise ValueError(f"move_fraction must be in (0, 1] or None, got {self.move_fraction!r}")
+                raise ValueError(
+                    f"move_fraction must be in (0, 1] or None, got {self.move_fraction!r}"
+                )
             set_(self, "move_fraction", frac)
         if self.cluster_gap is not None:
             set_(self, "cluster_gap", _threshold("cluster_gap", self.cluster_gap))

@@ -17,7 +17,7 @@ def t(role, act, before=(0, 0, 0, 0), after=(0, 0, 0, 0), collided=False):
 
 
 def test_transition_normalises_its_fields():
-    """Names become Actions, states float tuples, wheels int pairs; error is |commanded - achieved|."""
+    """Names become Actions, states float tuples, wheels int pairs; error is the shortfall."""
     tr = Transition("counter", [1, 2], "a4", (3, 4), [-300, -300], (-250.0, -300), 1)
     assert tr.action == action("a4")
     assert tr.before == (1.0, 2.0) and tr.after == (3.0, 4.0)
@@ -61,7 +61,7 @@ def test_bad_transitions_are_named(kwargs, message):
     ids=["pair", "explore-breaks", "no-action", "not-counter", "interrupted", "once", "cycles"],
 )
 def test_pairing_forms_reversibilities_by_role(stream, formed):
-    """A counter directly after the action it reverses forms one reversibility; nothing else does."""
+    """A counter right after the action it reverses forms one reversibility; nothing else does."""
     pairing = Pairing()
     got = []
     for role, name in stream:
@@ -76,7 +76,8 @@ def test_experienced_names_the_pentuple():
     r = Pairing()
     r.push(t("action", "a1", before=(1, 0), after=(2, 0)))
     e = r.push(t("counter", "a4", before=(2.5, 0), after=(3, 0)))
-    assert (e.s0, e.a0.name, e.s1, e.a1.name, e.s2) == ((1.0, 0.0), "a1", (2.0, 0.0), "a4", (3.0, 0.0))
+    assert (e.s0, e.a0.name, e.s1) == ((1.0, 0.0), "a1", (2.0, 0.0))
+    assert (e.a1.name, e.s2) == ("a4", (3.0, 0.0))
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, True, "3", None], ids=repr)

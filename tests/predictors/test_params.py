@@ -10,7 +10,7 @@ from pathrev.predictors import PredictorParams
 
 
 def test_defaults_are_the_thesis_1d_setup():
-    """Defaults: Euclidean, eps_orig 1000, eps_rev 100, eps_dest inf, alpha 0.1, 6 regions, front/rear."""
+    """Defaults: Euclidean, eps_orig 1000, eps_rev 100, eps_dest inf, alpha 0.1, 6 regions, 1D."""
     p = PredictorParams()
     assert (p.d_orig, p.d_rev) == ("euclidean", "euclidean")
     assert (p.eps_orig, p.eps_rev, p.eps_dest) == (1000.0, 100.0, math.inf)

@@ -48,7 +48,7 @@ def wall_stream(n, seed=0):
 
 
 def test_irr_learns_that_a1_fails_near_the_wall(run):
-    """IRR trained where a1 collides beyond front 500 predicts failure there and success elsewhere."""
+    """IRR trained where a1 collides beyond front 500 predicts failure there, success elsewhere."""
     irr = build("IRR", PredictorParams(), 0)
     rate, _ = run(irr, wall_stream(400), roles=("action",))
     assert rate > 0.9
@@ -57,7 +57,7 @@ def test_irr_learns_that_a1_fails_near_the_wall(run):
 
 
 def test_irr_compares_the_joined_value_with_eps_rev():
-    """v = d_rev(s0, s2) is compared with eps_rev (not eps_orig): 99 holds, 101 fails at eps_rev 100."""
+    """v = d_rev(s0, s2) is compared with eps_rev, not eps_orig: at eps_rev 100, 101 fails."""
     for d, expected in ((99.0, True), (100.0, True), (101.0, False)):
         irr = build("IRR", PredictorParams(k=1), 0)
         cycle(irr, FREE, FREE, (d, 0.0, 0.0, 0.0))
@@ -137,7 +137,7 @@ def test_cluster_keeps_the_largest_group():
 
 
 def test_irr_strong_flags_a_jam_that_irr_calls_reversible():
-    """A jam (s0 = s1 = s2, wheels stalled, collided) holds for IRR but not strongly: IRR-strong fails it."""
+    """A jam (s0 = s1 = s2, wheels stalled, collided) holds for IRR, not strongly for IRR-strong."""
     irr, strong = build("IRR"), build("IRR-strong")
     s = (300.0, 200.0, 0.0, 0.0)
     for p in (irr, strong):
@@ -165,7 +165,7 @@ def test_irr_strong_sensor_only_test_needs_the_sensors_to_move():
 
 
 def test_jam_period_irr_drops_reward_learners_and_irr_strong_hold(corridor, run):
-    """During a jam IRR keeps predicting success; REW, REW2 and IRR-strong predict the failures (§5.1.2)."""
+    """In a jam IRR keeps predicting success; REW, REW2, IRR-strong see the failures (§5.1.2)."""
     world = corridor(seed=4, noise=0)
     names = ("IRR", "REW", "REW2", "IRR-strong")
     preds = build_all(names, PredictorParams(), 0)
@@ -287,14 +287,12 @@ def test_rl_learns_the_wall(run):
 def test_rnd_is_seeded_and_fair(run, corridor):
     """RND: same seed, same answers; another seed, other answers; about half right."""
     stream = corridor(seed=2).cycles(300)
-    answers = lambda seed: [build("RND", seed=seed).predict(FREE, "a1") for _ in range(1)]  # noqa: E731
     a, b = build("RND", seed=5), build("RND", seed=5)
     seq_a = [a.predict(t.before, t.action) for t in stream]
     seq_b = [b.predict(t.before, t.action) for t in stream]
     assert seq_a == seq_b
     c = build("RND", seed=6)
     assert seq_a != [c.predict(t.before, t.action) for t in stream]
-    assert answers(1) == answers(1)
     rate, abstain = run(build("RND", seed=9), stream)
     assert 0.4 < rate < 0.6 and abstain == 0
 
@@ -323,11 +321,13 @@ def test_abstain_when_nothing_is_known(name):
 
 @pytest.mark.parametrize("name", [n for n in NAMES if n != "RND"])
 def test_random_on_unknown_is_a_seeded_coin(name):
-    """With on_unknown = random, unknown situations get a reproducible coin, varying with the seed."""
+    """With on_unknown = random, unknown situations get a coin reproducible by seed."""
     params = PredictorParams(on_unknown="random")
-    draws = lambda seed: [build(name, params, seed).predict(FREE, "a1") for _ in range(1)] + [  # noqa: E731
-        p.predict(FREE, "a1") for p in [build(name, params, seed)] for _ in range(30)
-    ]
+
+    def draws(seed):
+        p = build(name, params, seed)
+        return [p.predict(FREE, "a1") for _ in range(30)]
+
     assert all(isinstance(v, bool) for v in draws(0))
     assert draws(3) == draws(3)
     assert draws(3) != draws(4)
@@ -368,7 +368,7 @@ def test_indexed_and_linear_memories_predict_alike(name, select, corridor):
 
 
 def test_learners_beat_rnd_on_the_corridor(corridor, run):
-    """On a noisy corridor every learner beats RND by far; IRR is near the thesis' 1D level or above."""
+    """On a noisy corridor every learner beats RND by far; IRR reaches the thesis' 1D level."""
     stream = corridor(seed=21, noise=8).cycles(1500)
     rates = {n: run(p, stream)[0] for n, p in build_all(NAMES, PredictorParams(), 3).items()}
     for n in LEARNERS:
