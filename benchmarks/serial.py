@@ -27,9 +27,9 @@ import time
 _HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _HERE]
 
-from pathrev.environments.khepera import protocol  # noqa: E402
-from pathrev.environments.khepera.driver import Driver, open_port  # noqa: E402
-from pathrev.environments.virtual import VirtualKhepera  # noqa: E402
+from pathrev.environments.khepera import protocol
+from pathrev.environments.khepera.driver import Driver, open_port
+from pathrev.environments.virtual import VirtualKhepera
 
 BAUDS = (38400, 9600)
 
@@ -68,7 +68,9 @@ def measure(baud: int, seconds: float) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=3.0, help="seconds of polling per baud rate")
+    parser.add_argument(
+        "--seconds", type=float, default=3.0, help="seconds of polling per baud rate"
+    )
     args = parser.parse_args()
     details = {}
     for baud in BAUDS:

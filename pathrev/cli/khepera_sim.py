@@ -33,7 +33,9 @@ def interval(text: str) -> tuple[int, int]:
     except ValueError:
         lo, hi = 0, 0
     if not 1 <= lo <= hi:
-        raise argparse.ArgumentTypeError(f"expected MIN:MAX commands with 1 <= MIN <= MAX, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected MIN:MAX commands with 1 <= MIN <= MAX, got {text!r}"
+        )
     return lo, hi
 
 
@@ -66,16 +68,44 @@ def register(subparsers) -> None:
             "Serves until interrupted (Ctrl-C) or terminated."
         ),
     )
-    p.add_argument("--scenario", metavar="PATH", help="scenario file whose [world] to simulate (default: the embedded box)")
-    p.add_argument("--seed", type=seed, default=0, help="seed of the simulator and of the faults (default 0)")
-    p.add_argument("--baud", type=int, choices=BAUDS, default=None, metavar="B",
-                   help="the robot's baud setting; clients at another rate get junk (default: answer any)")
-    p.add_argument("--reboot-every", type=interval, default=None, metavar="MIN:MAX",
-                   help="reboot after a number of commands drawn from MIN..MAX (thesis: 100-2000 steps)")
-    p.add_argument("--corrupt", type=rate, default=0.0, metavar="RATE", help="chance per reply byte of corruption")
-    p.add_argument("--drop", type=rate, default=0.0, metavar="RATE", help="chance per reply of dropping it")
-    p.add_argument("--line-rate", action="store_true",
-                   help="take the time the bytes would take on a real line (11 bits a byte)")
+    p.add_argument(
+        "--scenario",
+        metavar="PATH",
+        help="scenario file whose [world] to simulate (default: the embedded box)",
+    )
+    p.add_argument(
+        "--seed", type=seed, default=0, help="seed of the simulator and of the faults (default 0)"
+    )
+    p.add_argument(
+        "--baud",
+        type=int,
+        choices=BAUDS,
+        default=None,
+        metavar="B",
+        help="the robot's baud setting; clients at another rate get junk (default: answer any)",
+    )
+    p.add_argument(
+        "--reboot-every",
+        type=interval,
+        default=None,
+        metavar="MIN:MAX",
+        help="reboot after a number of commands drawn from MIN..MAX (thesis: 100-2000 steps)",
+    )
+    p.add_argument(
+        "--corrupt",
+        type=rate,
+        default=0.0,
+        metavar="RATE",
+        help="chance per reply byte of corruption",
+    )
+    p.add_argument(
+        "--drop", type=rate, default=0.0, metavar="RATE", help="chance per reply of dropping it"
+    )
+    p.add_argument(
+        "--line-rate",
+        action="store_true",
+        help="take the time the bytes would take on a real line (11 bits a byte)",
+    )
     p.set_defaults(func=run)
 
 

@@ -43,9 +43,20 @@ def register(subparsers) -> None:
         ),
     )
     p.add_argument("--port", required=True, metavar="DEVICE", help="serial port, e.g. /dev/ttyUSB0")
-    p.add_argument("--baud", type=baud_or_auto, default=9600, metavar="B|auto",
-                   help="baud rate (default 9600), or 'auto' to try each the Khepera II offers")
-    p.add_argument("--timeout", type=float, default=0.5, metavar="S", help="seconds to wait for each reply (default 0.5)")
+    p.add_argument(
+        "--baud",
+        type=baud_or_auto,
+        default=9600,
+        metavar="B|auto",
+        help="baud rate (default 9600), or 'auto' to try each the Khepera II offers",
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="seconds to wait for each reply (default 0.5)",
+    )
     p.set_defaults(func=run)
 
 
@@ -80,7 +91,9 @@ def _probe(port: str, baud: int, timeout: float) -> list[str]:
         "ambient light (O, lower = brighter): " + " ".join(map(str, ambient)),
         f"position counters (H): left {counters[0]}, right {counters[1]}",
         f"speed (E): left {speed[0]}, right {speed[1]}",
-        "motion controller (K): left reached {} mode {} error {}, right reached {} mode {} error {}".format(*status),
+        "motion controller (K): left reached {} mode {} error {}, right reached {} mode {} error {}".format(
+            *status
+        ),
         f"line faults while probing: {faults}" + ("" if not faults else " (a noisy line?)"),
     ]
 

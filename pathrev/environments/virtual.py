@@ -57,6 +57,7 @@ import termios
 import threading
 import time
 import tty
+from typing import Self
 
 import numpy as np
 
@@ -129,7 +130,9 @@ class VirtualKhepera:
         self.path = os.ttyname(self._slave)
         self._wake_r, self._wake_w = os.pipe()
         self._closed = False
-        self._thread = threading.Thread(target=self._serve, name=f"virtual-khepera {self.path}", daemon=True)
+        self._thread = threading.Thread(
+            target=self._serve, name=f"virtual-khepera {self.path}", daemon=True
+        )
         self._thread.start()
 
     # -- life cycle ---------------------------------------------------------------------
@@ -146,7 +149,7 @@ class VirtualKhepera:
             except OSError:
                 pass
 
-    def __enter__(self) -> VirtualKhepera:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -208,7 +211,7 @@ class VirtualKhepera:
                     if rebooted:
                         buf.clear()
                     self._send(reply, len(line) + 1, arrived)
-        except BaseException as exc:  # a backend's bug: keep it for the tests to see
+        except Exception as exc:  # a backend's bug: keep it for the tests to see
             self._error = exc
 
     def _client_baud(self) -> int | None:
@@ -228,7 +231,9 @@ class VirtualKhepera:
         try:
             letter, args = protocol.parse_command(line)
         except ProtocolError as exc:
-            return (protocol.UNKNOWN if str(exc).startswith("unknown") else protocol.BAD_ARGUMENTS), False
+            return (
+                protocol.UNKNOWN if str(exc).startswith("unknown") else protocol.BAD_ARGUMENTS
+            ), False
         handler = getattr(self, f"_cmd_{letter}", None)
         if handler is None:
             return protocol.UNKNOWN, False
@@ -241,7 +246,12 @@ class VirtualKhepera:
         return reply, False
 
     def _send(self, reply: bytes, received: int, arrived: float) -> None:
-        if reply and not reply.startswith(protocol.BANNER_MARK) and self.drop and self._rng_drop.random() < self.drop:
+        if (
+            reply
+            and not reply.startswith(protocol.BANNER_MARK)
+            and self.drop
+            and self._rng_drop.random() < self.drop
+        ):
             self.stats["dropped"] += 1
             reply = b""
         if reply and self.corrupt:
@@ -332,7 +342,7 @@ class VirtualKhepera:
 
     def _cmd_N(self) -> bytes:
         reading = self._reading = self.backend.read()
-        return protocol.encode_reply("n", [int(round(v)) for v in reading.proximity])
+        return protocol.encode_reply("n", [round(v) for v in reading.proximity])
 
     def _cmd_O(self) -> bytes:
         # The light of the last reading since the robot last moved, so that ``O`` after
@@ -340,7 +350,7 @@ class VirtualKhepera:
         reading = self._reading if self._reading is not None else self.backend.read()
         self._reading = reading
         ambient = reading.ambient if reading.ambient is not None else (500,) * 8
-        return protocol.encode_reply("o", [int(round(v)) for v in ambient])
+        return protocol.encode_reply("o", [round(v) for v in ambient])
 
     def _cmd_Y(self) -> bytes:
         self._reading = None

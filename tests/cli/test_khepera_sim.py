@@ -59,14 +59,18 @@ def test_serves_the_scenario_world_and_stops_cleanly(khepera_sim, sig):
 def test_scenario_and_faults(khepera_sim, tmp_path):
     """--scenario picks the world; fault flags reach the virtual robot (reboots show)."""
     scenario = tmp_path / "wide.toml"
-    scenario.write_text(textwrap.dedent("""
+    scenario.write_text(
+        textwrap.dedent("""
         [world]
         arena = [[0, 0], [2000, 0], [2000, 2000], [0, 2000]]
         home = [1000, 1000, 0]
         [world.sensors]
         noise = 0
-    """))
-    proc, path = khepera_sim("--scenario", str(scenario), "--reboot-every", "6:6", "--baud", "19200")
+    """)
+    )
+    proc, path = khepera_sim(
+        "--scenario", str(scenario), "--reboot-every", "6:6", "--baud", "19200"
+    )
     with open_khepera(path, 19200, home="virtual", **FAST) as k:
         assert max(k.read().proximity) < 100  # nothing near in the wide box
         outs = [k.act(a) for a in actions(["a1"] * 4)]
@@ -89,6 +93,6 @@ def test_scenario_and_faults(khepera_sim, tmp_path):
 def test_bad_input_exits_2_with_one_line(args, message):
     """Bad arguments exit 2 with a message naming the value, and print no path."""
     proc = subprocess.run([sys.executable, "-m", "pathrev", "khepera-sim", *args],
-                          capture_output=True, text=True, timeout=30)  # fmt: skip
+                          capture_output=True, text=True, timeout=30, check=False)  # fmt: skip
     assert proc.returncode == 2
     assert proc.stdout == "" and message in proc.stderr and "Traceback" not in proc.stderr

@@ -15,7 +15,12 @@ from pathrev.theory.actions import ACTIONS, ACTIONS_2D, Action
 
 FAST = {"timeout": 0.2, "stall_time": 0.02, "poll_interval": 0.002}
 #: The thesis' actions plus arbitrary relative moves, a still one among them.
-CHECK_ACTIONS = (*ACTIONS.values(), Action("arc", 150, 90), Action("tiny", 1, -2), Action("still", 0, 0))
+CHECK_ACTIONS = (
+    *ACTIONS.values(),
+    Action("arc", 150, 90),
+    Action("tiny", 1, -2),
+    Action("still", 0, 0),
+)
 
 
 @pytest.fixture
@@ -36,7 +41,11 @@ def virtual_kind():
 
 @pytest.mark.parametrize(
     "faults",
-    [{}, {"line_rate": True, "baud": 115200}, {"drop": 0.05, "corrupt": 0.002, "reboot_every": (15, 40)}],
+    [
+        {},
+        {"line_rate": True, "baud": 115200},
+        {"drop": 0.05, "corrupt": 0.002, "reboot_every": (15, 40)},
+    ],
     ids=["clean", "line-rate", "faulty-line"],
 )
 def test_conformance(virtual_kind, faults):

@@ -19,12 +19,12 @@ from pathrev.theory.actions import ACTIONS, Action
 FAST = {"timeout": 0.05, "stall_time": 0.02, "poll_interval": 0.002}
 
 
-
 def square(size: float = 400.0) -> SimBox:
     """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
     world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
                       home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
     return SimBox(world, seed=0)
+
 
 class Recorder(Environment):
     """A square SimBox backend that keeps every outcome it produced."""
@@ -106,7 +106,9 @@ def test_permission_denied(monkeypatch):
     """A permission error opening the port is one clear line."""
 
     def refuse(*a, **k):
-        raise serial.SerialException(errno.EACCES, "could not open port /dev/ttyS9: Permission denied")
+        raise serial.SerialException(
+            errno.EACCES, "could not open port /dev/ttyS9: Permission denied"
+        )
 
     monkeypatch.setattr(serial, "Serial", refuse)
     with pytest.raises(PortError, match=r"^permission denied on port /dev/ttyS9"):
@@ -238,7 +240,7 @@ def test_initialisation_parks_counters_and_sends_profile(robot):
 def test_act_matches_the_backend(robot, name):
     """Each thesis action: the achieved travel is the backend's, and odometry integrates it."""
     backend = Recorder()
-    k, vk = robot(backend)
+    k, _ = robot(backend)
     out = k.act(ACTIONS[name])
     assert backend.outcomes[-1].achieved == out.achieved == ACTIONS[name].wheels
     assert not out.collided and out.info["status"] == "reached"
@@ -261,7 +263,7 @@ def test_collision_is_a_shortfall_above_tolerance(robot):
 def test_tolerance_decides_collided(robot):
     """The same small shortfall is a collision only when it exceeds the tolerance."""
     for tolerance, expected in ((1000, False), (5, True)):
-        k, vk = robot(Recorder(size=120), tolerance=tolerance)
+        k, _ = robot(Recorder(size=120), tolerance=tolerance)
         out = k.act(Action("fwd", 400, 400))
         assert 0 < out.error[0] <= 1000 and out.collided is expected
 
@@ -312,7 +314,7 @@ def test_backend_reboot_is_reported_not_dropped(robot):
                 out.info["rebooted"] = True
             return out
 
-    k, vk = robot(Rebooting())
+    k, _ = robot(Rebooting())
     first, second, third = (k.act(ACTIONS["a2"]) for _ in range(3))
     assert not first.info["rebooted"]
     assert second.info["rebooted"] and not second.info["travel_known"]

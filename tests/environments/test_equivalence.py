@@ -34,7 +34,10 @@ def sequence(n: int, seed: int, names=ACTIONS_2D) -> list[Action]:
 def run_both(world, seed: int, seq: list[Action], home_at: int | None = None):
     """(direct, through-serial) traces: one (reading, outcome) pair per action."""
     direct = SimBox(world, seed)
-    with VirtualKhepera(SimBox(world, seed)) as vk, open_khepera(vk.path, home="virtual", **FAST) as k:
+    with (
+        VirtualKhepera(SimBox(world, seed)) as vk,
+        open_khepera(vk.path, home="virtual", **FAST) as k,
+    ):
         traces = []
         for env in (direct, k):
             trace = []
@@ -86,7 +89,10 @@ def test_ambient_reads_do_not_disturb_the_proximity_stream():
     world = load(None).world
     seq = sequence(12, 5)
     plain, _ = run_both(world, 5, seq)
-    with VirtualKhepera(SimBox(world, 5)) as vk, open_khepera(vk.path, home="virtual", ambient=True, **FAST) as k:
+    with (
+        VirtualKhepera(SimBox(world, 5)) as vk,
+        open_khepera(vk.path, home="virtual", ambient=True, **FAST) as k,
+    ):
         with_light = [(k.read(), k.act(a)) for a in seq]
     assert [r.proximity for r, _ in with_light] == [r.proximity for r, _ in plain[1]]
     assert all(r.ambient == (500,) * 8 for r, _ in with_light)

@@ -29,7 +29,7 @@ def test_encode_examples(args, expected):
 
 @pytest.mark.parametrize(
     "args",
-    [("c", 1, 2), ("CC",), ("C", 1), ("C", 1, 2.0), ("C", True, 1), ("C", 2**31, 0), ("", )],
+    [("c", 1, 2), ("CC",), ("C", 1), ("C", 1, 2.0), ("C", True, 1), ("C", 2**31, 0), ("",)],
     ids=["lower-case", "two-letters", "too-few", "float", "bool", "overflow", "empty"],
 )
 def test_encode_rejects_bad_commands(args):
@@ -100,7 +100,8 @@ def test_parse_versions(line, versions):
 
 
 @pytest.mark.parametrize(
-    "line", [b"b,5\r\n", b"b,5,1,2\r\n", b"b,5,\xe9\r\n", b"b,,1\r\n"],
+    "line",
+    [b"b,5\r\n", b"b,5,1,2\r\n", b"b,5,\xe9\r\n", b"b,,1\r\n"],
     ids=["one", "three", "non-ascii", "empty-field"],
 )
 def test_parse_versions_rejects(line):

@@ -14,12 +14,12 @@ from pathrev.environments.virtual import VirtualKhepera
 from pathrev.theory.actions import Action
 
 
-
 def square(size: float = 400.0) -> SimBox:
     """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
     world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
                       home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
     return SimBox(world, seed=0)
+
 
 class Recorder(Environment):
     """A backend that forwards to a square SimBox and records every call."""
@@ -75,7 +75,7 @@ def lines(link, n: int) -> list[bytes]:
 
 def test_cr_lf_and_empty_lines(serve):
     """CR, LF and CR LF all end a command; empty lines get no reply."""
-    vk, link = serve()
+    _, link = serve()
     link.write(b"\r\n\r\nB\rH\nE\r\n\n")
     assert lines(link, 3) == [b"b,5,1\r\n", b"h,0,0\r\n", b"e,0,0\r\n"]
     link.timeout = 0.05
@@ -84,7 +84,7 @@ def test_cr_lf_and_empty_lines(serve):
 
 def test_pipelined_commands_answered_in_order(serve):
     """Commands sent back to back are buffered and answered in order."""
-    vk, link = serve()
+    _, link = serve()
     link.write(b"N\nO\nH\nE\nK\n")
     got = lines(link, 5)
     assert [g[:1] for g in got] == [b"n", b"o", b"h", b"e", b"k"]
@@ -100,7 +100,7 @@ def test_pipelined_commands_answered_in_order(serve):
 )  # fmt: skip
 def test_errors_answered_and_serving_goes_on(serve, command, reply):
     """Unknown and malformed commands get an error line; the next command is served."""
-    vk, link = serve()
+    _, link = serve()
     link.write(command + b"B\n")
     assert lines(link, 2) == [reply, b"b,5,1\r\n"]
 
@@ -108,15 +108,21 @@ def test_errors_answered_and_serving_goes_on(serve, command, reply):
 def test_position_mode_moves_the_backend_by_the_difference(serve):
     """C sets absolute targets; the backend executes target - counter; H shows the travel."""
     backend = Recorder()
-    vk, link = serve(backend)
+    _, link = serve(backend)
     link.write(b"G,1000,2000\nC,1300,2300\nH\nK\nC,1300,2300\n")
-    assert lines(link, 5) == [b"g\r\n", b"c\r\n", b"h,1300,2300\r\n", b"k,1,0,0,1,0,0\r\n", b"c\r\n"]
+    assert lines(link, 5) == [
+        b"g\r\n",
+        b"c\r\n",
+        b"h,1300,2300\r\n",
+        b"k,1,0,0,1,0,0\r\n",
+        b"c\r\n",
+    ]
     assert backend.calls == [("act", Action("C", 300, 300))]
 
 
 def test_blocked_move_stays_short_of_target(serve):
     """A move into a wall leaves the counters short; K reports not reached and the error."""
-    vk, link = serve(Recorder())
+    _, link = serve(Recorder())
     link.write(b"C,5000,5000\nH\nK\n")
     got = lines(link, 3)
     h = protocol.parse_reply(got[1], "H")
@@ -128,7 +134,7 @@ def test_blocked_move_stays_short_of_target(serve):
 def test_virtual_home_command(serve):
     """Y places the backend at HOME and zeroes the counters."""
     backend = Recorder()
-    vk, link = serve(backend)
+    _, link = serve(backend)
     link.write(b"C,300,300\nY\nH\n")
     assert lines(link, 3) == [b"c\r\n", b"y\r\n", b"h,0,0\r\n"]
     assert backend.calls[-1] == ("home",)
@@ -150,7 +156,7 @@ def test_reboot_prints_banner_and_zeroes(serve):
 
 def test_silent_reboot(serve):
     """With banner=False a reboot only loses the command and zeroes the counters."""
-    vk, link = serve(reboot_every=2, banner=False)
+    _, link = serve(reboot_every=2, banner=False)
     link.write(b"G,7,7\nH\n")
     link.timeout = 0.1
     assert link.readline() == b"g\r\n"
@@ -161,7 +167,7 @@ def test_silent_reboot(serve):
 
 def test_backend_reboot_after_acknowledging_the_move(serve):
     """A backend outcome with info['rebooted'] acknowledges the move, then prints the banner."""
-    vk, link = serve(Recorder(reboot_on_move=1))
+    _, link = serve(Recorder(reboot_on_move=1))
     link.write(b"C,100,100\n")
     got = lines(link, 3)
     assert got[0] == b"c\r\n" and protocol.is_banner(got[1])
@@ -203,7 +209,7 @@ def test_corruption_is_detectable_and_seeded(serve):
     """Corrupted bytes are ones the protocol never sends; the same seed corrupts the same way."""
     got = []
     for _ in range(2):
-        vk, link = serve(corrupt=0.3, seed=11)
+        _, link = serve(corrupt=0.3, seed=11)
         link.write(b"N\n")
         link.timeout = 0.2
         got.append(link.read(200))
@@ -214,7 +220,7 @@ def test_corruption_is_detectable_and_seeded(serve):
 
 def test_wrong_baud_gets_junk(serve):
     """A client at another baud than the robot's gets junk, not a reply."""
-    vk, link = serve(baud=38400, client_baud=9600)
+    _, link = serve(baud=38400, client_baud=9600)
     link.write(b"B\n")
     line = link.readline()
     assert line.endswith(b"\r\n") and all(b >= 0x80 for b in line[:-2])
@@ -226,7 +232,7 @@ def test_wrong_baud_gets_junk(serve):
 @pytest.mark.parametrize("baud", [9600, 38400], ids=["9600", "38400"])
 def test_line_rate_emulation_takes_the_line_time(serve, baud):
     """With line-rate emulation an exchange takes at least its bytes' time on the line."""
-    vk, link = serve(line_rate=True, baud=baud, client_baud=baud)
+    _, link = serve(line_rate=True, baud=baud, client_baud=baud)
     t0 = time.monotonic()
     for _ in range(5):
         link.write(b"N\n")
@@ -246,7 +252,13 @@ def test_close_joins_and_frees():
 
 @pytest.mark.parametrize(
     "options",
-    [{"baud": 4800}, {"corrupt": 1.5}, {"drop": -0.1}, {"reboot_every": (5, 2)}, {"reboot_every": 0}],
+    [
+        {"baud": 4800},
+        {"corrupt": 1.5},
+        {"drop": -0.1},
+        {"reboot_every": (5, 2)},
+        {"reboot_every": 0},
+    ],
     ids=["baud", "corrupt", "drop", "reboot-order", "reboot-zero"],
 )
 def test_bad_options(options):

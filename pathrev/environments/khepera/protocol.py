@@ -68,7 +68,9 @@ REPLY_FIELDS: dict[str, int] = {
 #: What identifies the reset banner.
 BANNER_MARK = b"ROM of minirobot"
 #: The banner the virtual robot prints on reset (two lines).
-BANNER = b"ROM of minirobot KHEPERA II (pathrev virtual) Rev. 5.01\r\nSerial Communication Protocol\r\n"
+BANNER = (
+    b"ROM of minirobot KHEPERA II (pathrev virtual) Rev. 5.01\r\nSerial Communication Protocol\r\n"
+)
 #: The reply to a command letter the robot does not know.
 UNKNOWN = b"z,Command not found\r\n"
 #: The reply (of the virtual robot) to a known command with wrong arguments.
@@ -115,7 +117,9 @@ def is_banner(line: bytes) -> bool:
 
 def _fields(line: bytes, command: str) -> list[bytes]:
     if is_banner(line):
-        raise RobotRebooted(f"the robot rebooted (banner instead of the reply to {command})", raw=line)
+        raise RobotRebooted(
+            f"the robot rebooted (banner instead of the reply to {command})", raw=line
+        )
     body = line.rstrip(b"\r\n")
     if not body:
         raise ProtocolError(f"empty line instead of the reply to {command}", raw=line)
@@ -207,7 +211,9 @@ def parse_command(line: bytes) -> tuple[str, tuple[int, ...]]:
     values = []
     for a in args:
         if not _INT.match(a) or not _INT32[0] <= int(a) <= _INT32[1]:
-            raise ProtocolError(f"command {letter}: argument {a!r} is not a 32-bit integer", raw=line)
+            raise ProtocolError(
+                f"command {letter}: argument {a!r} is not a 32-bit integer", raw=line
+            )
         values.append(int(a))
     return letter, tuple(values)
 

@@ -239,7 +239,9 @@ class Khepera(Environment):
         self._move_start = counters
         return counters
 
-    def _follow(self, target: tuple[int, int], start: tuple[int, int]) -> tuple[tuple[int, int], str]:
+    def _follow(
+        self, target: tuple[int, int], start: tuple[int, int]
+    ) -> tuple[tuple[int, int], str]:
         """Poll until the target is reached, a stall, or the timeout; the final counters."""
         longest = max(abs(target[0] - start[0]), abs(target[1] - start[1]))
         cap = self.move_timeout if self.move_timeout is not None else 2.0 + longest / 500
