@@ -3,7 +3,8 @@
 Prints one line per figure and, last, one JSON line with ``nodes``, ``build_s``,
 ``propagate_s`` (a full recomputation of ``recursive`` from HOME), ``incremental_s`` (one
 verdict flipped near HOME, its subtree updated), ``safe_query_s``, ``irreversible_query_s``
-and ``peak_mb`` (the process' peak resident memory, from ``getrusage``).
+and ``peak_mb`` (the process' peak resident memory, from ``getrusage``). Times are wall
+clock; the ``*_cpu_s`` twins are this process' CPU time, steadier on a busy machine.
 
     python benchmarks/tree.py [--nodes N] [--shape random|fan|chain] [--seed S]
 """
@@ -11,6 +12,7 @@ and ``peak_mb`` (the process' peak resident memory, from ``getrusage``).
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import resource
 import sys
@@ -36,13 +38,14 @@ def main() -> int:
     ]
     base_mb = peak_mb()
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     tree = make(args.nodes, seed=args.seed)
-    build_s = time.perf_counter() - t
+    gc.collect()  # the collection the bulk build deferred belongs to the build
+    build_s, build_cpu_s = time.perf_counter() - t, time.process_time() - c
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     changed = tree.propagate()
-    propagate_s = time.perf_counter() - t
+    propagate_s, propagate_cpu_s = time.perf_counter() - t, time.process_time() - c
     assert changed == 0, "bulk construction and full propagation disagree"
 
     first = next(iter(tree.children(0).values()))
@@ -51,9 +54,9 @@ def main() -> int:
     flipped = tree.plant(first, local=not before if before is not None else False)
     incremental_s = time.perf_counter() - t
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     safe = queries.safe(tree)
-    safe_query_s = time.perf_counter() - t
+    safe_query_s, safe_query_cpu_s = time.perf_counter() - t, time.process_time() - c
     t = time.perf_counter()
     frontier = queries.irreversible(tree)
     irreversible_query_s = time.perf_counter() - t
@@ -63,10 +66,13 @@ def main() -> int:
         "shape": args.shape,
         "deepest": max(tree.depths()),
         "build_s": round(build_s, 3),
+        "build_cpu_s": round(build_cpu_s, 3),
         "propagate_s": round(propagate_s, 3),
+        "propagate_cpu_s": round(propagate_cpu_s, 3),
         "incremental_s": round(incremental_s, 3),
         "incremental_changed": len(flipped),
         "safe_query_s": round(safe_query_s, 3),
+        "safe_query_cpu_s": round(safe_query_cpu_s, 3),
         "safe": len(safe),
         "irreversible_query_s": round(irreversible_query_s, 3),
         "irreversible": len(frontier),

@@ -28,7 +28,8 @@ Each node carries the attributes of ``tree.json`` (DESIGN.md):
 
 In memory a node stores only its last ``action``; its ``sequence`` is derived by walking to the
 root (:meth:`SequenceTree.sequence`) and written out in full in ``tree.json``. That keeps a node's
-memory constant instead of proportional to its depth.
+memory constant instead of proportional to its depth: about 1.1 kB a node in all, of which the
+DiGraph's own adjacency dicts take about 0.8 kB (a million nodes: about 1.2 GB).
 
 **The rule** (the thesis is silent; decided here). A verdict is the *majority* of the verdicts
 of the visits that tested it, and a tie is ``False``: a sequence that failed as often as it
@@ -87,6 +88,19 @@ ATTRIBUTES = (
     "action", "local", "back_path", "recursive", "d_local", "d_back_path", "visits", "pose",
     "observations",
 )  # fmt: skip
+
+#: The attributes ``tree.json`` must give for each node (DESIGN.md); ``action`` defaults to the
+#: sequence's last action and ``observations`` to none.
+CONTRACT = (
+    "sequence",
+    "local",
+    "back_path",
+    "recursive",
+    "d_local",
+    "d_back_path",
+    "visits",
+    "pose",
+)
 
 Verdict = bool | None
 
@@ -597,7 +611,9 @@ class SequenceTree:
 
         Checks what it reads: ids ``0..n-1`` in order, one parent each, sequences that extend
         their parent's by the node's action, and ``recursive`` equal to its definition. Raises
-        ``ValueError`` naming the node and key.
+        ``ValueError`` naming the node and key. Only the contract's keys (:data:`CONTRACT`) are
+        required: a file without ``action`` or ``observations`` (written by another tool) loads
+        with the sequence's last action and no observations; other keys are kept.
 
         >>> t = SequenceTree(); _ = t.observe(t.extend(["a5", "a6"]), {"local": True, "pose": [1, 2, 0]})
         >>> SequenceTree.from_node_link(t.to_json()).to_json() == t.to_json()
@@ -639,10 +655,17 @@ class SequenceTree:
                 raise ValueError(
                     f"node record {i}: expected id {i}, got {rec.get('id') if isinstance(rec, dict) else rec!r}"
                 )
-            missing = [k for k in ("sequence", *ATTRIBUTES) if k not in rec]
+            missing = [k for k in CONTRACT if k not in rec]
             if missing:
                 raise ValueError(f"node {i}: missing {', '.join(missing)}")
-            attrs = {k: rec[k] for k in rec if k not in ("id", "sequence")}
+            seq = rec["sequence"]
+            if not isinstance(seq, list):
+                raise ValueError(f"node {i}: sequence must be a list of action names, got {seq!r}")
+            defaults = {"action": seq[-1] if seq else None, "observations": []}
+            attrs = {k: rec[k] if k in rec else defaults[k] for k in ATTRIBUTES}
+            attrs.update(
+                (k, v) for k, v in rec.items() if k not in attrs and k not in ("id", "sequence")
+            )
             for key, dkey in VERDICTS.items():
                 attrs[key] = _verdict(attrs[key], f"node {i}: {key}")
                 attrs[dkey] = _distance(attrs[dkey], f"node {i}: {dkey}")
@@ -651,9 +674,12 @@ class SequenceTree:
             if not isinstance(attrs["observations"], list):
                 raise ValueError(f"node {i}: observations must be a list")
             attrs["observations"] = [_observation(o, f"node {i}") for o in attrs["observations"]]
-            if attrs["visits"] != len(attrs["observations"]):
+            visits = attrs["visits"]
+            if isinstance(visits, bool) or not isinstance(visits, int) or visits < 0:
+                raise ValueError(f"node {i}: visits must be a whole number >= 0, got {visits!r}")
+            if "observations" in rec and visits != len(attrs["observations"]):
                 raise ValueError(
-                    f"node {i}: visits {attrs['visits']!r} but {len(attrs['observations'])} observations"
+                    f"node {i}: visits {visits!r} but {len(attrs['observations'])} observations"
                 )
             if i == HOME:
                 home = _root_attributes()

@@ -533,3 +533,19 @@ def test_load_rejects_missing_or_foreign_files(tmp_path, text):
         path.write_text(text)
     with pytest.raises(RecordingError, match="tree.json"):
         SequenceTree.load(path)
+
+
+def test_load_needs_only_the_contract_keys():
+    """A tree.json with only the contract's keys (no action, no observations) loads, keeping extras."""
+    tree = SequenceTree()
+    tree.observe(tree.extend(["a5", "a6"]), {"run": 0, "local": True, "pose": [1.0, 2.0, 0.0]})
+    data = tree.to_json()
+    for rec in data["nodes"]:
+        del rec["action"], rec["observations"]
+        rec["colour"] = "blue"
+    again = SequenceTree.from_node_link(data)
+    assert again.sequence(2) == ["a5", "a6"] and again[2]["action"] == "a6"
+    assert (
+        again[2]["visits"] == 1 and again[2]["observations"] == [] and again[2]["colour"] == "blue"
+    )
+    assert again[2]["local"] is True and again[2]["pose"] == [1.0, 2.0, 0.0]
