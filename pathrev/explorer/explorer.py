@@ -183,7 +183,7 @@ class Explorer:
         while depth < self.spec.max_depth:
             kids = tree.children(node)
             known = sorted(kids.items())
-            novel = [a.name for a in self.actions if a.name not in kids]
+            novel = [a.name for a in self.actions if a.name not in kids and self.weights[a.name] > 0]
             if self.territorial:
                 known = [(a, c) for a, c in known if not irreversible(tree.attrs(c))]
             if novel and (not known or rng.random() < self.spec.p_novel):
@@ -194,7 +194,9 @@ class Explorer:
             if self.spec.follow == "subtree":
                 w = np.array([self._size(c) for _, c in known], dtype=float)
             else:
-                w = np.array([self.weights[a] for a, _ in known])
+                w = np.array([self.weights.get(a, 0.0) for a, _ in known])
+                if not w.sum() > 0:
+                    w = np.ones(len(known))
             node = known[int(rng.choice(len(known), p=w / w.sum()))][1]
             depth += 1
         return node

@@ -12,8 +12,8 @@ A :class:`MapSink` is an observer of the explorer: it is handed every event of a
   robot's size around the end of every safe sequence (recursively and back-path reversible).
 - ``/tree`` — the sequence tree as a graph (``rr.GraphNodes``/``rr.GraphEdges``), laid out by
   depth, coloured like the maps (green safe, blue locally reversible only, red irreversible).
-- ``/metrics/...`` — per run: nodes, safe nodes, irreversible frontier, runs with a collision,
-  and the two distances of the run's tests.
+- ``/metrics/...`` — per run: nodes, safe nodes, irreversible frontier, runs with a collision;
+  ``/distances/d_local`` and ``/distances/d_back_path``, the distances of the run's tests.
 - ``/log`` — one line per run.
 
 Positions: the ground truth where the recording has it (the simulator), otherwise the
@@ -78,7 +78,7 @@ def _xy(p: Sequence[float]) -> list[float]:
 
 
 def blueprint():
-    """The layout: the two maps side by side over the metrics, the tree on the right."""
+    """The layout: the two maps side by side over the metrics; the runs and the tree on the right."""
     import rerun.blueprint as rrb
 
     return rrb.Blueprint(
@@ -88,13 +88,16 @@ def blueprint():
                     rrb.Spatial2DView(origin="/map/reversible", name="globally reversible (back path holds)"),
                     rrb.Spatial2DView(origin="/map/irreversible", name="globally irreversible (back path fails)"),
                 ),
-                rrb.TimeSeriesView(origin="/metrics", name="counts per run"),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(origin="/metrics", name="counts per run"),
+                    rrb.TimeSeriesView(origin="/distances", name="test distances per run"),
+                ),
                 row_shares=[3, 1],
             ),
             rrb.Vertical(
-                rrb.GraphView(origin="/tree", name="sequence tree"),
                 rrb.TextLogView(origin="/log", name="runs"),
-                row_shares=[3, 1],
+                rrb.GraphView(origin="/tree", name="sequence tree"),
+                row_shares=[1, 3],
             ),
             column_shares=[3, 1],
         ),
@@ -128,8 +131,8 @@ class MapSink:
         home = _xy(self.arena.home)
         for view in VIEWS:
             if walls:
-                self.rec.log(f"/map/{view}/walls", rr.LineStrips2D(walls, colors=[WALL], radii=[3.0]), static=True)
-            self.rec.log(f"/map/{view}/home", rr.Points2D([home], colors=[HOME], radii=[12.0], labels=["HOME"]),
+                self.rec.log(f"/map/{view}/walls", rr.LineStrips2D(walls, colors=[WALL], radii=[3.0], draw_order=5.0), static=True)
+            self.rec.log(f"/map/{view}/home", rr.Points2D([home], colors=[HOME], radii=[10.0], labels=["HOME"], draw_order=40.0),
                          static=True)
         for name, colour in (("nodes", GREY), ("safe", GREEN), ("irreversible_frontier", RED),
                              ("collision_runs", (230, 140, 30))):
@@ -173,8 +176,8 @@ class MapSink:
         rec.set_time("run", sequence=r)
         obs = event.get("observation")
         if obs is not None:
-            rec.log("/metrics/d_local", rr.Scalars([float(obs["d_local"])]))
-            rec.log("/metrics/d_back_path", rr.Scalars([float(obs["d_back_path"])]))
+            rec.log("/distances/d_local", rr.Scalars([float(obs["d_local"])]))
+            rec.log("/distances/d_back_path", rr.Scalars([float(obs["d_back_path"])]))
             seq = " ".join(event["sequence"])
             yes = {True: "holds", False: "fails"}
             rec.log("/log", rr.TextLog(
@@ -223,11 +226,13 @@ class MapSink:
             base = f"/map/{view}"
             body_colour = PATH_REV if view == "reversible" else PATH_IRR
             rec.log(f"{base}/paths", rr.LineStrips2D([b for b in bodies[view] if len(b) >= 2] or [],
-                                                     colors=[body_colour], radii=[1.0]))
-            rec.log(f"{base}/last", rr.LineStrips2D(lasts[view], colors=last_colours[view] or None, radii=[2.0]))
+                                                     colors=[body_colour], radii=[1.2], draw_order=10.0))
+            rec.log(f"{base}/last", rr.LineStrips2D(lasts[view], colors=last_colours[view] or None, radii=[2.0],
+                                                     draw_order=20.0))
             rec.log(f"{base}/ends", rr.Points2D([p for p, _ in ends[view]], colors=[c for _, c in ends[view]] or None,
-                                                radii=[4.0]))
-        rec.log("/map/reversible/territory", rr.Points2D(territory, colors=[TERRITORY], radii=[RADIUS_MM]))
+                                                radii=[3.5], draw_order=30.0))
+        rec.log("/map/reversible/territory", rr.Points2D(territory, colors=[TERRITORY], radii=[RADIUS_MM],
+                                                                draw_order=0.0))
         self._log_tree()
 
     def _log_tree(self) -> None:
@@ -241,7 +246,7 @@ class MapSink:
             seq = attrs.get("sequence") or []
             labels.append(seq[-1] if seq else "HOME")
             colours.append(node_colour(attrs, node == tree.root))
-            positions.append([x * 30.0, y * 60.0])
+            positions.append([x * 12.0, y * 30.0])
         edges = [(str(a), str(b)) for a, b in tree.G.edges()]
         self.rec.log("/tree", rr.GraphNodes(ids, labels=labels, colors=colours, positions=positions,
                                             radii=[6.0], show_labels=False))
@@ -323,3 +328,81 @@ def snapshot_every(runs: int, snapshots: int = 200) -> int:
     (1, 5)
     """
     return max(1, math.ceil(runs / snapshots))
+
+
+def viewer_binary() -> Path | None:
+    """The native Rerun viewer that ships with rerun-sdk (``rerun_cli/rerun``), if installed."""
+    import shutil
+
+    try:
+        import rerun_cli
+
+        exe = Path(rerun_cli.__file__).parent / "rerun"
+        if exe.exists():
+            return exe
+    except ImportError:
+        pass
+    found = shutil.which("rerun")
+    return Path(found) if found else None
+
+
+def screenshot(rrd: str | Path, png: str | Path, *, size: str = "1280x800", settle: float = 7.0,
+               timeout: float = 60.0) -> Path:
+    """Open ``rrd`` in a headless native viewer and save what it shows to ``png``.
+
+    Needs a Vulkan driver; without a GPU, Mesa's software one (Debian: ``mesa-vulkan-drivers
+    libvulkan1``). The viewer listens on a free loopback port only and is stopped afterwards.
+    ``settle`` seconds pass between the end of loading and the picture, so that the viewer's
+    start-up notices have faded. Raises :class:`~pathrev.errors.PathrevError` when the viewer
+    cannot start or does not answer.
+    """
+    import socket
+    import subprocess
+    import time
+
+    from rerun.experimental import ViewerClient
+
+    from pathrev.errors import PathrevError
+
+    exe = viewer_binary()
+    if exe is None:
+        raise PathrevError("cannot take a screenshot: the Rerun viewer is not installed")
+    rrd, png = Path(rrd).resolve(), Path(png).resolve()
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cmd = [str(exe), "--headless", "--renderer", "vulkan", "--window-size", size,
+           "--bind", "127.0.0.1", "--port", str(port), str(rrd)]
+    proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    deadline = time.monotonic() + timeout
+    try:
+        client = None
+        while True:
+            if proc.poll() is not None:
+                err = proc.stderr.read().decode(errors="replace").strip().splitlines()
+                raise PathrevError(f"cannot take a screenshot: the viewer stopped ({err[-1] if err else proc.returncode})")
+            if time.monotonic() > deadline:
+                raise PathrevError("cannot take a screenshot: the viewer did not load the recording in time")
+            try:
+                client = client or ViewerClient.connect(f"rerun+http://127.0.0.1:{port}/proxy")
+                state = client.get_state()
+                if not state.loading and any(r.timelines for r in state.recordings):
+                    break
+            except Exception:  # not listening yet
+                client = None
+            time.sleep(0.2)
+        time.sleep(settle)
+        png.parent.mkdir(parents=True, exist_ok=True)
+        client.save_screenshot(str(png))
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(10)
+        proc.stderr.close()
+    if not png.exists():
+        raise PathrevError(f"cannot take a screenshot: the viewer wrote no {png.name}")
+    return png

@@ -1,0 +1,168 @@
+"""``pathrev explore``: the default job's files, the contract of tree.json, resuming, bad input."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import warnings
+from pathlib import Path
+
+import pytest
+
+from pathrev import cli
+from pathrev.recording import read_events
+
+CONTRACT = ("sequence", "local", "back_path", "recursive", "d_local", "d_back_path", "visits", "pose")
+
+
+def explore(*args: str) -> int:
+    return cli.main(["explore", "--no-progress", *args])
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory) -> Path:
+    """One uninterrupted session of 30 runs on the default box."""
+    out = tmp_path_factory.mktemp("explore") / "full"
+    assert explore("--runs", "30", "--seed", "5", "--out", str(out)) == 0
+    return out
+
+
+def test_default_explore_writes_the_recording(tmp_path, monkeypatch, capsys):
+    """With no scenario it explores the embedded box into recordings/<time-stamp>/ and says
+    where the recording is, how to open it, and what it found."""
+    monkeypatch.chdir(tmp_path)
+    assert explore("--runs", "12") == 0
+    (folder,) = (tmp_path / "recordings").iterdir()
+    for name in ("events.jsonl", "tree.json", "summary.json", "session.rrd"):
+        assert (folder / name).stat().st_size > 0, name
+    out = capsys.readouterr().out
+    assert f"rerun {Path('recordings') / folder.name / 'session.rrd'}" in out
+    assert "12 runs" in out and "nodes" in out and "safe" in out and "irreversible frontier" in out
+    header, events = read_events(folder)
+    assert header["kind"] == "explore" and header["runs"] == 12 and header["seed"] == 0
+    assert header["scenario"]["world"]["home"] == [40, 310, 0]
+    assert sum(e["type"] == "run_end" for e in events) == 12
+
+
+def test_tree_json_is_node_link_data_with_the_contract_attributes(session):
+    """tree.json is networkx node_link_data; every node has the contract's attributes."""
+    import networkx as nx
+
+    data = json.loads((session / "tree.json").read_text())
+    G = nx.node_link_graph(data, edges="edges")
+    assert G.number_of_nodes() == len(data["nodes"]) > 1
+    for node in data["nodes"]:
+        for key in CONTRACT:
+            assert key in node, key
+        assert node["recursive"] in (True, False, None)
+    tested = [n for n in data["nodes"] if n["visits"] > 0]
+    assert tested and all(len(n["pose"]) == 3 and isinstance(n["local"], bool) for n in tested)
+    assert data["nodes"][0]["sequence"] == [] and data["nodes"][0]["recursive"] is True
+
+
+def test_summary_json_counts_the_session(session):
+    """summary.json matches the events it derives from."""
+    summary = json.loads((session / "summary.json").read_text())
+    _, events = read_events(session)
+    ends = [e for e in events if e["type"] == "run_end"]
+    assert summary["kind"] == "explore" and summary["runs"] == 30
+    assert summary["collision_runs"] == sum(e["collisions"] > 0 for e in ends)
+    assert summary["nodes"] == len(json.loads((session / "tree.json").read_text())["nodes"]) - 1
+
+
+def _cut(src: Path, dst: Path, keep_events: int, torn: bool = False) -> None:
+    dst.mkdir()
+    lines = (src / "events.jsonl").read_bytes().split(b"\n")
+    text = b"\n".join(lines[: keep_events + 1]) + b"\n"
+    if torn:
+        text += lines[keep_events + 1][: len(lines[keep_events + 1]) // 2]
+    (dst / "events.jsonl").write_bytes(text)
+
+
+def _event_index(src: Path, predicate) -> int:
+    _, events = read_events(src)
+    return next(i for i, e in enumerate(events) if predicate(e))
+
+
+@pytest.mark.parametrize(
+    "where",
+    ["header-only", "after-a-run", "inside-a-run", "torn-line", "before-end", "complete"],
+)
+def test_resume_after_a_cut_gives_the_same_tree(session, tmp_path, where):
+    """A session cut anywhere and resumed ends with the tree.json of the uninterrupted one."""
+    _, events = read_events(session)
+    n = len(events)
+    keep, torn = {
+        "header-only": (0, False),
+        "after-a-run": (_event_index(session, lambda e: e["type"] == "run_end" and e["run"] == 9) + 1, False),
+        "inside-a-run": (_event_index(session, lambda e: e["type"] == "test" and e["run"] == 17), False),
+        "torn-line": (_event_index(session, lambda e: e["type"] == "action" and e["run"] == 22), True),
+        "before-end": (n - 1, False),
+        "complete": (n, False),
+    }[where]
+    out = tmp_path / "cut"
+    _cut(session, out, keep, torn)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the torn line is dropped with a warning
+        assert explore("--resume", "--out", str(out)) == 0
+    assert json.loads((out / "tree.json").read_text()) == json.loads((session / "tree.json").read_text())
+    assert (out / "session.rrd").stat().st_size > 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary == json.loads((session / "summary.json").read_text())
+
+
+def test_resume_of_a_folder_without_recording_exits_2(tmp_path, capsys):
+    """--resume on a folder that holds no recording is a clear error, exit 2, nothing written."""
+    assert explore("--resume", "--out", str(tmp_path / "nothing")) == 2
+    err = capsys.readouterr().err
+    assert "nothing to resume" in err and err.count("\n") == 1
+    assert not (tmp_path / "nothing").exists()
+
+
+def test_resume_needs_out_and_keeps_the_recorded_settings(session, tmp_path, capsys):
+    """--resume without --out, or with a new seed, is a usage error (exit 2)."""
+    assert explore("--resume") == 2
+    assert "--out" in capsys.readouterr().err
+    copy = tmp_path / "copy"
+    shutil.copytree(session, copy)
+    assert explore("--resume", "--out", str(copy), "--seed", "9") == 2
+    assert "cannot be changed" in capsys.readouterr().err
+
+
+def test_existing_recording_is_not_overwritten(session, capsys):
+    """Exploring into a folder that already holds a recording is refused (exit 2)."""
+    before = (session / "events.jsonl").read_bytes()
+    assert explore("--runs", "3", "--out", str(session)) == 2
+    assert "already" in capsys.readouterr().err
+    assert (session / "events.jsonl").read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
+         '[explore]\np_novel = 2\n', "explore.p_novel"),
+        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
+         '[explore]\nactions = ["a5", "a9"]\n', "explore.actions"),
+        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
+         '[explore]\nrunz = 3\n', "explore.runz"),
+    ],
+    ids=["p_novel-above-1", "unknown-action", "unknown-key"],
+)
+def test_bad_explore_table_exits_2_naming_the_key(tmp_path, capsys, body, message):
+    """A bad [explore] table is one line naming file and key, exit 2, no recording."""
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    assert explore("--scenario", str(path), "--out", str(tmp_path / "out")) == 2
+    err = capsys.readouterr().err
+    assert message in err and "bad.toml" in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_territorial_flag_is_recorded(tmp_path):
+    """--territorial is part of the session's header, so a resume keeps it."""
+    out = tmp_path / "t"
+    assert explore("--runs", "5", "--territorial", "--out", str(out)) == 0
+    header, _ = read_events(out)
+    assert header["options"]["territorial"] is True
+    assert json.loads((out / "summary.json").read_text())["territorial"] is True
