@@ -300,3 +300,21 @@ def test_irreversible_endpoints_outline_the_walls(box):
     assert len(against) >= 10 and len(inside) >= 30
     assert np.mean(np.array(against) < 1.0) > 0.8  # in contact with a wall
     assert np.mean(np.array(inside) > 1.0) > 0.9  # clear of every wall
+
+
+def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
+    """DESIGN finding 6 (Fig. 16–18): along the wall every step undoes itself, so every prefix is
+    recursively reversible, but the long prefixes do not bring the robot back HOME: each step's
+    small error adds up. Short prefixes still return."""
+    from pathlib import Path
+
+    scenario = load(Path(__file__).parents[2] / "scenarios" / "wall-run.toml")
+    env = Reseeded(lambda s: SimBox(scenario.world, seed=s), 0)
+    ex, _ = explore(env, scenario.explore)
+    (path,) = scenario.explore.predefined
+    nodes = [ex.tree.attrs(ex.tree.find(path.sequence[:k])) for k in range(1, len(path.sequence) + 1)]
+    assert all(n["visits"] == 3 for n in nodes)
+    short, long = nodes[:10], nodes[19:]
+    assert all(n["back_path"] for n in short)
+    assert all(n["recursive"] for n in long)
+    assert sum(n["back_path"] is False for n in long) >= 0.6 * len(long)
