@@ -416,3 +416,34 @@ def test_prompt_without_a_terminal(robot, monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.StringIO("\n"))
     k.home()
     assert k.odometry() == Pose(0, 0, 0)
+
+
+def test_lost_move_to_a_silently_rebooted_robot_is_not_resent_blindly(robot):
+    """A C lost to a silent reboot is not resent until the counters show no reboot."""
+    backend = Recorder()
+    k, vk = robot(backend, vk_options={"banner": False})
+    vk._next_reboot = vk.stats["commands"] + 2  # H, then the C meets the reboot
+    out = k.act(ACTIONS["a5"])
+    assert out.info["rebooted"] and out.info["travel_known"] and out.achieved == (200, 200)
+    assert [o.achieved for o in backend.outcomes] == [(200, 200)]  # one move, not a runaway
+    assert vk.counters == [COUNTER_ORIGIN + 200] * 2
+
+
+def test_runaway_target_is_stopped(robot):
+    """Counters zeroed under a move (banner lost) show as a runaway: the robot is stopped."""
+    backend = Recorder()
+    k, vk = robot(backend, vk_options={"banner": False})
+    move = vk._cmd_C
+
+    def zeroed_then_move(left, right):
+        vk._cmd_C = move
+        vk.counters = [0, 0]  # a reboot nobody saw, just before the C arrived
+        return move(left, right)
+
+    vk._cmd_C = zeroed_then_move
+    out = k.act(ACTIONS["a2"])
+    assert out.info["rebooted"] and not out.info["travel_known"]
+    assert any("runaway" in e.detail for e in k.events)
+    assert backend.outcomes[0].collided  # the runaway ended at the wall
+    assert vk.counters == vk.targets == [COUNTER_ORIGIN] * 2  # recovered to the last known
+    assert k.act(ACTIONS["a3"]).achieved == (-100, -100)

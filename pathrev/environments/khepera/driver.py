@@ -224,17 +224,28 @@ class Driver:
         """
         return self._request(command, args)[0]
 
-    def command(self, command: str, *args: int) -> tuple[int, ...]:
-        """Send a command; return the integers of its reply (see :meth:`exchange`)."""
-        return self._request(command, args)[1]
+    def command(
+        self, command: str, *args: int, before_retry: Callable[[], object] | None = None
+    ) -> tuple[int, ...]:
+        """Send a command; return the integers of its reply (see :meth:`exchange`).
 
-    def _request(self, command: str, args: tuple[int, ...]) -> tuple[bytes, tuple]:
+        ``before_retry`` is called before the command is sent again: the robot layer
+        passes a check that the robot did not reboot meanwhile (a blind resend of an
+        absolute move to a robot whose counters were zeroed would drive it far away).
+        """
+        return self._request(command, args, before_retry)[1]
+
+    def _request(
+        self, command: str, args: tuple[int, ...], before_retry: Callable[[], object] | None = None
+    ) -> tuple[bytes, tuple]:
         data = protocol.encode(command, *args)
         parse = protocol.parse_versions if command == "B" else protocol.parse_reply
         last: ProtocolError | None = None
         for attempt in range(self.retries + 1):
             if attempt:
                 self.flush()
+                if before_retry is not None:
+                    before_retry()
             self.send(data)
             line = self.readline(time.monotonic() + self.timeout)
             if line is None:

@@ -18,7 +18,10 @@ again and the counters are set back to the last values read. A reboot noticed be
 robot acknowledged the move's ``C`` is retried (the robot did not move); one noticed
 after it is reported as a failed move with ``outcome.info["rebooted"] = True`` and
 ``outcome.info["travel_known"] = False`` (the robot moved by an amount its zeroed
-counters lost), never silently dropped. Every fault is a
+counters lost), never silently dropped. An absolute move is never resent blindly: before
+``C`` is sent again the counters are read, and a zeroed robot is recovered first; and a
+controller position error far beyond the move (a reboot whose banner was lost, just before
+the ``C``) stops the robot at once as a runaway. Every fault is a
 :class:`~pathrev.environments.khepera.driver.FaultEvent` in :attr:`Khepera.events`.
 
 HOME (:meth:`Khepera.home`) has three modes: ``"prompt"`` asks the operator to place the
@@ -47,6 +50,9 @@ from pathrev.theory.actions import Action
 TOLERANCE = 20
 #: Where the driver parks the counters after each (re)initialisation (see the module doc).
 COUNTER_ORIGIN = 2**20
+#: Pulses beyond the move (plus the tolerance) by which the controller's position error may
+#: exceed the move before the driver stops the robot as a runaway (see :meth:`Khepera.act`).
+RUNAWAY_MARGIN = 200
 #: The modes of :meth:`Khepera.home`.
 HOME_MODES = ("prompt", "auto", "virtual")
 #: The K-Team default position-mode speed profile (vmaxL, accL, vmaxR, accR).
@@ -200,7 +206,7 @@ class Khepera(Environment):
             try:
                 start = self._at_rest()
                 target = (start[0] + commanded[0], start[1] + commanded[1])
-                self.driver.command("C", *target)
+                self.driver.command("C", *target, before_retry=self._read_counters)
                 acknowledged = True
                 end, status = self._follow(target, start)
                 break
@@ -248,10 +254,18 @@ class Khepera(Environment):
         began = time.monotonic()
         last, changed = start, began
         status = "reached"
+        runaway = longest + self.tolerance + RUNAWAY_MARGIN
         while True:
             k = self.driver.command("K")
             if k[0] and k[3]:
                 break
+            if max(abs(k[2]), abs(k[5])) > runaway:
+                # The robot's target is much farther than the move: its counters were
+                # zeroed under the target (a reboot whose banner was lost). Stop it.
+                here = self.driver.command("H")
+                self.driver.command("C", *here)
+                self.driver.report("reboot", "K", f"position error {k[2]}, {k[5]}: runaway stopped")
+                raise RobotRebooted("the robot rebooted (its target ran away from the move)")
             now_counters = self._read_counters()
             self._counters = now_counters
             now = time.monotonic()
@@ -265,9 +279,10 @@ class Khepera(Environment):
                 break
             time.sleep(self.poll_interval)
         end = self._read_counters()
+        self._counters = end
         if status != "reached":
             self.driver.report(status, "C", f"target {target} not reached; counters {end}")
-            self.driver.command("C", *end)  # stop pushing
+            self.driver.command("C", *end, before_retry=self._read_counters)  # stop pushing
         return end, status
 
     def home(self, mode: str | None = None) -> None:
@@ -280,19 +295,10 @@ class Khepera(Environment):
         elif mode == "auto":
             self.drift.append(self._pose)
             self.driver.report("drift", "home", f"odometry at HOME was {self._pose.as_list()}")
-        else:
-            try:
-                self.driver.command(VIRTUAL_HOME)
-            except RobotRebooted:
-                raise
-            except ProtocolError as exc:
-                raise ProtocolError(
-                    f"home mode 'virtual' needs a virtual Khepera (pathrev khepera-sim); the robot "
-                    f"on {self.driver.port} does not take the {VIRTUAL_HOME} command",
-                    raw=exc.raw,
-                ) from None
         for attempt in range(self.reboot_retries + 1):
             try:
+                if mode == "virtual":
+                    self._virtual_home()
                 self._set_counters((COUNTER_ORIGIN, COUNTER_ORIGIN))
                 break
             except RobotRebooted:
@@ -302,6 +308,18 @@ class Khepera(Environment):
                 if attempt == self.reboot_retries:
                     raise
         self._pose = Pose(0.0, 0.0, 0.0)
+
+    def _virtual_home(self) -> None:
+        try:
+            self.driver.command(VIRTUAL_HOME)
+        except RobotRebooted:
+            raise
+        except ProtocolError as exc:
+            raise ProtocolError(
+                f"home mode 'virtual' needs a virtual Khepera (pathrev khepera-sim); the robot "
+                f"on {self.driver.port} does not take the {VIRTUAL_HOME} command",
+                raw=exc.raw,
+            ) from None
 
     def odometry(self) -> Pose:
         """The pose integrated from the encoders since the last :meth:`home`."""
