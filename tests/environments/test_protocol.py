@@ -10,6 +10,13 @@ from pathrev.environments.khepera import protocol
 from pathrev.errors import ProtocolError, RobotRebooted
 
 INT32 = st.integers(-(2**31), 2**31 - 1)
+#: Lines that look almost like replies: protocol tokens and junk, in any order.
+TOKENS = [b"n", b"h", b"k", b"b", b"c", b"z", b"N", b",", b"-", b"+", b"0", b"7", b"12", b"1023",
+          b"99999999999", b"5.01", b"\r", b"\n", b" ", b"\xff", b"\x00", b"_", b"ROM of minirobot"]  # fmt: skip
+LINES = st.one_of(
+    st.binary(max_size=80),
+    st.lists(st.sampled_from(TOKENS), max_size=24).map(b"".join),
+)
 
 
 @pytest.mark.parametrize(
@@ -110,7 +117,7 @@ def test_parse_versions_rejects(line):
         protocol.parse_versions(line)
 
 
-@given(st.binary(max_size=80), st.sampled_from(sorted(protocol.REPLY_FIELDS)))
+@given(LINES, st.sampled_from(sorted(protocol.REPLY_FIELDS)))
 def test_fuzz_parse_reply_raises_only_protocol_error(line, command):
     """Arbitrary bytes either parse to the right number of ints or raise ProtocolError."""
     try:
@@ -124,7 +131,7 @@ def test_fuzz_parse_reply_raises_only_protocol_error(line, command):
         assert len(values) == protocol.REPLY_FIELDS[command]
 
 
-@given(st.binary(max_size=80))
+@given(LINES.map(lambda b: b.upper()))
 def test_fuzz_parse_command_raises_only_protocol_error(line):
     """Arbitrary bytes either parse as a known command or raise ProtocolError (server side)."""
     try:
