@@ -79,6 +79,29 @@ def windows(marks: Sequence[bool | None], window: int = WINDOW) -> list[float]:
     ]
 
 
+def success_where(events: Iterable[dict], names: Sequence[str], keep) -> dict:
+    """Success rates over the scored actions for which ``keep(event)`` is true.
+
+    ``{"scored": n, "predictors": {name: rate or None}}`` (``None`` when nothing was kept).
+
+    >>> ev = [{"type": "action", "role": "action", "collided": True, "info": {"jammed": True},
+    ...        "predictions": {"X": False}}]
+    >>> success_where(ev, ["X"], jammed)
+    {'scored': 1, 'predictors': {'X': 1.0}}
+    """
+    kept = [e for e in events if e.get("type") == "action" and e.get("role") in SCORED_ROLES and keep(e)]
+    marks = hits(kept, names)
+    return {
+        "scored": len(kept),
+        "predictors": {n: (sum(1 for m in marks[n] if m) / len(kept) if kept else None) for n in names},
+    }
+
+
+def jammed(event: dict) -> bool:
+    """Whether the environment reported the action as made during a jam."""
+    return bool((event.get("info") or {}).get("jammed"))
+
+
 def predictor_names(events: Iterable[dict]) -> list[str]:
     """The predictor names found in the events' predictions, in first-seen order."""
     names: dict[str, None] = {}
@@ -128,4 +151,5 @@ def summarize(header: dict, events: Sequence[dict], window: int = WINDOW,
         "forced": sum(1 for e in events if e.get("type") == "forced"),
         "faults": faults,
         "predictors": predictors,
+        "during_jams": success_where(events, names, jammed),
     }
