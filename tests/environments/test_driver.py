@@ -7,6 +7,8 @@ import math
 
 import pytest
 import serial
+from hypothesis import given
+from hypothesis import strategies as st
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port
@@ -447,3 +449,44 @@ def test_runaway_target_is_stopped(robot):
     assert backend.outcomes[0].collided  # the runaway ended at the wall
     assert vk.counters == vk.targets == [COUNTER_ORIGIN] * 2  # recovered to the last known
     assert k.act(ACTIONS["a3"]).achieved == (-100, -100)
+
+
+@given(
+    st.floats(-500, 500),
+    st.floats(-500, 500),
+    st.floats(-math.pi, math.pi),
+    st.integers(-2000, 2000),
+    st.integers(-2000, 2000),
+)
+def test_odometry_of_a_move_and_its_counter_cancels(x, y, heading, left, right):
+    """Integrating a wheel move and then its opposite returns to the starting pose."""
+    start = Pose(x, y, heading)
+    back = integrate(integrate(start, left, right), -left, -right)
+    assert back.x == pytest.approx(x, abs=1e-6) and back.y == pytest.approx(y, abs=1e-6)
+    assert math.cos(back.heading - heading) == pytest.approx(1.0)
+
+
+@given(st.integers(-3000, 3000), st.integers(-3000, 3000))
+def test_odometry_agrees_with_the_simulator(left, right):
+    """The driver's differential-drive integration equals the simulator's arc."""
+    from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
+    from pathrev.environments.simbox import geometry
+
+    p = integrate(Pose(10.0, -5.0, 0.3), left, right)
+    x, y, h = geometry.arc(
+        10.0, -5.0, 0.3, left * MM_PER_PULSE, right * MM_PER_PULSE, WHEEL_BASE_MM
+    )
+    assert (p.x, p.y) == (pytest.approx(x, abs=1e-9), pytest.approx(y, abs=1e-9))
+    assert math.cos(p.heading - h) == pytest.approx(1.0)
+
+
+def test_fault_events_are_json_ready(robot):
+    """Fault events convert to plain JSON for an event log."""
+    import json
+
+    k, _ = robot(vk_options={"drop": 0.3, "seed": 1}, retries=10)
+    for _ in range(10):
+        k.read()
+    assert k.events
+    text = json.dumps([e.as_dict() for e in k.events])
+    assert json.loads(text)[-1]["kind"] == "timeout"
