@@ -2,6 +2,8 @@
 
 The renderer is chosen by the header's ``kind``: ``explore`` → the path maps
 (:func:`pathrev.viz.maps.render`), ``local`` → :func:`pathrev.viz.local.render`.
+``--screenshot PNG`` also saves what the viewer shows, without a screen
+(:func:`pathrev.viz.maps.screenshot`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ def register(subparsers) -> None:
     )
     p.add_argument("dir", metavar="DIR", help="a recording folder (holding events.jsonl)")
     p.add_argument("--out", metavar="FILE", help="write the recording here instead of DIR/session.rrd")
+    p.add_argument("--screenshot", metavar="PNG",
+                   help="also save a picture of the recording in the viewer (headless; needs a Vulkan "
+                        "driver, e.g. Mesa's software one)")
     p.set_defaults(func=run)
 
 
@@ -48,4 +53,9 @@ def run(args: argparse.Namespace) -> int:
     target = Path(args.out) if args.out else directory / RRD
     render(header, events, target)
     print(f"wrote {target} ({len(events)} events); open it with: rerun {target}")
+    if args.screenshot:
+        from pathrev.viz.maps import screenshot
+
+        screenshot(target, args.screenshot)
+        print(f"wrote {args.screenshot}")
     return 0

@@ -1,0 +1,100 @@
+"""Exploration sessions on disk: the tree derived from the events, resuming, the summary."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from pathrev.environments.simbox import SimBox
+from pathrev.errors import RecordingError
+from pathrev.explorer import session as ses
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.explorer.tree import SequenceTree
+from pathrev.recording import EventLog, read_events
+from pathrev.scenarios import load
+
+
+@pytest.fixture(scope="module")
+def box():
+    return load(None)
+
+
+def record(box, out, runs=25, seed=0, start=0, stop=None):
+    """Explore ``runs`` runs of the default box into ``out`` (from ``start``; up to ``stop``)."""
+    spec = dataclasses.replace(box.explore, runs=runs)
+    planned = plan(spec)
+    if start == 0:
+        header = ses.make_header(seed=seed, runs=runs, scenario=box, options={"territorial": False})
+        log, header, events = ses.open_session(out, header, resume=False)
+    else:
+        log, header, events = ses.open_session(out, None, resume=True)
+    env = Reseeded(lambda s: SimBox(box.world, seed=s), seed)
+    ex = Explorer(env, spec, seed=seed, tree=ses.replay(events), record=log.append)
+    ex.explore(planned[: stop or len(planned)], start)
+    log.close()
+    return ex
+
+
+def test_replayed_tree_equals_the_live_tree(box, tmp_path):
+    """The tree rebuilt from run_end events equals the explorer's own, node for node."""
+    ex = record(box, tmp_path)
+    _, events = read_events(tmp_path)
+    assert ses.replay(events).to_json() == ex.tree.to_json()
+
+
+def test_write_tree_derives_tree_json_from_the_events(box, tmp_path):
+    """tree.json is written from events.jsonl alone and loads back as the same tree."""
+    ex = record(box, tmp_path)
+    ses.write_tree(tmp_path)
+    assert SequenceTree.load(tmp_path / "tree.json").to_json() == ex.tree.to_json()
+
+
+def test_resumed_session_equals_uninterrupted_one(box, tmp_path):
+    """Stopping after run 11 and resuming gives the events and tree of an uninterrupted session."""
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    record(box, full)
+    record(box, cut, stop=12)
+    _, part = read_events(cut)
+    assert ses.completed_runs(part) == 12
+    record(box, cut, start=12)
+    _, a = read_events(full)
+    _, b = read_events(cut)
+    assert [{k: v for k, v in e.items() if k != "i"} for e in a] == [{k: v for k, v in e.items() if k != "i"} for e in b]
+
+
+def test_completed_runs_ignores_a_run_cut_short():
+    """A run with no run_end is not complete: the session continues from it."""
+    events = [{"type": "run", "run": 0}, {"type": "run_end", "run": 0}, {"type": "run", "run": 1},
+              {"type": "action", "run": 1}]
+    assert ses.completed_runs(events) == 1
+    assert ses.completed_runs([]) == 0
+
+
+def test_replay_refuses_events_that_name_another_node():
+    """A run_end whose node id disagrees with the replayed tree is a corrupt recording."""
+    obs = {"local": True, "back_path": True, "d_local": 1.0, "d_back_path": 1.0, "pose": [0, 0, 0]}
+    events = [{"type": "run_end", "run": 0, "node": 5, "sequence": ["a5"], "observation": obs, "i": 3}]
+    with pytest.raises(RecordingError, match="names node 5"):
+        ses.replay(events)
+
+
+def test_resume_without_a_recording_or_of_another_kind_is_an_error(tmp_path):
+    """Resuming needs an exploration's events.jsonl."""
+    with pytest.raises(RecordingError, match="nothing to resume"):
+        ses.open_session(tmp_path / "none", None, resume=True)
+    EventLog.create(tmp_path / "local" / "events.jsonl", {"kind": "local"}).close()
+    with pytest.raises(RecordingError, match="not an exploration"):
+        ses.open_session(tmp_path / "local", None, resume=True)
+
+
+def test_summary_counts_the_last_attempt_of_each_run(box, tmp_path):
+    """summarize() counts each run once, with the collisions its run_end reports."""
+    record(box, tmp_path)
+    header, events = read_events(tmp_path)
+    tree = ses.replay(events)
+    s = ses.summarize(header, events, tree)
+    ends = [e for e in events if e["type"] == "run_end"]
+    assert s["runs"] == 25 and s["nodes"] == len(tree) - 1
+    assert s["collisions"] == sum(e["collisions"] for e in ends)
+    assert 0 <= s["safe"] <= s["nodes"] and s["back_path_holds"] <= s["runs"]

@@ -1,0 +1,56 @@
+"""A recorded session drawn by the real viewer, without a screen: the map is there, not blank.
+
+Needs the native Rerun viewer (rerun-sdk ships it) and a Vulkan driver; on a machine without
+a GPU, Mesa's software one (Debian/Ubuntu: ``apt-get install mesa-vulkan-drivers libvulkan1``).
+Skipped, saying which is missing, when they are not installed.
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import glob
+
+import numpy as np
+import pytest
+
+from pathrev import cli
+from pathrev.viz import maps
+
+
+def missing_tools() -> str | None:
+    if maps.viewer_binary() is None:
+        return "the Rerun viewer binary (rerun-sdk's rerun_cli) is not installed"
+    if ctypes.util.find_library("vulkan") is None:
+        return "no Vulkan loader (Debian: apt-get install libvulkan1)"
+    if not glob.glob("/usr/share/vulkan/icd.d/*.json") and not glob.glob("/etc/vulkan/icd.d/*.json"):
+        return "no Vulkan driver (Debian: apt-get install mesa-vulkan-drivers)"
+    return None
+
+
+pytestmark = pytest.mark.skipif(missing_tools() is not None, reason=str(missing_tools()))
+
+
+def test_session_renders_to_a_picture_with_the_maps_drawn(tmp_path):
+    """The viewer shows both maps with walls, blue and red sequences, and the tree: the picture's
+    map area is far from blank."""
+    from PIL import Image
+
+    out = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "60", "--out", str(out)]) == 0
+    png = maps.screenshot(out / "session.rrd", tmp_path / "shot.png", size="1280x800", settle=2.0)
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    h, w, _ = image.shape
+    assert w >= 1280 and h >= 800
+    top = image[int(0.08 * h): int(0.7 * h), : int(0.74 * w)]  # the two maps
+    background = np.median(top.reshape(-1, 3), axis=0)
+    drawn = np.abs(top - background).sum(axis=2) > 60
+    assert drawn.mean() > 0.01  # walls, paths, territory
+    r, g, b = top[..., 0], top[..., 1], top[..., 2]
+    blue = (b > 150) & (b > r + 60) & (b > g + 30)
+    red = (r > 150) & (r > g + 80) & (r > b + 80)
+    grey = (abs(r - g) < 12) & (abs(g - b) < 12) & (r > 180)  # the walls
+    assert blue.sum() > 50, "no locally reversible end points drawn"
+    assert red.sum() > 5, "no locally irreversible end points drawn"
+    assert grey.sum() > 500, "no walls drawn"
+    colours = {tuple(c) for c in (top[::4, ::4] // 16).reshape(-1, 3)}
+    assert len(colours) > 20
