@@ -490,3 +490,13 @@ def test_fault_events_are_json_ready(robot):
     assert k.events
     text = json.dumps([e.as_dict() for e in k.events])
     assert json.loads(text)[-1]["kind"] == "timeout"
+
+
+def test_close_stops_the_motors_once(robot):
+    """close() sets the speed to zero, closes the port, and a second close is harmless."""
+    k, vk = robot()
+    vk.speeds = [40, 40]
+    k.close()
+    assert vk.speeds == [0, 0] and not k.driver.link.is_open
+    k.close()
+    open_port(vk.path).close()  # the port is free again

@@ -43,7 +43,7 @@ from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera.driver import Driver, FaultEvent
 from pathrev.environments.khepera.protocol import VIRTUAL_HOME
 from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
-from pathrev.errors import ProtocolError, RobotRebooted, UsageError
+from pathrev.errors import PathrevError, ProtocolError, RobotRebooted, UsageError
 from pathrev.theory.actions import Action
 
 #: Position error (pulses, either wheel) above which a move counts as a collision.
@@ -131,6 +131,7 @@ class Khepera(Environment):
         self._pose = Pose(0.0, 0.0, 0.0)
         self._counters = (COUNTER_ORIGIN, COUNTER_ORIGIN)
         self._move_start = self._counters
+        self._closed = False
         self.initialise()
 
     @property
@@ -326,8 +327,18 @@ class Khepera(Environment):
         return self._pose
 
     def close(self) -> None:
-        """Close the port."""
-        self.driver.close()
+        """Stop the motors (best effort: ``D,0,0``, one try) and close the port; idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        retries, self.driver.retries = self.driver.retries, 0
+        try:
+            self.driver.command("D", 0, 0)
+        except (PathrevError, OSError):
+            pass
+        finally:
+            self.driver.retries = retries
+            self.driver.close()
 
 
 def _ask_operator(message: str) -> None:
