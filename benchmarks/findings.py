@@ -41,8 +41,11 @@ def one_run(name: str, seed: int, steps: int | None, predictors=None, censor=Non
     with tempfile.TemporaryDirectory() as tmp:
         started = time.perf_counter()
         with SimBox.from_scenario(scenario, seed) as env:
-            summary = run(LocalConfig(scenario, seed=seed, steps=steps, predictors=predictors, censor=censor),
-                          env, tmp)
+            summary = run(
+                LocalConfig(scenario, seed=seed, steps=steps, predictors=predictors, censor=censor),
+                env,
+                tmp,
+            )
         seconds = time.perf_counter() - started
         header, events = read_events(tmp)
     return summary, header, events, seconds
@@ -55,8 +58,15 @@ def figures(summary: dict, header: dict, events: list[dict]) -> dict:
     first_jam = min((a for a, _ in jams), default=None)
     before = success_where(events, names, lambda e: first_jam is None or e["step"] < first_jam)
     during = success_where(events, names, jammed)
-    late = success_where(events, names, lambda e: 3000 <= e["step"] and not jammed(e)
-                         and (first_jam is None or e["step"] < first_jam or e["step"] >= max(b for _, b in jams)))
+    late = success_where(
+        events,
+        names,
+        lambda e: (
+            3000 <= e["step"]
+            and not jammed(e)
+            and (first_jam is None or e["step"] < first_jam or e["step"] >= max(b for _, b in jams))
+        ),
+    )
     out = {}
     for n in names:
         p = summary["predictors"][n]
@@ -76,8 +86,14 @@ def mean_figures(runs: list[dict]) -> dict:
     names = list(runs[0])
     keys = list(runs[0][names[0]])
     return {
-        n: {k: (statistics.fmean(r[n][k] for r in runs) if all(r[n][k] is not None for r in runs) else None)
-            for k in keys}
+        n: {
+            k: (
+                statistics.fmean(r[n][k] for r in runs)
+                if all(r[n][k] is not None for r in runs)
+                else None
+            )
+            for k in keys
+        }
         for n in names
     }
 
@@ -106,12 +122,17 @@ def censoring(name: str, seeds: range, steps: int) -> dict:
 
 def table(title: str, figs: dict) -> None:
     print(f"\n{title}", file=sys.stderr)
-    print(f"  {'':11s} {'success':>8s} {'early':>8s} {'pre-jam':>8s} {'jam':>8s} {'>=3000':>8s} {'abst.':>6s}",
-          file=sys.stderr)
-    fmt = lambda v: f"{v:8.3f}" if v is not None else f"{'-':>8s}"  # noqa: E731
+    print(
+        f"  {'':11s} {'success':>8s} {'early':>8s} {'pre-jam':>8s} {'jam':>8s} {'>=3000':>8s} {'abst.':>6s}",
+        file=sys.stderr,
+    )
+    fmt = lambda v: f"{v:8.3f}" if v is not None else f"{'-':>8s}"
     for n, f in figs.items():
-        print(f"  {n:11s} {fmt(f['success'])} {fmt(f['early'])} {fmt(f['before_jam'])} {fmt(f['jam'])} {fmt(f['after_3000'])} "
-              f"{f['abstentions']:6.0f}", file=sys.stderr)
+        print(
+            f"  {n:11s} {fmt(f['success'])} {fmt(f['early'])} {fmt(f['before_jam'])} {fmt(f['jam'])} {fmt(f['after_3000'])} "
+            f"{f['abstentions']:6.0f}",
+            file=sys.stderr,
+        )
 
 
 def main(argv=None) -> int:
@@ -132,7 +153,10 @@ def main(argv=None) -> int:
     table("1D (local-1d.toml)", one_d)
     table("2D, thresholds on the simulator's scale (local-2d-tuned.toml)", two_d)
     table("2D, the thesis' thresholds (local-2d.toml)", thesis_2d)
-    print(f"\ncollisions per 1000 actions, 1D: {censor_1d}\n                            2D: {censor_2d}", file=sys.stderr)
+    print(
+        f"\ncollisions per 1000 actions, 1D: {censor_1d}\n                            2D: {censor_2d}",
+        file=sys.stderr,
+    )
 
     f1, f2 = one_d, two_d
     checks = {
@@ -142,7 +166,9 @@ def main(argv=None) -> int:
         "1d_jam_irr_drops": f1["IRR"]["jam"] < f1["IRR"]["before_jam"] - 0.3,
         "1d_jam_rew_rew2_hold": min(f1["REW"]["jam"], f1["REW2"]["jam"]) >= 0.7,
         "1d_jam_irr_strong_recovers": f1["IRR-strong"]["jam"] >= 0.6,
-        "1d_rew2_above_irr_above_rew": f1["REW2"]["before_jam"] > f1["IRR"]["before_jam"] > f1["REW"]["before_jam"],
+        "1d_rew2_above_irr_above_rew": f1["REW2"]["before_jam"]
+        > f1["IRR"]["before_jam"]
+        > f1["REW"]["before_jam"],
         "2d_irr_well_above_rnd": f2["IRR"]["success"] - f2["RND"]["success"] >= 0.15,
         "2d_irr_above_maj": f2["IRR"]["before_jam"] > f2["MAJ"]["before_jam"],
         "2d_irr_at_least_60_after_3000": f2["IRR"]["after_3000"] >= 0.6,
@@ -150,7 +176,10 @@ def main(argv=None) -> int:
         "2d_jam_rew_rew2_hold": min(f2["REW"]["jam"], f2["REW2"]["jam"]) >= 0.7,
         "2d_jam_irr_strong_recovers": f2["IRR-strong"]["jam"] >= 0.6,
         "2d_rl2_above_irr": f2["RL2"]["before_jam"] > f2["IRR"]["before_jam"],
-        "2d_thesis_thresholds_irr_never_predicts_failure": abs(thesis_2d["IRR"]["success"] - thesis_2d["MAJ"]["success"]) < 0.01,
+        "2d_thesis_thresholds_irr_never_predicts_failure": abs(
+            thesis_2d["IRR"]["success"] - thesis_2d["MAJ"]["success"]
+        )
+        < 0.01,
         "1d_censoring_lowers_collisions": censor_1d["IRR"] <= 0.8 * censor_1d["none"],
         "2d_censoring_lowers_collisions": censor_2d["IRR"] <= 0.8 * censor_2d["none"],
     }

@@ -26,23 +26,47 @@ summary.json and session.rrd to --out (default recordings/<time-stamp>/).
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("local", help="run a local 1D/2D experiment (thesis §4.6.1)",
-                              description=DESCRIPTION,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--scenario", metavar="PATH", help="scenario file with [world] and [local] tables "
-                   "(required unless --resume)")
-    p.add_argument("--steps", type=count, metavar="N", help="actions to execute, three per cycle "
-                   "(default: the scenario's [local] steps)")
+    p = subparsers.add_parser(
+        "local",
+        help="run a local 1D/2D experiment (thesis §4.6.1)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--scenario",
+        metavar="PATH",
+        help="scenario file with [world] and [local] tables (required unless --resume)",
+    )
+    p.add_argument(
+        "--steps",
+        type=count,
+        metavar="N",
+        help="actions to execute, three per cycle (default: the scenario's [local] steps)",
+    )
     p.add_argument("--seed", type=seed, default=None, metavar="S", help="random seed (default 0)")
     p.add_argument("--out", metavar="DIR", help="output folder (default recordings/<time-stamp>/)")
-    p.add_argument("--predictors", metavar="NAMES", help="comma-separated predictors, e.g. IRR,REW,RND "
-                   "(default: the scenario's list, else all)")
-    p.add_argument("--censor", metavar="PREDICTOR", help="refuse actions this predictor predicts will fail "
-                   "(obstacle avoidance from reversibility)")
+    p.add_argument(
+        "--predictors",
+        metavar="NAMES",
+        help="comma-separated predictors, e.g. IRR,REW,RND "
+        "(default: the scenario's list, else all)",
+    )
+    p.add_argument(
+        "--censor",
+        metavar="PREDICTOR",
+        help="refuse actions this predictor predicts will fail "
+        "(obstacle avoidance from reversibility)",
+    )
     p.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
-    p.add_argument("--viewer", action="store_true", help="open the Rerun viewer and stream to it live")
-    p.add_argument("--connect", metavar="ADDR", help="stream live to a running Rerun viewer at ADDR "
-                   "(e.g. rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument(
+        "--viewer", action="store_true", help="open the Rerun viewer and stream to it live"
+    )
+    p.add_argument(
+        "--connect",
+        metavar="ADDR",
+        help="stream live to a running Rerun viewer at ADDR "
+        "(e.g. rerun+http://127.0.0.1:9876/proxy)",
+    )
     add_environment_args(p)
     p.set_defaults(func=run)
 
@@ -61,8 +85,14 @@ class Progress:
     def __init__(self, total: int) -> None:
         from tqdm import tqdm
 
-        self.bar = tqdm(total=total, unit="action", file=sys.stderr, disable=not sys.stderr.isatty(),
-                        dynamic_ncols=True, leave=False)
+        self.bar = tqdm(
+            total=total,
+            unit="action",
+            file=sys.stderr,
+            disable=not sys.stderr.isatty(),
+            dynamic_ncols=True,
+            leave=False,
+        )
 
     def on_event(self, event: dict) -> None:
         if event.get("type") == "action":
@@ -80,12 +110,21 @@ def _print_summary(summary: dict, out: Path, stream=None) -> None:
     stream = stream or sys.stdout
     width = max((len(n) for n in summary["predictors"]), default=4)
     for name, p in summary["predictors"].items():
-        print(f"{name:<{width}}  success {p['success_rate']:.3f}  "
-              f"({p['predictions']} predictions, {p['abstentions']} abstentions)", file=stream)
-    print(f"collisions: {summary['collisions']} of {summary['steps']} actions "
-          f"({summary['collisions_per_1000']:.1f} per 1000)"
-          + (f"; censor {summary['censor']} refused {summary['refused']}" if summary.get("censor") else ""),
-          file=stream)
+        print(
+            f"{name:<{width}}  success {p['success_rate']:.3f}  "
+            f"({p['predictions']} predictions, {p['abstentions']} abstentions)",
+            file=stream,
+        )
+    print(
+        f"collisions: {summary['collisions']} of {summary['steps']} actions "
+        f"({summary['collisions_per_1000']:.1f} per 1000)"
+        + (
+            f"; censor {summary['censor']} refused {summary['refused']}"
+            if summary.get("censor")
+            else ""
+        ),
+        file=stream,
+    )
     print(f"recording: {out}/ (events.jsonl, summary.json, session.rrd)", file=stream)
     print(f"open it with: rerun {out / 'session.rrd'}", file=stream)
 
@@ -109,8 +148,10 @@ def run(args: argparse.Namespace) -> int:
             ("--censor", args.censor, header.get("censor")),
         ):
             if given is not None and given != recorded_value:
-                raise UsageError(f"{flag} {given!r} differs from the recording's {recorded_value!r}; "
-                                 "a resumed run keeps its own settings")
+                raise UsageError(
+                    f"{flag} {given!r} differs from the recording's {recorded_value!r}; "
+                    "a resumed run keeps its own settings"
+                )
         if args.steps is not None:
             header = {**header, "steps": args.steps}
         scenario = scenarios.from_dict(header["scenario"], header.get("source", str(out)))
@@ -118,14 +159,17 @@ def run(args: argparse.Namespace) -> int:
         if not args.scenario:
             raise UsageError("--scenario PATH is required (or --resume --out DIR)")
         scenario = scenarios.load(args.scenario)
-        config = local.LocalConfig(scenario, seed=args.seed or 0, steps=args.steps, predictors=names,
-                                   censor=args.censor)
+        config = local.LocalConfig(
+            scenario, seed=args.seed or 0, steps=args.steps, predictors=names, censor=args.censor
+        )
         environment_name = f"khepera:{args.port}" if args.port else "simbox"
         header = local.make_header(config, environment_name)
         local.spec_of(header)  # the recorded table must read back
         out = Path(args.out) if args.out else _default_out()
         if (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
-            raise RecordingError(f"{out / EVENTS}: a recording is already there (use --resume or another --out)")
+            raise RecordingError(
+                f"{out / EVENTS}: a recording is already there (use --resume or another --out)"
+            )
         recorded = []
 
     environment = open_environment(args, scenario, int(header["seed"]))
@@ -142,13 +186,21 @@ def run(args: argparse.Namespace) -> int:
             log, _, recorded = EventLog.resume(out / EVENTS)
         else:
             log = EventLog.create(out / EVENTS, header)
-        stream = open_stream(out / RRD, blueprint=blueprint(header["predictors"]),
-                             viewer=args.viewer, connect=args.connect)
+        stream = open_stream(
+            out / RRD,
+            blueprint=blueprint(header["predictors"]),
+            viewer=args.viewer,
+            connect=args.connect,
+        )
         progress = Progress(int(header["steps"]))
         try:
             log_walls(stream.rec, header)
-            sink = LocalSink(stream.rec, header["predictors"], window=int(header.get("window", 100)),
-                             batch=64 if (args.viewer or args.connect) else 1024)
+            sink = LocalSink(
+                stream.rec,
+                header["predictors"],
+                window=int(header.get("window", 100)),
+                batch=64 if (args.viewer or args.connect) else 1024,
+            )
             with log:
                 local.execute(header, environment, log, [sink, progress], recorded=recorded)
             sink.close()
@@ -156,8 +208,10 @@ def run(args: argparse.Namespace) -> int:
             progress.close()
             stream.abandon()
             if not isinstance(sys.exc_info()[1], RecordingError):
-                print(f"pathrev local: stopped; continue with: pathrev local --resume --out {out}",
-                      file=sys.stderr)
+                print(
+                    f"pathrev local: stopped; continue with: pathrev local --resume --out {out}",
+                    file=sys.stderr,
+                )
             raise
         progress.close()
         stream.close()

@@ -24,15 +24,28 @@ Parameters use the thesis' names, as in a scenario's [local] table, e.g.
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("replay", help="replay a recorded local run through predictors",
-                              description=DESCRIPTION,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser(
+        "replay",
+        help="replay a recorded local run through predictors",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("dir", metavar="DIR", help="folder of a local run (with events.jsonl)")
-    p.add_argument("--predictors", metavar="NAMES", help="comma-separated predictors (default: the run's)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="change a [local] parameter (eps_rev, eps_orig, eps_move, alpha, components, "
-                        "d_rev, select, k, join, percentile, window, ...); repeatable")
-    p.add_argument("--out", metavar="DIR2", help="write summary.json and session.rrd here (default DIR)")
+    p.add_argument(
+        "--predictors", metavar="NAMES", help="comma-separated predictors (default: the run's)"
+    )
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change a [local] parameter (eps_rev, eps_orig, eps_move, alpha, components, "
+        "d_rev, select, k, join, percentile, window, ...); repeatable",
+    )
+    p.add_argument(
+        "--out", metavar="DIR2", help="write summary.json and session.rrd here (default DIR)"
+    )
     p.set_defaults(func=run)
 
 
@@ -41,9 +54,9 @@ def parse_overrides(items: list[str]) -> dict:
 
     >>> parse_overrides(["eps_rev=50", "d_rev=rise", "components=[0, 1]"])
     {'eps_rev': 50, 'd_rev': 'rise', 'components': [0, 1]}
-    >>> parse_overrides(["steps=5"])
+    >>> parse_overrides(["steps=5"])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
-    pathrev.errors.UsageError: --set steps: not a parameter a replay can change (known: d_orig, d_rev, d_move, components, eps_orig, eps_rev, eps_dest, eps_move, alpha, regions, sensor_max, select, k, cluster, cluster_gap, join, percentile, on_unknown, memory, window)
+    pathrev.errors.UsageError: --set steps: not a parameter a replay can change (known: d_orig, ...)
     """
     from pathrev.experiments.local import parse_value
     from pathrev.scenarios.local import PARAM_KEYS
@@ -56,7 +69,9 @@ def parse_overrides(items: list[str]) -> dict:
         if not sep or not key:
             raise UsageError(f"--set {item!r}: expected KEY=VALUE")
         if key not in allowed:
-            raise UsageError(f"--set {key}: not a parameter a replay can change (known: {', '.join(allowed)})")
+            raise UsageError(
+                f"--set {key}: not a parameter a replay can change (known: {', '.join(allowed)})"
+            )
         out[key] = parse_value(value.strip())
     return out
 

@@ -82,9 +82,16 @@ class Actor:
             candidate = self.actions[int(index)]
             verdicts = self.censor.predict_all(state, candidate)
             if any(v is False for v in verdicts.values()):
-                self.switch.emit({"type": "refused", "cycle": cycle, "role": role,
-                                  "action": candidate.name, "state": list(state),
-                                  "by": self.censor_name or ",".join(verdicts)})
+                self.switch.emit(
+                    {
+                        "type": "refused",
+                        "cycle": cycle,
+                        "role": role,
+                        "action": candidate.name,
+                        "state": list(state),
+                        "by": self.censor_name or ",".join(verdicts),
+                    }
+                )
                 continue
             return candidate, False
         return first, True

@@ -35,7 +35,15 @@ from pathrev.experiments.actor import Actor
 from pathrev.experiments.panel import Panel
 from pathrev.experiments.replay import rescore, summarize
 from pathrev.experiments.switch import Switch
-from pathrev.recording import EVENTS, SUMMARY, EventLog, atomic_write_json, dumps, finite_json, read_events
+from pathrev.recording import (
+    EVENTS,
+    SUMMARY,
+    EventLog,
+    atomic_write_json,
+    dumps,
+    finite_json,
+    read_events,
+)
 from pathrev.scenarios import Scenario
 from pathrev.scenarios._table import Table
 from pathrev.scenarios.local import LocalSpec
@@ -79,7 +87,9 @@ def make_header(config: LocalConfig, environment: str = "simbox") -> dict:
     """The session header of a run: everything it depends on (validated here)."""
     spec = config.scenario.local
     if spec is None:
-        raise ScenarioError(f"{config.scenario.source}: no [local] table (a local experiment needs one)")
+        raise ScenarioError(
+            f"{config.scenario.source}: no [local] table (a local experiment needs one)"
+        )
     names = check_predictors(config.predictors) if config.predictors else spec.predictors
     censor = config.censor if config.censor is not None else spec.censor
     if censor is not None:
@@ -158,9 +168,12 @@ def replay(
     return summary, rescored
 
 
-def summarize_dir(directory: str | Path, names: Sequence[str] | None = None,
-                  overrides: Mapping[str, Any] | None = None,
-                  out: str | Path | None = None) -> tuple[dict, dict, list[dict]]:
+def summarize_dir(
+    directory: str | Path,
+    names: Sequence[str] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    out: str | Path | None = None,
+) -> tuple[dict, dict, list[dict]]:
     """Derive ``summary.json`` of the recording in ``directory`` (written to ``out``, default
     the same folder); returns ``(summary, header, rescored events)``."""
     header, events = read_events(Path(directory) / EVENTS)
@@ -201,8 +214,13 @@ class EventWriter:
         return self.seen >= len(self.recorded)
 
 
-def execute(header: dict, environment: Environment, log: EventLog, observers: Iterable[Any] = (),
-            recorded: Sequence[dict] = ()) -> EventWriter:
+def execute(
+    header: dict,
+    environment: Environment,
+    log: EventLog,
+    observers: Iterable[Any] = (),
+    recorded: Sequence[dict] = (),
+) -> EventWriter:
     """Run the experiment of ``header`` on ``environment``, recording to ``log``."""
     spec = spec_of(header)
     seed = int(header["seed"])
@@ -217,13 +235,24 @@ def execute(header: dict, environment: Environment, log: EventLog, observers: It
         chain.append(censor)
     chain.extend(observers)
     switch = Switch(environment, chain, predictors=panel)
-    actor = Actor(switch, named_actions(header["actions"]), seed, censor=censor, censor_name=header.get("censor"))
+    actor = Actor(
+        switch,
+        named_actions(header["actions"]),
+        seed,
+        censor=censor,
+        censor_name=header.get("censor"),
+    )
     actor.run(int(header["steps"]))
     return writer
 
 
-def run(config: LocalConfig, environment: Environment, out: str | Path, observers: Iterable[Any] = (),
-        environment_name: str = "simbox") -> dict:
+def run(
+    config: LocalConfig,
+    environment: Environment,
+    out: str | Path,
+    observers: Iterable[Any] = (),
+    environment_name: str = "simbox",
+) -> dict:
     """A new run in folder ``out``: writes ``events.jsonl`` and ``summary.json``; returns the summary."""
     header = make_header(config, environment_name)
     out = Path(out)
@@ -239,12 +268,19 @@ def load_for_resume(out: str | Path) -> tuple[dict, list[dict]]:
         raise RecordingError(f"{path}: no recording to resume")
     header, events = read_events(path)
     if header.get("kind") != "local":
-        raise RecordingError(f"{path}: not a local run (kind {header.get('kind')!r}); cannot resume it here")
+        raise RecordingError(
+            f"{path}: not a local run (kind {header.get('kind')!r}); cannot resume it here"
+        )
     return header, events
 
 
-def resume(out: str | Path, environment: Environment, observers: Iterable[Any] = (),
-           steps: int | None = None, redrive: bool = True) -> dict:
+def resume(
+    out: str | Path,
+    environment: Environment,
+    observers: Iterable[Any] = (),
+    steps: int | None = None,
+    redrive: bool = True,
+) -> dict:
     """Continue the interrupted run in ``out`` to its planned (or ``steps``) length.
 
     ``redrive``: the environment is re-driven through the recorded prefix (the simulator);

@@ -46,7 +46,12 @@ def rescore(events: Iterable[dict], panel: Panel) -> list[dict]:
     for event in events:
         if event.get("type") == "action":
             if event["role"] in SCORED_ROLES:
-                event = {**event, "predictions": panel.predict_all(tuple(event["before"]), action(event["action"]))}
+                event = {
+                    **event,
+                    "predictions": panel.predict_all(
+                        tuple(event["before"]), action(event["action"])
+                    ),
+                }
             panel.on_event(event)
         out.append(event)
     return out
@@ -89,11 +94,15 @@ def success_where(events: Iterable[dict], names: Sequence[str], keep) -> dict:
     >>> success_where(ev, ["X"], jammed)
     {'scored': 1, 'predictors': {'X': 1.0}}
     """
-    kept = [e for e in events if e.get("type") == "action" and e.get("role") in SCORED_ROLES and keep(e)]
+    kept = [
+        e for e in events if e.get("type") == "action" and e.get("role") in SCORED_ROLES and keep(e)
+    ]
     marks = hits(kept, names)
     return {
         "scored": len(kept),
-        "predictors": {n: (sum(1 for m in marks[n] if m) / len(kept) if kept else None) for n in names},
+        "predictors": {
+            n: (sum(1 for m in marks[n] if m) / len(kept) if kept else None) for n in names
+        },
     }
 
 
@@ -106,13 +115,14 @@ def predictor_names(events: Iterable[dict]) -> list[str]:
     """The predictor names found in the events' predictions, in first-seen order."""
     names: dict[str, None] = {}
     for event in events:
-        for name in (event.get("predictions") or {}):
+        for name in event.get("predictions") or {}:
             names.setdefault(name, None)
     return list(names)
 
 
-def summarize(header: dict, events: Sequence[dict], window: int = WINDOW,
-              names: Sequence[str] | None = None) -> dict:
+def summarize(
+    header: dict, events: Sequence[dict], window: int = WINDOW, names: Sequence[str] | None = None
+) -> dict:
     """The summary of a local run from its (possibly rescored) events."""
     actions = [e for e in events if e.get("type") == "action"]
     steps = len(actions)
@@ -142,8 +152,9 @@ def summarize(header: dict, events: Sequence[dict], window: int = WINDOW,
         "steps": steps,
         "collisions": collisions,
         "collisions_per_1000": 1000.0 * collisions / steps if steps else 0.0,
-        "scored": len(next(iter(marks.values()), [])) if marks else sum(
-            1 for e in actions if e["role"] in SCORED_ROLES),
+        "scored": len(next(iter(marks.values()), []))
+        if marks
+        else sum(1 for e in actions if e["role"] in SCORED_ROLES),
         "window": window,
         "seed": header.get("seed"),
         "censor": header.get("censor"),

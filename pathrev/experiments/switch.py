@@ -144,12 +144,14 @@ class Switch:
     def read(self, cycle: int = 0) -> tuple[float, ...]:
         """Read the sensors (emitting a ``"read"`` message) and return the logical state."""
         self.reading = self.environment.read()
-        self.emit({
-            "type": "read",
-            "cycle": cycle,
-            "proximity": [int(v) for v in self.reading.proximity],
-            "state": [float(v) for v in self.reading.state],
-        })
+        self.emit(
+            {
+                "type": "read",
+                "cycle": cycle,
+                "proximity": [int(v) for v in self.reading.proximity],
+                "state": [float(v) for v in self.reading.state],
+            }
+        )
         return self.state
 
     def query(self, state: tuple[float, ...], action: Action) -> dict[str, bool | None]:
@@ -193,10 +195,19 @@ class Switch:
             "info": info,
         }
         if predictions is not None:
-            event["predictions"] = {k: (None if v is None else bool(v)) for k, v in predictions.items()}
+            event["predictions"] = {
+                k: (None if v is None else bool(v)) for k, v in predictions.items()
+            }
         self.steps += 1
         self.emit(event)
         for fault, detail in _faults(info):
-            self.emit({"type": "fault", "step": event["step"], "cycle": cycle, "fault": fault,
-                       "detail": detail})
+            self.emit(
+                {
+                    "type": "fault",
+                    "step": event["step"],
+                    "cycle": cycle,
+                    "fault": fault,
+                    "detail": detail,
+                }
+            )
         return event

@@ -12,9 +12,10 @@ Keys (all optional; ``scenarios/README.md`` has the full list):
 - the predictors' parameters under the thesis' names: ``d_orig``, ``d_rev``, ``d_move``,
   ``eps_orig``, ``eps_rev``, ``eps_dest``, ``eps_move``, ``alpha``, ``components`` (indices or
   the names ``front``, ``rear``, ``left``, ``right``; ``"all"`` for every sensor),
-  ``regions``, ``sensor_max``, ``select``, ``k``, ``cluster``, ``cluster_gap``, ``join``,
-  ``percentile``, ``on_unknown``, ``memory`` — see
-  :class:`~pathrev.predictors.params.PredictorParams`.
+  ``move_fraction``, ``regions``, ``sensor_max``, ``select``, ``k``, ``cluster``,
+  ``cluster_gap``, ``join``, ``percentile``, ``on_unknown``, ``memory`` — see
+  :class:`~pathrev.predictors.params.PredictorParams`. ``d_move``, ``eps_move``,
+  ``move_fraction`` and ``cluster_gap`` may be ``"none"`` (TOML has no null).
 
 >>> from pathrev.scenarios._table import Table
 >>> spec = parse(Table({"actions": "2d", "eps_rev": 2000, "components": ["front", "left"]}, "x.toml", "local"))
@@ -28,7 +29,7 @@ pathrev.errors.ScenarioError: x.toml: key 'local.eps_rev': a threshold must be >
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 from pathrev.environments.robot import LOGICAL_SENSORS
 from pathrev.errors import ScenarioError
@@ -61,7 +62,7 @@ class LocalSpec:
     predictors: tuple[str, ...] = ()
     censor: str | None = None
     window: int = WINDOW
-    params: PredictorParams = PredictorParams()
+    params: PredictorParams = field(default_factory=PredictorParams)
 
 
 def _components(table: Table):
@@ -69,15 +70,24 @@ def _components(table: Table):
     if value == "all":
         return None
     if not isinstance(value, list) or not value:
-        raise table.error("components", f"expected a list of sensor names or indices, or \"all\"; got {value!r}")
+        raise table.error(
+            "components", f'expected a list of sensor names or indices, or "all"; got {value!r}'
+        )
     out = []
     for item in value:
         if isinstance(item, str) and item in LOGICAL_SENSORS:
             out.append(LOGICAL_SENSORS.index(item))
-        elif isinstance(item, int) and not isinstance(item, bool) and 0 <= item < len(LOGICAL_SENSORS):
+        elif (
+            isinstance(item, int)
+            and not isinstance(item, bool)
+            and 0 <= item < len(LOGICAL_SENSORS)
+        ):
             out.append(item)
         else:
-            raise table.error("components", f"unknown sensor {item!r} (known: {', '.join(LOGICAL_SENSORS)} or 0-3)")
+            raise table.error(
+                "components",
+                f"unknown sensor {item!r} (known: {', '.join(LOGICAL_SENSORS)} or 0-3)",
+            )
     return tuple(out)
 
 
@@ -90,6 +100,8 @@ def _number(table: Table, key: str):
     return value
 
 
+#: Parameters that ``"none"`` may unset (TOML has no null): the defaults that follow others.
+_OPTIONAL_KEYS = ("d_move", "eps_move", "move_fraction", "cluster_gap")
 #: Parameters given as names (metrics, selection and joining methods).
 _STRING_KEYS = ("d_orig", "d_rev", "d_move", "select", "join", "on_unknown", "memory")
 
@@ -99,7 +111,9 @@ def parse(table: Table) -> LocalSpec:
     raw_actions = table.raw("actions", "1d")
     if isinstance(raw_actions, str):
         if raw_actions.lower() not in SHORTHANDS:
-            raise table.error("actions", f"expected \"1d\", \"2d\" or a list of action names, got {raw_actions!r}")
+            raise table.error(
+                "actions", f'expected "1d", "2d" or a list of action names, got {raw_actions!r}'
+            )
         names = SHORTHANDS[raw_actions.lower()]
     else:
         names = tuple(table.strings("actions", choices=ACTIONS, nonempty=True))
@@ -119,7 +133,11 @@ def parse(table: Table) -> LocalSpec:
     for key in PARAM_KEYS:
         if not table.has(key):
             continue
-        if key == "components":
+        value = table.data[key]
+        if key in _OPTIONAL_KEYS and isinstance(value, str) and value.lower() == "none":
+            table.raw(key)
+            changes[key] = None
+        elif key == "components":
             changes[key] = _components(table)
         elif key in ("regions", "k"):
             changes[key] = table.integer(key, minimum=1)
@@ -139,5 +157,12 @@ def parse(table: Table) -> LocalSpec:
             if key in message.split(" ")[:3] or message.split(" must")[0] == key:
                 raise table.error(key, message) from None
         raise ScenarioError(f"{table.source}: [local]: {message}") from None
-    return LocalSpec(actions=tuple(names), dimension=dimension, steps=steps, predictors=predictors,
-                     censor=censor, window=window, params=params)
+    return LocalSpec(
+        actions=tuple(names),
+        dimension=dimension,
+        steps=steps,
+        predictors=predictors,
+        censor=censor,
+        window=window,
+        params=params,
+    )

@@ -79,15 +79,23 @@ class LocalSink:
     def _static(self) -> None:
         rr, rec = self.rr, self.rec
         for name in self.names:
-            rec.log(f"/metrics/{name}/success_rate",
-                    rr.SeriesLines(names=name, colors=[COLORS.get(name, (60, 60, 60))], widths=2.0),
-                    static=True)
+            rec.log(
+                f"/metrics/{name}/success_rate",
+                rr.SeriesLines(names=name, colors=[COLORS.get(name, (60, 60, 60))], widths=2.0),
+                static=True,
+            )
         for name in LOGICAL_SENSORS:
             rec.log(f"/sensors/{name}", rr.SeriesLines(names=name), static=True)
-        rec.log("/collisions/events", rr.SeriesPoints(names="collided", colors=[(220, 30, 30)],
-                                                    marker_sizes=2.0), static=True)
-        rec.log("/collisions/per_100_actions", rr.SeriesLines(names="per 100 actions",
-                                                            colors=[(220, 30, 30)]), static=True)
+        rec.log(
+            "/collisions/events",
+            rr.SeriesPoints(names="collided", colors=[(220, 30, 30)], marker_sizes=2.0),
+            static=True,
+        )
+        rec.log(
+            "/collisions/per_100_actions",
+            rr.SeriesLines(names="per 100 actions", colors=[(220, 30, 30)]),
+            static=True,
+        )
 
     def _row(self, path: str, step: int, value: float) -> None:
         steps, values = self._rows.setdefault(path, ([], []))
@@ -104,9 +112,15 @@ class LocalSink:
             if kind == "fault":
                 text, level = f"fault: {event['fault']} {event.get('detail') or ''}".strip(), "WARN"
             elif kind == "refused":
-                text, level = f"censor {event.get('by')} refused {event['action']} ({event['role']})", "INFO"
+                text, level = (
+                    f"censor {event.get('by')} refused {event['action']} ({event['role']})",
+                    "INFO",
+                )
             else:
-                text, level = f"every action refused: {event['action']} forced ({event['role']})", "WARN"
+                text, level = (
+                    f"every action refused: {event['action']} forced ({event['role']})",
+                    "WARN",
+                )
             self.rec.log("/events", self.rr.TextLog(text, level=level))
 
     def _action(self, event: dict) -> None:
@@ -135,7 +149,9 @@ class LocalSink:
                     self._correct[name] += 1
             if self._scored % self.window == 0:
                 for name in self.names:
-                    self._row(f"/metrics/{name}/success_rate", step, self._correct[name] / self.window)
+                    self._row(
+                        f"/metrics/{name}/success_rate", step, self._correct[name] / self.window
+                    )
                     self._correct[name] = 0
         self._pending += 1
         if self._pending >= self.batch:
@@ -146,19 +162,27 @@ class LocalSink:
         rr, rec = self.rr, self.rec
         for path, (steps, values) in self._rows.items():
             if steps:
-                rec.send_columns(path, indexes=[rr.TimeColumn("step", sequence=steps)],
-                                 columns=rr.Scalars.columns(scalars=values))
+                rec.send_columns(
+                    path,
+                    indexes=[rr.TimeColumn("step", sequence=steps)],
+                    columns=rr.Scalars.columns(scalars=values),
+                )
         self._rows = {}
         steps, values = self._points
         if steps:
-            rec.send_columns("/collisions/events", indexes=[rr.TimeColumn("step", sequence=steps)],
-                             columns=rr.Scalars.columns(scalars=values))
+            rec.send_columns(
+                "/collisions/events",
+                indexes=[rr.TimeColumn("step", sequence=steps)],
+                columns=rr.Scalars.columns(scalars=values),
+            )
         self._points = ([], [])
         if self._pending and self._path:
             rec.set_time("step", sequence=self._last_step)
             rec.log("/map/path", rr.LineStrips2D([self._path], colors=[(90, 90, 200)], radii=0.4))
             if self._hits:
-                rec.log("/map/collisions", rr.Points2D(self._hits, colors=[(220, 30, 30)], radii=1.5))
+                rec.log(
+                    "/map/collisions", rr.Points2D(self._hits, colors=[(220, 30, 30)], radii=1.5)
+                )
             rec.log("/map/robot", rr.Points2D([self._path[-1]], colors=[(30, 30, 30)], radii=35.0))
         self._pending = 0
 
@@ -209,8 +233,9 @@ def render(header: dict, events: Sequence[dict], path: str | Path, **stream_opti
 
     names = names_of(header, events)
     path = Path(path)
-    stream = open_stream(path, recording_id=header.get("recording_id"), blueprint=blueprint(names),
-                         **stream_options)
+    stream = open_stream(
+        path, recording_id=header.get("recording_id"), blueprint=blueprint(names), **stream_options
+    )
     try:
         log_walls(stream.rec, header)
         sink = LocalSink(stream.rec, names, window=int(header.get("window", 100)), batch=4096)

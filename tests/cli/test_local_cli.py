@@ -23,12 +23,34 @@ def local(*args: str) -> int:
 def test_run_writes_the_recording_and_says_where(tmp_path, capsys):
     """A run writes events.jsonl, summary.json and session.rrd, and prints how to open it."""
     out = tmp_path / "run"
-    assert local("--scenario", S1D, "--steps", "61", "--seed", "3", "--out", str(out),
-                 "--predictors", "IRR,RND") == 0
+    assert (
+        local(
+            "--scenario",
+            S1D,
+            "--steps",
+            "61",
+            "--seed",
+            "3",
+            "--out",
+            str(out),
+            "--predictors",
+            "IRR,RND",
+        )
+        == 0
+    )
     assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "session.rrd", "summary.json"]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["kind"] == "local" and summary["steps"] == 61 and list(summary["predictors"]) == ["IRR", "RND"]
-    assert set(summary["predictors"]["IRR"]) >= {"success_rate", "predictions", "abstentions", "windows"}
+    assert (
+        summary["kind"] == "local"
+        and summary["steps"] == 61
+        and list(summary["predictors"]) == ["IRR", "RND"]
+    )
+    assert set(summary["predictors"]["IRR"]) >= {
+        "success_rate",
+        "predictions",
+        "abstentions",
+        "windows",
+    }
     printed = capsys.readouterr().out
     assert f"rerun {out / 'session.rrd'}" in printed
 
@@ -44,8 +66,21 @@ def test_default_folder_is_under_recordings(tmp_path, monkeypatch):
 def test_censor_flag_is_recorded(tmp_path):
     """--censor runs the censor and says so in the summary."""
     out = tmp_path / "c"
-    assert local("--scenario", S1D, "--steps", "90", "--out", str(out), "--predictors", "IRR",
-                 "--censor", "IRR") == 0
+    assert (
+        local(
+            "--scenario",
+            S1D,
+            "--steps",
+            "90",
+            "--out",
+            str(out),
+            "--predictors",
+            "IRR",
+            "--censor",
+            "IRR",
+        )
+        == 0
+    )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["censor"] == "IRR" and summary["refused"] >= 0
 
@@ -63,15 +98,25 @@ def test_resume_from_the_command_line(tmp_path):
     assert (cut / "summary.json").read_text() == (whole / "summary.json").read_text()
 
 
-@pytest.mark.parametrize("args, says", [
-    (["--scenario", "no-such.toml", "--out", "OUT"], "no-such.toml"),
-    (["--scenario", S1D, "--predictors", "IRR,NOPE", "--out", "OUT"], "'NOPE'"),
-    (["--scenario", S1D, "--censor", "NOPE", "--out", "OUT"], "'NOPE'"),
-    (["--scenario", BOX, "--out", "OUT"], "no [local] table"),
-    (["--out", "OUT"], "--scenario"),
-    (["--resume"], "--out"),
-], ids=["missing-scenario", "unknown-predictor", "unknown-censor", "no-local-table", "no-scenario",
-        "resume-without-out"])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--scenario", "no-such.toml", "--out", "OUT"], "no-such.toml"),
+        (["--scenario", S1D, "--predictors", "IRR,NOPE", "--out", "OUT"], "'NOPE'"),
+        (["--scenario", S1D, "--censor", "NOPE", "--out", "OUT"], "'NOPE'"),
+        (["--scenario", BOX, "--out", "OUT"], "no [local] table"),
+        (["--out", "OUT"], "--scenario"),
+        (["--resume"], "--out"),
+    ],
+    ids=[
+        "missing-scenario",
+        "unknown-predictor",
+        "unknown-censor",
+        "no-local-table",
+        "no-scenario",
+        "resume-without-out",
+    ],
+)
 def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, args, says):
     """Bad input is one stderr line naming the culprit, exit 2, and no output folder."""
     out = tmp_path / "out"
@@ -102,7 +147,21 @@ def test_existing_recording_is_not_overwritten(tmp_path, capsys):
 def test_resume_refuses_other_settings(tmp_path, capsys):
     """A resumed run keeps its own seed: another --seed is an error."""
     out = tmp_path / "r"
-    assert local("--scenario", S1D, "--steps", "9", "--seed", "1", "--out", str(out), "--predictors", "RND") == 0
+    assert (
+        local(
+            "--scenario",
+            S1D,
+            "--steps",
+            "9",
+            "--seed",
+            "1",
+            "--out",
+            str(out),
+            "--predictors",
+            "RND",
+        )
+        == 0
+    )
     capsys.readouterr()
     assert local("--resume", "--out", str(out), "--seed", "2") == 2
     assert "--seed" in capsys.readouterr().err
@@ -110,8 +169,23 @@ def test_resume_refuses_other_settings(tmp_path, capsys):
 
 def test_bad_steps_exit_2_without_traceback(tmp_path):
     """The real command: a bad --steps is argparse's usage error, exit 2."""
-    proc = subprocess.run([sys.executable, "-m", "pathrev", "local", "--scenario", S1D, "--steps", "0",
-                           "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pathrev",
+            "local",
+            "--scenario",
+            S1D,
+            "--steps",
+            "0",
+            "--out",
+            str(tmp_path / "x"),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--steps" in proc.stderr
     assert not (tmp_path / "x").exists()
 
@@ -119,8 +193,23 @@ def test_bad_steps_exit_2_without_traceback(tmp_path):
 @pytest.fixture
 def virtual_khepera():
     """A ``pathrev khepera-sim`` of the 1D scenario on a pty; yields its path, stops it afterwards."""
-    proc = subprocess.Popen([sys.executable, "-m", "pathrev", "khepera-sim", "--scenario", S1D, "--seed", "1",
-                             "--baud", "115200"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pathrev",
+            "khepera-sim",
+            "--scenario",
+            S1D,
+            "--seed",
+            "1",
+            "--baud",
+            "115200",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         yield proc.stdout.readline().strip()
     finally:
@@ -133,8 +222,23 @@ def virtual_khepera():
 def test_run_on_a_port(tmp_path, virtual_khepera):
     """--port drives a (virtual) Khepera through the serial protocol; the run is recorded alike."""
     out = tmp_path / "k"
-    assert local("--scenario", S1D, "--port", virtual_khepera, "--baud", "115200", "--steps", "12",
-                 "--out", str(out), "--predictors", "IRR,RND") == 0
+    assert (
+        local(
+            "--scenario",
+            S1D,
+            "--port",
+            virtual_khepera,
+            "--baud",
+            "115200",
+            "--steps",
+            "12",
+            "--out",
+            str(out),
+            "--predictors",
+            "IRR,RND",
+        )
+        == 0
+    )
     summary = json.loads((out / "summary.json").read_text())
     header = json.loads((out / "events.jsonl").read_text().split("\n")[0])
     assert summary["steps"] == 12 and header["environment"] == f"khepera:{virtual_khepera}"

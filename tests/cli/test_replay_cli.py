@@ -16,8 +16,24 @@ S1D = str(ROOT / "scenarios" / "local-1d.toml")
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
     out = tmp_path_factory.mktemp("rec") / "run"
-    assert cli.main(["local", "--scenario", S1D, "--steps", "240", "--seed", "2", "--out", str(out),
-                     "--predictors", "IRR,REW,RND"]) == 0
+    assert (
+        cli.main(
+            [
+                "local",
+                "--scenario",
+                S1D,
+                "--steps",
+                "240",
+                "--seed",
+                "2",
+                "--out",
+                str(out),
+                "--predictors",
+                "IRR,REW,RND",
+            ]
+        )
+        == 0
+    )
     return out
 
 
@@ -60,21 +76,34 @@ def _empty(d: Path):
 
 
 def _header_only(d: Path):
-    (d / "events.jsonl").write_text('{"type":"session","version":1,"kind":"local","scenario":{"local":{}}}\n')
+    (d / "events.jsonl").write_text(
+        '{"type":"session","version":1,"kind":"local","scenario":{"local":{}}}\n'
+    )
 
 
 def _corrupt(d: Path):
-    (d / "events.jsonl").write_text('{"type":"session","version":1,"kind":"local"}\nnot json\n{"i":1}\n')
+    (d / "events.jsonl").write_text(
+        '{"type":"session","version":1,"kind":"local"}\nnot json\n{"i":1}\n'
+    )
 
 
 def _foreign(d: Path):
-    (d / "events.jsonl").write_text('{"type":"session","version":1,"kind":"explore"}\n{"type":"run","i":0}\n')
+    (d / "events.jsonl").write_text(
+        '{"type":"session","version":1,"kind":"explore"}\n{"type":"run","i":0}\n'
+    )
 
 
-@pytest.mark.parametrize("make, says", [
-    (None, "no recording"), (_empty, "empty"), (_header_only, "no executed action"),
-    (_corrupt, "line 2"), (_foreign, "not a local run"),
-], ids=["missing", "empty", "header-only", "corrupt", "foreign"])
+@pytest.mark.parametrize(
+    "make, says",
+    [
+        (None, "no recording"),
+        (_empty, "empty"),
+        (_header_only, "no executed action"),
+        (_corrupt, "line 2"),
+        (_foreign, "not a local run"),
+    ],
+    ids=["missing", "empty", "header-only", "corrupt", "foreign"],
+)
 def test_unusable_recording_exits_2(tmp_path, capsys, make, says):
     """A missing, empty, action-less, corrupt or foreign recording: one line, exit 2, nothing written."""
     if make:
@@ -86,12 +115,16 @@ def test_unusable_recording_exits_2(tmp_path, capsys, make, says):
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
-@pytest.mark.parametrize("args, says", [
-    (["--set", "eps_rev=-1"], "local.eps_rev"),
-    (["--set", "steps=9"], "steps"),
-    (["--set", "eps_rev"], "KEY=VALUE"),
-    (["--predictors", "IRR,NOPE"], "'NOPE'"),
-], ids=["negative-threshold", "not-a-parameter", "no-value", "unknown-predictor"])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--set", "eps_rev=-1"], "local.eps_rev"),
+        (["--set", "steps=9"], "steps"),
+        (["--set", "eps_rev"], "KEY=VALUE"),
+        (["--predictors", "IRR,NOPE"], "'NOPE'"),
+    ],
+    ids=["negative-threshold", "not-a-parameter", "no-value", "unknown-predictor"],
+)
 def test_bad_options_exit_2(recording, tmp_path, capsys, args, says):
     """Bad --set or --predictors values: one line naming them, exit 2, nothing written."""
     out = tmp_path / "o"

@@ -42,7 +42,7 @@ def test_actor_through_a_replay_remakes_the_run(recording):
     rec = Recorder()
     env = ReplayEnvironment(events)
     Actor(Switch(env, [rec]), actions(header["actions"]), header["seed"]).run(header["steps"])
-    strip = lambda ev: [{k: v for k, v in e.items() if k not in ("i", "predictions")} for e in ev]  # noqa: E731
+    strip = lambda ev: [{k: v for k, v in e.items() if k not in ("i", "predictions")} for e in ev]
     assert strip(rec.events) == strip(events)
     assert env.remaining == 0
 

@@ -21,7 +21,9 @@ def load(name: str, **local_overrides):
     return scenario
 
 
-def local_run(out: Path, scenario, seed: int = 0, steps: int = 300, predictors=None, censor=None) -> dict:
+def local_run(
+    out: Path, scenario, seed: int = 0, steps: int = 300, predictors=None, censor=None
+) -> dict:
     """Run a local experiment on the scenario's simulator into ``out``; returns the summary."""
     config = LocalConfig(scenario, seed=seed, steps=steps, predictors=predictors, censor=censor)
     with SimBox.from_scenario(scenario, seed) as env:

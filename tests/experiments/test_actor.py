@@ -60,7 +60,9 @@ def test_cycle_is_action_counter_explore(scenario_1d, steps):
     events, switch = drive(scenario_1d, steps)
     acts = [e for e in events if e["type"] == "action"]
     assert len(acts) == steps == switch.steps
-    assert [e["role"] for e in acts] == [("action", "counter", "explore")[i % 3] for i in range(steps)]
+    assert [e["role"] for e in acts] == [
+        ("action", "counter", "explore")[i % 3] for i in range(steps)
+    ]
     for i in range(0, steps - 1, 3):
         first, second = acts[i], acts[i + 1]
         assert first["cycle"] == second["cycle"] == i // 3
@@ -72,15 +74,17 @@ def test_choices_depend_only_on_seed_and_cycle(scenario_1d, scenario_2d):
     a, _ = drive(scenario_1d, 90, seed=11, names=ACTIONS_2D)
     b, _ = drive(scenario_2d, 90, seed=11, names=ACTIONS_2D)
     c, _ = drive(scenario_2d, 90, seed=12, names=ACTIONS_2D)
-    names = lambda ev: [e["action"] for e in ev if e["type"] == "action"]  # noqa: E731
+    names = lambda ev: [e["action"] for e in ev if e["type"] == "action"]
     assert names(a) == names(b)
     assert names(a) != names(c)
-    assert [e["after"] for e in a if e["type"] == "action"] != [e["after"] for e in b if e["type"] == "action"]
+    assert [e["after"] for e in a if e["type"] == "action"] != [
+        e["after"] for e in b if e["type"] == "action"
+    ]
 
 
 def test_cycle_rng_is_a_function_of_seed_and_cycle():
     """The generator of a cycle repeats for the same (seed, cycle) and differs otherwise."""
-    draw = lambda s, c: cycle_rng(s, c).permutation(8).tolist()  # noqa: E731
+    draw = lambda s, c: cycle_rng(s, c).permutation(8).tolist()
     assert draw(5, 9) == draw(5, 9)
     assert draw(5, 9) != draw(5, 10) or draw(5, 9) != draw(6, 9)
 
@@ -117,5 +121,5 @@ def test_censor_that_refuses_everything_forces_the_first_draw(scenario_1d):
     events, _ = drive(scenario_1d, 30, censor=Refuse(set(ACTIONS_1D)))
     forced = [e for e in events if e["type"] == "forced"]
     assert len(forced) == 20  # the action and the explore move of each of the 10 cycles
-    names = lambda ev: [e["action"] for e in ev if e["type"] == "action"]  # noqa: E731
+    names = lambda ev: [e["action"] for e in ev if e["type"] == "action"]
     assert names(events) == names(plain)

@@ -30,11 +30,15 @@ def test_irr_near_80_percent_early_in_1d(tmp_path, scenario_1d, run_local, seed)
 
 
 @pytest.mark.parametrize("seed", SEEDS, ids=lambda s: f"seed-{s}")
-def test_jam_drops_irr_while_reward_predictors_and_irr_strong_hold(tmp_path, scenario_named, run_local, seed):
+def test_jam_drops_irr_while_reward_predictors_and_irr_strong_hold(
+    tmp_path, scenario_named, run_local, seed
+):
     """During a jam IRR sees perfect reversibility and fails; REW, REW2 (reward) and IRR-strong
     (the d_move test of §3.6) keep predicting the failures (§5.1.2)."""
     scenario = scenario_named("local-1d.toml").with_overrides({"world.jams": [[300, 450]]})
-    s = run_local(tmp_path, scenario, seed=seed, steps=600, predictors=("IRR", "REW", "REW2", "IRR-strong"))
+    s = run_local(
+        tmp_path, scenario, seed=seed, steps=600, predictors=("IRR", "REW", "REW2", "IRR-strong")
+    )
     jam = s["during_jams"]
     assert jam["scored"] == 100
     rate = jam["predictors"]

@@ -30,10 +30,31 @@ def _lines(path):
     return (path / "events.jsonl").read_bytes().split(b"\n")
 
 
-@pytest.mark.parametrize("keep, torn", [(1, False), (2, False), (3, False), (4, False), (5, False),
-                                        (150, False), (151, True), (STEPS, False), (STEPS + 2, False)],
-                         ids=["header-only", "after-read", "after-action", "after-counter", "after-explore",
-                              "mid-run", "torn-line", "one-action-left", "complete"])
+@pytest.mark.parametrize(
+    "keep, torn",
+    [
+        (1, False),
+        (2, False),
+        (3, False),
+        (4, False),
+        (5, False),
+        (150, False),
+        (151, True),
+        (STEPS, False),
+        (STEPS + 2, False),
+    ],
+    ids=[
+        "header-only",
+        "after-read",
+        "after-action",
+        "after-counter",
+        "after-explore",
+        "mid-run",
+        "torn-line",
+        "one-action-left",
+        "complete",
+    ],
+)
 def test_resume_equals_uninterrupted(tmp_path, scenario_1d, uninterrupted, keep, torn):
     """A run cut after ``keep`` lines (the last possibly half-written) and resumed gives the same
     events.jsonl and summary.json as the run that was never interrupted."""
@@ -42,9 +63,11 @@ def test_resume_equals_uninterrupted(tmp_path, scenario_1d, uninterrupted, keep,
     if torn:
         cut += whole[keep][: len(whole[keep]) // 2]
     (tmp_path / "events.jsonl").write_bytes(cut)
-    with SimBox.from_scenario(scenario_1d, 5) as env:
-        with pytest.warns(RuntimeWarning) if torn else _nothing():
-            summary = resume(tmp_path, env)
+    with (
+        SimBox.from_scenario(scenario_1d, 5) as env,
+        pytest.warns(RuntimeWarning) if torn else _nothing(),
+    ):
+        summary = resume(tmp_path, env)
     assert (tmp_path / "events.jsonl").read_bytes() == (uninterrupted / "events.jsonl").read_bytes()
     assert summary == json.loads((uninterrupted / "summary.json").read_text())
 
@@ -73,30 +96,47 @@ def test_resume_detects_a_changed_world(tmp_path, scenario_1d, uninterrupted):
     """Re-driving a different world does not silently continue a recording made in another."""
     lines = _lines(uninterrupted)
     (tmp_path / "events.jsonl").write_bytes(b"\n".join(lines[:60]) + b"\n")
-    other = scenario_1d.with_overrides({"world.arena": [[0, 0], [400, 0], [400, 90], [0, 90]],
-                                        "world.home": [200, 45, 0]})
-    with SimBox.from_scenario(other, 5) as env, pytest.raises(RecordingError, match="cannot resume"):
+    other = scenario_1d.with_overrides(
+        {"world.arena": [[0, 0], [400, 0], [400, 90], [0, 90]], "world.home": [200, 45, 0]}
+    )
+    with (
+        SimBox.from_scenario(other, 5) as env,
+        pytest.raises(RecordingError, match="cannot resume"),
+    ):
         resume(tmp_path, env)
 
 
 def test_resume_needs_a_recording(tmp_path, scenario_1d):
     """Resuming a folder without events.jsonl is a clear error."""
-    with SimBox.from_scenario(scenario_1d, 0) as env, pytest.raises(RecordingError, match="no recording"):
+    with (
+        SimBox.from_scenario(scenario_1d, 0) as env,
+        pytest.raises(RecordingError, match="no recording"),
+    ):
         resume(tmp_path, env)
 
 
 def test_header_holds_what_the_run_depends_on(scenario_1d):
     """The session header records kind, seed, steps, scenario, predictors, parameters, censor."""
     h = make_header(LocalConfig(scenario_1d, seed=9, steps=12, predictors=("IRR",), censor="REW2"))
-    assert (h["kind"], h["seed"], h["steps"], h["predictors"], h["censor"]) == ("local", 9, 12, ["IRR"], "REW2")
+    assert (h["kind"], h["seed"], h["steps"], h["predictors"], h["censor"]) == (
+        "local",
+        9,
+        12,
+        ["IRR"],
+        "REW2",
+    )
     assert h["scenario"]["local"]["eps_rev"] == 100 and h["params"]["eps_dest"] == "inf"
     assert h["actions"] == ["a1", "a2", "a3", "a4"]
 
 
-@pytest.mark.parametrize("config, error", [
-    (dict(predictors=("IRR", "NOPE")), UsageError),
-    (dict(censor="NOPE"), UsageError),
-], ids=["unknown-predictor", "unknown-censor"])
+@pytest.mark.parametrize(
+    "config, error",
+    [
+        ({"predictors": ("IRR", "NOPE")}, UsageError),
+        ({"censor": "NOPE"}, UsageError),
+    ],
+    ids=["unknown-predictor", "unknown-censor"],
+)
 def test_header_rejects_bad_input(scenario_1d, config, error):
     """Unknown predictor names are refused before anything runs."""
     with pytest.raises(error, match="NOPE"):
@@ -113,7 +153,9 @@ def test_scenario_without_local_table_is_refused(scenario_1d):
 
 def test_faults_are_recorded(tmp_path, scenario_named, run_local):
     """Scheduled jams and reboots show as fault events at their steps."""
-    scenario = scenario_named("local-1d.toml").with_overrides({"world.jams": [[10, 14]], "world.reboots": [20]})
+    scenario = scenario_named("local-1d.toml").with_overrides(
+        {"world.jams": [[10, 14]], "world.reboots": [20]}
+    )
     run_local(tmp_path, scenario, seed=0, steps=30, predictors=("IRR",))
     _, events = read_events(tmp_path)
     faults = [(e["fault"], e["step"]) for e in events if e["type"] == "fault"]
@@ -127,7 +169,8 @@ def test_censoring_lowers_collisions(tmp_path, scenario_1d, run_local, seed):
     """Refusing what IRR predicts irreversible avoids obstacles: at least a fifth fewer
     collisions per 1000 actions than the same run uncensored (thesis §6, conclusion 1)."""
     plain = run_local(tmp_path / "plain", scenario_1d, seed=seed, steps=600, predictors=("IRR",))
-    censored = run_local(tmp_path / "censored", scenario_1d, seed=seed, steps=600, predictors=("IRR",),
-                         censor="IRR")
+    censored = run_local(
+        tmp_path / "censored", scenario_1d, seed=seed, steps=600, predictors=("IRR",), censor="IRR"
+    )
     assert censored["refused"] > 0 and censored["censor"] == "IRR"
     assert censored["collisions_per_1000"] <= 0.8 * plain["collisions_per_1000"]

@@ -33,7 +33,9 @@ class Line(Environment):
         self.x = x
         info = self.faults.get(self.n, {})
         self.n += 1
-        return Outcome(act, (act.left, act.right), (done, done), x != want, Pose(x, 0.0, 0.0), None, info)
+        return Outcome(
+            act, (act.left, act.right), (done, done), x != want, Pose(x, 0.0, 0.0), None, info
+        )
 
     def home(self):
         self.x = 30.0
@@ -59,7 +61,9 @@ class Oracle:
         return {"A": True, "B": None}
 
 
-@given(st.lists(st.sampled_from(["a1", "a2", "a3", "a4"]), min_size=1, max_size=25), st.integers(1, 5))
+@given(
+    st.lists(st.sampled_from(["a1", "a2", "a3", "a4"]), min_size=1, max_size=25), st.integers(1, 5)
+)
 def test_every_observer_gets_every_message_in_order(names, n_observers):
     """Each observer receives the same messages, in the order the Switch emitted them."""
     observers = [Recorder() for _ in range(n_observers)]
@@ -95,7 +99,11 @@ def test_outcome_fields_are_recorded():
     switch.read()
     event = switch.act("action", action("a1"), 0)  # 24 mm from x=30: free
     event2 = switch.act("action", action("a1"), 1)  # 24 more: hits the wall at 60
-    assert event["commanded"] == [300, 300] and event["achieved"] == [300, 300] and not event["collided"]
+    assert (
+        event["commanded"] == [300, 300]
+        and event["achieved"] == [300, 300]
+        and not event["collided"]
+    )
     assert event2["collided"] and event2["achieved"][0] < 300
     assert event2["pose"] == [60.0, 0.0, 0.0] and event2["true_pose"] is None
     assert switch.steps == 2
@@ -122,9 +130,15 @@ def test_predictions_only_when_given():
     assert "predictions" not in explore
 
 
-@pytest.mark.parametrize("info, fault", [({"jammed": True}, "jam"), ({"rebooted": True}, "reboot"),
-                                         ({"faults": [{"kind": "jam", "until": 9}]}, "jam")],
-                         ids=["jammed-flag", "rebooted-flag", "fault-list"])
+@pytest.mark.parametrize(
+    "info, fault",
+    [
+        ({"jammed": True}, "jam"),
+        ({"rebooted": True}, "reboot"),
+        ({"faults": [{"kind": "jam", "until": 9}]}, "jam"),
+    ],
+    ids=["jammed-flag", "rebooted-flag", "fault-list"],
+)
 def test_faults_become_messages_after_their_action(info, fault):
     """A fault reported with an outcome follows its action message as a fault message."""
     rec = Recorder()

@@ -25,7 +25,9 @@ def series(path: Path) -> dict[str, list[tuple[int, float]]]:
         if "step" not in data or "Scalars:scalars" not in data:
             continue
         rows = out.setdefault(chunk.entity_path, [])
-        rows.extend((s, v[0]) for s, v in zip(data["step"], data["Scalars:scalars"], strict=True) if v)
+        rows.extend(
+            (s, v[0]) for s, v in zip(data["step"], data["Scalars:scalars"], strict=True) if v
+        )
     return {k: sorted(v) for k, v in out.items()}
 
 
@@ -46,7 +48,8 @@ def test_render_holds_the_success_rates_of_the_summary(recorded, tmp_path):
     got = series(tmp_path / "session.rrd")
     for name in ("IRR", "RND"):
         assert [v for _, v in got[f"/metrics/{name}/success_rate"]] == pytest.approx(
-            summary["predictors"][name]["windows"])
+            summary["predictors"][name]["windows"]
+        )
     steps = [s for s, _ in got["/metrics/IRR/success_rate"]]
     assert steps == sorted(steps) and len(steps) == summary["scored"] // 100
 
