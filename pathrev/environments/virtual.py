@@ -28,6 +28,9 @@ What it does, strictly (be strict in what you send):
   tests the driver's other way of noticing). A backend whose outcome reports
   ``info["rebooted"]`` reboots the robot after acknowledging that move.
 
+An exception from the backend is a bug, not a protocol matter: it stops the serving thread
+and is kept in :attr:`VirtualKhepera.error` (``pathrev khepera-sim`` re-raises it).
+
 Options: ``baud`` is the rate the robot's switch is set to (a client at another rate gets
 junk; ``None`` accepts any); ``line_rate`` delays each exchange by the time its bytes take
 on the line, 11 bits a byte at the robot's baud (or the client's, when ``baud`` is None);
@@ -80,6 +83,10 @@ DEFAULT_PROFILE = (20, 64, 20, 64)
 MAX_COMMAND = 128
 _JUNK = bytes(range(0x80, 0x100))
 _SPEEDS = {getattr(termios, f"B{b}"): b for b in protocol.BAUDS}
+
+
+class _BadArguments(ValueError):
+    """A command's arguments are out of range (the reply is ``z,Wrong arguments``)."""
 
 
 class VirtualKhepera:
@@ -239,7 +246,7 @@ class VirtualKhepera:
             return protocol.UNKNOWN, False
         try:
             reply = handler(*args)
-        except ValueError:
+        except _BadArguments:
             return protocol.BAD_ARGUMENTS, False
         if isinstance(reply, tuple):  # (reply, reboot after it)
             return reply[0] + self._reboot(), True
@@ -289,7 +296,7 @@ class VirtualKhepera:
 
     def _cmd_J(self, *args: int) -> bytes:
         if not all(v > 0 for v in args):
-            raise ValueError("profile values must be > 0")
+            raise _BadArguments("profile values must be > 0")
         return self._setting("J", args)
 
     def _cmd_B(self) -> bytes:
@@ -311,7 +318,7 @@ class VirtualKhepera:
 
     def _cmd_D(self, left: int, right: int) -> bytes:
         if not (-127 <= left <= 127 and -127 <= right <= 127):
-            raise ValueError("speed out of range")
+            raise _BadArguments("speed out of range")
         self.speeds = [left, right]
         self.modes = [1, 1]
         return protocol.encode_reply("d")
@@ -336,7 +343,7 @@ class VirtualKhepera:
 
     def _cmd_L(self, led: int, what: int) -> bytes:
         if led not in (0, 1) or what not in (0, 1, 2):
-            raise ValueError("bad LED command")
+            raise _BadArguments("bad LED command")
         self.led[led] = 1 - self.led[led] if what == 2 else what
         return protocol.encode_reply("l")
 

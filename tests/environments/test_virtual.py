@@ -274,3 +274,23 @@ def test_default_backend_is_the_default_scenario_box():
     with VirtualKhepera(seed=3) as vk:
         assert isinstance(vk.backend, SimBox)
         assert vk.backend.world == load(None).world and vk.backend.seed == 3
+
+
+def test_backend_bug_stops_serving_and_is_kept():
+    """An exception in the backend is not disguised as a protocol error: it stops the thread."""
+
+    class Broken(Recorder):
+        def read(self):
+            raise ValueError("a bug in the backend")
+
+    vk = VirtualKhepera(Broken())
+    link = serial.Serial(vk.path, 9600, timeout=0.2)
+    try:
+        link.write(b"N\n")
+        assert link.readline() == b""
+        vk._thread.join(timeout=2)
+        assert not vk._thread.is_alive()
+        assert isinstance(vk.error, ValueError) and "a bug" in str(vk.error)
+    finally:
+        link.close()
+        vk.close()
