@@ -37,9 +37,9 @@ def test_default_is_the_box_with_home_in_a_corner():
 
 @pytest.mark.parametrize("name", WORLD_FILES)
 def test_scenario_files_load_and_simulate(name):
-    """Each world-only scenario file loads, and its simulator reads and acts."""
+    """Each of these scenario files loads, and its simulator reads and acts."""
     scenario = load(SCENARIOS / f"{name}.toml")
-    assert scenario.name == name and scenario.local is None and scenario.explore is None
+    assert scenario.name == name and isinstance(scenario.world, WorldSpec)
     box = SimBox.from_scenario(scenario, seed=0)
     assert len(box.read().proximity) == 8
 

@@ -2,7 +2,10 @@
 
 Plain Python floats on purpose: the simulator calls these on two or three segments at a
 time, where numpy's per-call overhead would dominate. A segment is stored as the tuple
-``(ax, ay, ex, ey, inv)``: its start ``a``, its edge vector ``e = b - a`` and ``1 / |e|²``.
+``(ax, ay, ex, ey, inv, k, nx, ny, theta)``: its start ``a``, its edge vector ``e = b - a``,
+``inv = 1 / |e|²``, ``k = 1 / |e|``, the unit normal ``n`` to its right (seen from ``a``
+looking at ``b``) and that normal's direction ``theta`` in ``[0, 2π)``: what the hot loops
+would otherwise recompute at every call.
 
 >>> square = ((0, 0), (10, 0), (10, 10), (0, 10))
 >>> polygon_area(square), is_simple(square), inside(square, 5, 5), inside(square, 11, 5)
@@ -22,7 +25,7 @@ from collections.abc import Sequence
 
 Point = tuple[float, float]
 Polygon = tuple[Point, ...]
-Segment = tuple[float, float, float, float, float]
+Segment = tuple[float, float, float, float, float, float, float, float, float]
 
 INF = math.inf
 
@@ -117,12 +120,18 @@ def inside(polygon: Sequence[Point], x: float, y: float) -> bool:
 
 
 def make_segment(ax: float, ay: float, bx: float, by: float) -> Segment:
-    """The stored form ``(ax, ay, ex, ey, 1/|e|²)`` of the segment from ``a`` to ``b``."""
-    ex, ey = bx - ax, by - ay
+    """The stored form of the segment from ``a`` to ``b`` (see the module's notes).
+
+    >>> [round(v, 4) for v in make_segment(0, 0, 0, 2)]
+    [0.0, 0.0, 0.0, 2.0, 0.25, 0.5, 1.0, -0.0, 0.0]
+    """
+    ex, ey = float(bx - ax), float(by - ay)
     n2 = ex * ex + ey * ey
     if n2 == 0:
         raise ValueError(f"degenerate segment at ({ax:g}, {ay:g})")
-    return (float(ax), float(ay), float(ex), float(ey), 1.0 / n2)
+    k = 1.0 / math.sqrt(n2)
+    nx, ny = ey * k, -ex * k
+    return (float(ax), float(ay), ex, ey, 1.0 / n2, k, nx, ny, math.atan2(ny, nx) % (2 * math.pi))
 
 
 def polygon_segments(polygon: Sequence[Point]) -> list[Segment]:
@@ -132,7 +141,7 @@ def polygon_segments(polygon: Sequence[Point]) -> list[Segment]:
 
 def segment_distance(seg: Segment, x: float, y: float) -> float:
     """Distance from ``(x, y)`` to the segment."""
-    ax, ay, ex, ey, inv = seg
+    ax, ay, ex, ey, inv = seg[:5]
     wx, wy = x - ax, y - ay
     s = (wx * ex + wy * ey) * inv
     if s < 0.0:
@@ -146,7 +155,7 @@ def segment_distance(seg: Segment, x: float, y: float) -> float:
 def segment_normal(seg: Segment, x: float, y: float) -> tuple[float, float, float]:
     """``(d, nx, ny)``: distance from ``(x, y)`` to the segment, and the unit vector from the
     segment's nearest point toward ``(x, y)``."""
-    ax, ay, ex, ey, inv = seg
+    ax, ay, ex, ey, inv = seg[:5]
     wx, wy = x - ax, y - ay
     s = (wx * ex + wy * ey) * inv
     s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
@@ -159,7 +168,7 @@ def segment_normal(seg: Segment, x: float, y: float) -> tuple[float, float, floa
 
 def ray_segment(ox: float, oy: float, ux: float, uy: float, seg: Segment) -> float:
     """Distance along the ray from ``o`` in unit direction ``u`` to the segment, or ``inf``."""
-    ax, ay, ex, ey, _ = seg
+    ax, ay, ex, ey = seg[:4]
     den = ux * ey - uy * ex
     if den == 0.0:
         return INF
@@ -222,7 +231,7 @@ def segment_hits_box(seg: Segment, xmin: float, ymin: float, xmax: float, ymax: 
     >>> segment_hits_box(make_segment(-5, 1, 5, 1), 0, 0, 2, 2), segment_hits_box(make_segment(-5, 3, 5, 3), 0, 0, 2, 2)
     (True, False)
     """
-    ax, ay, ex, ey, _ = seg
+    ax, ay, ex, ey = seg[:4]
     t0, t1 = 0.0, 1.0
     for p, q in ((-ex, ax - xmin), (ex, xmax - ax), (-ey, ay - ymin), (ey, ymax - ay)):
         if p == 0.0:
@@ -325,15 +334,15 @@ def sweep_segment(px: float, py: float, vx: float, vy: float, seg: Segment, r: f
     >>> round(sweep_segment(0, 0, 10, 0, make_segment(8, 2, 8, 9), 3), 4)  # the cap at (8, 2)
     0.5764
     """
-    ax, ay, ex, ey, inv = seg
+    ax, ay, ex, ey, inv, _, nx, ny, _ = seg
     wx, wy = px - ax, py - ay
     # Signed distance of p to the line, positive on p's side.
-    k = math.sqrt(inv)
-    nx, ny = -ey * k, ex * k
     sd = wx * nx + wy * ny
     if sd < 0.0:
         nx, ny, sd = -nx, -ny, -sd
     vn = vx * nx + vy * ny
+    if sd > r and sd - r > -vn:  # never gets within r of the line, so of the segment
+        return INF
     s0 = (wx * ex + wy * ey) * inv
     if sd <= r and 0.0 <= s0 <= 1.0:  # already touching the flat side
         return 0.0 if vn < 0.0 else INF

@@ -125,16 +125,22 @@ def distances(
     return out
 
 
+#: Buckets of the direction of a segment's normal, for the table of the sensors facing it.
+_BUCKETS = 360
+
+
 class SensorArray:
     """The 8 sensors' cones as constants of the robot's frame, and the culled ray cast.
 
     :meth:`distances` gives :func:`distances`'s result wherever the nearest surface is
     within ``reach`` of the sensor (farther ones may be reported as ``inf``). It works in the
     robot's frame, where the sensors' origins and rays are constants: only the few segments
-    near the robot are rotated. A segment farther than ``body + reach`` from the centre is
-    dropped; a sensor skips a segment whose line is beyond ``reach`` or that its whole cone
-    faces away from; a ray stops at the best distance found so far. The loops are written out
-    by hand: this is the simulator's hot path.
+    near the robot are rotated. It culls, cheapest test first: a segment farther than
+    ``body + reach`` from the centre; a sensor whose cone faces away from the segment's line
+    (looked up by the direction of the line's normal); a line farther than ``reach``; a
+    segment wholly beyond one of the cone's outermost rays; and a ray stops at the best
+    distance found so far. The loops are written out by hand: this is the simulator's hot
+    path.
 
     >>> from pathrev.environments.simbox.geometry import make_segment
     >>> s = SensorArray(cone(20, 3))
@@ -148,13 +154,25 @@ class SensorArray:
         self.body = float(body)
         self.reach = float(reach)
         self._lim2 = (self.body + self.reach) ** 2
-        self._spread = -math.sin(math.radians(half_angle_deg)) - 1e-9
-        # Per sensor: origin, axis, rays, and the outermost rays (right, left) for culling.
+        self._n = len(self.rays)
+        # Per sensor: origin, rays, and the outermost rays (right, left) for culling.
         self._sensors = tuple(
-            (body * sc, body * ss, sc, ss, tuple(dirs), dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1])
+            (body * sc, body * ss, tuple(dirs), dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1])
             for sc, ss, dirs in self.rays
         )
-        self._none = [INF] * len(self.rays)
+        # A sensor faces a line whose normal (from the robot to the line) is within
+        # 90° + half angle of its axis; per bucket of the normal's direction, which do
+        # (with a margin of one bucket, so the table never leaves one out).
+        limit = math.pi / 2 + math.radians(half_angle_deg) + 2 * math.pi / _BUCKETS
+        facing = []
+        for b in range(_BUCKETS):
+            theta = (b + 0.5) * 2 * math.pi / _BUCKETS
+            facing.append(tuple(
+                i for i, (sc, ss, _) in enumerate(self.rays)
+                if abs((math.atan2(ss, sc) - theta + math.pi) % (2 * math.pi) - math.pi) < limit
+            ))
+        self._facing = tuple(facing)
+        self._scale = _BUCKETS / (2 * math.pi)
 
     def distances(
         self,
@@ -171,44 +189,43 @@ class SensorArray:
         on their left (as :meth:`WorldSpec.segments` gives them); an edge the robot is right
         of faces away and is hidden behind another edge of its polygon, so it is skipped.
         """
+        lim = self.body + self.reach
         lim2 = self._lim2
+        reach = self.reach
+        reach_tol = reach + 1e-9
         ch, sh = math.cos(heading), math.sin(heading)
-        keep = []
-        for ax, ay, ex, ey, inv in segments:
+        best = [INF] * self._n
+        sensors = self._sensors
+        facing = self._facing
+        scale = self._scale
+        two_pi = 2 * math.pi
+        for ax, ay, ex, ey, inv, k, nx, ny, theta in segments:
             wx, wy = x - ax, y - ay
-            s = (wx * ex + wy * ey) * inv
-            s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
-            dx, dy = wx - s * ex, wy - s * ey
-            if dx * dx + dy * dy > lim2:
+            c = (ex * wy - ey * wx) * k  # distance to the line, positive when the robot is left of a→b
+            if c <= 0.0:
+                if one_sided:
+                    continue  # a back face
+                c, nx, ny, theta = -c, -nx, -ny, theta + math.pi
+            if c > lim:
                 continue
-            # In the robot's frame: a' = R(-h)(a - c), e' = R(-h) e.
+            s = (wx * ex + wy * ey) * inv
+            if s < 0.0:
+                if wx * wx + wy * wy > lim2:
+                    continue
+            elif s > 1.0:
+                dx, dy = wx - ex, wy - ey
+                if dx * dx + dy * dy > lim2:
+                    continue
+            # In the robot's frame: a' = R(-h)(a - c), e' = R(-h) e, n' = R(-h) n.
             px, py = -wx * ch - wy * sh, wx * sh - wy * ch
             qx, qy = ex * ch + ey * sh, ey * ch - ex * sh
-            k = math.sqrt(inv)
-            if qy * px - qx * py > 0.0:  # the robot is left of a→b: the line lies to its right
-                nx, ny = qy * k, -qx * k
-            elif one_sided:
-                continue
-            else:
-                nx, ny = -qy * k, qx * k
-            keep.append((px, py, qx, qy, inv, nx, ny, nx * px + ny * py))
-        near = []
-        reach = self.reach
-        for cx, cy, r in circles:
-            wx, wy = cx - x, cy - y
-            if math.sqrt(wx * wx + wy * wy) - r <= self.body + reach:
-                near.append((wx * ch + wy * sh, wy * ch - wx * sh, r))
-        if not keep and not near:
-            return list(self._none)
-        spread = self._spread
-        out = []
-        for ox, oy, sx, sy, dirs, rx, ry, lx, ly in self._sensors:
-            best = INF
-            for px, py, qx, qy, inv, nx, ny, c in keep:
-                if sx * nx + sy * ny <= spread:
-                    continue
+            nx, ny = nx * ch + ny * sh, ny * ch - nx * sh
+            bucket = int(((theta - heading) % two_pi) * scale)
+            for i in facing[bucket if bucket < _BUCKETS else 0]:
+                ox, oy, dirs, rx, ry, lx, ly = sensors[i]
                 p = c - nx * ox - ny * oy
-                if p > reach or p >= best or p < 0.0:
+                b = best[i]
+                if p > reach or p >= b or p < 0.0:
                     continue
                 # Both ends beyond the same outermost ray: the segment is outside the cone.
                 ax_, ay_ = px - ox, py - oy
@@ -227,26 +244,31 @@ class SensorArray:
                 if bu <= 1e-12:
                     continue
                 t = p / bu
-                if t >= best or t > reach + 1e-9:
+                if t >= b or t > reach_tol:
                     continue
-                s = ((ox + t * bx - px) * qx + (oy + t * by - py) * qy) * inv
-                if 0.0 <= s <= 1.0:
-                    best = t
+                s = (t * bx - ax_) * qx + (t * by - ay_) * qy
+                if s >= 0.0 and s * inv <= 1.0:
+                    best[i] = t
                     continue
                 for ux, uy in dirs:
                     un = ux * nx + uy * ny
                     if un <= 1e-12:
                         continue
                     t = p / un
-                    if t >= best:
+                    if t >= b:
                         continue
-                    s = ((ox + t * ux - px) * qx + (oy + t * uy - py) * qy) * inv
+                    s = ((t * ux - ax_) * qx + (t * uy - ay_) * qy) * inv
                     if 0.0 <= s <= 1.0:
-                        best = t
-            for cx, cy, r in near:
+                        b = t
+                best[i] = b
+        for cx, cy, r in circles:
+            wx, wy = cx - x, cy - y
+            if math.sqrt(wx * wx + wy * wy) - r > self.body + reach:
+                continue
+            cx, cy = wx * ch + wy * sh, wy * ch - wx * sh
+            for i, (ox, oy, dirs, *_) in enumerate(sensors):
                 for ux, uy in dirs:
                     t = ray_circle(ox, oy, ux, uy, cx, cy, r)
-                    if t < best:
-                        best = t
-            out.append(best)
-        return out
+                    if t < best[i]:
+                        best[i] = t
+        return best

@@ -53,6 +53,8 @@ _TABLE_MASK = (1 << _TABLE_BITS) - 1
 _BISECT = 12
 #: Penetration tolerance, mm: a body closer than ``radius - _EPS`` to a surface touches it.
 _EPS = 1e-6
+#: Moves up to this long (mm) consult the motion grid's short lists of walls.
+_MOVE_REACH = 30.0
 #: How far short of a contact a swept move stops, mm.
 _BACKOFF = 1e-6
 #: The largest turn of one chord of an arc, radians (a sagitta of 0.15 mm on a 24 mm step).
@@ -92,7 +94,11 @@ class SimBox(Environment):
         self._segments = tuple(world.segments())
         s = world.sensors
         self._range = s.range_mm
-        self._index = geometry.StaticIndex(self._segments, reach=self._radius + self._range + 40.0)
+        # Two grids over the walls: what the sensors can see from a cell, and what a move of
+        # up to _MOVE_REACH mm can touch (longer moves look at every wall).
+        cell = max(10.0, math.sqrt(geometry.polygon_area(world.arena) / 4000.0))
+        self._sense_index = geometry.StaticIndex(self._segments, reach=self._radius + self._range, cell=cell)
+        self._index = geometry.StaticIndex(self._segments, reach=self._radius + _MOVE_REACH, cell=cell)
         self._sensors = SensorArray(cone(s.half_angle_deg, s.rays), self._radius, self._range, s.half_angle_deg)
         self._response = Response(s.calibration)
         self._baselines = tuple(float(b) for b in s.baselines)
@@ -165,30 +171,29 @@ class SimBox(Environment):
     def read(self) -> Reading:
         """The 8 proximity readings at the true pose (ints 0..1023, higher = nearer)."""
         x, y = self._x, self._y
-        clear, segs = self._index.lookup(x, y)
-        table = self._table
+        clear, segs = self._sense_index.lookup(x, y)
         base = _mix(self.seed, self._steps, 1 + self._reads) & _TABLE_MASK
         self._reads += 1
         noise = self._noise
+        z = self._table[base : base + 8]
+        out = []
         if self._obj_segs:
             segs = segs + self._obj_segs
         if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
-            values = self._baselines
+            for b, zi in zip(self._baselines, z):
+                v = b + noise * zi
+                out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
         else:
             dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
-            values = []
             rng_ = self._range + 1e-9
             resp = self._response
-            for d, b in zip(dist, self._baselines, strict=True):
+            for d, b, zi in zip(dist, self._baselines, z):
                 if d <= rng_:
                     r = resp(d)
                     if r > b:
                         b = r
-                values.append(b)
-        out = []
-        for i, v in enumerate(values):
-            v += noise * table[base + i]
-            out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
+                v = b + noise * zi
+                out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
         return Reading(tuple(out))
 
     # ------------------------------------------------------------------------------- act
@@ -198,7 +203,7 @@ class SimBox(Environment):
         step = self._steps
         self._steps = step + 1
         self._reads = 0
-        jammed = any(a <= step < b for a, b in self._jams)
+        jammed = bool(self._jams) and any(a <= step < b for a, b in self._jams)
         rebooted = step in self._reboots
         contact = None
         collided = False
@@ -255,7 +260,7 @@ class SimBox(Environment):
         lim = self._radius - _EPS
         lim2 = lim * lim
         for seg in segs:
-            ax, ay, ex, ey, inv = seg
+            ax, ay, ex, ey, inv, _, _, _, _ = seg
             wx, wy = x - ax, y - ay
             s = (wx * ex + wy * ey) * inv
             s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
@@ -330,16 +335,18 @@ class SimBox(Environment):
             i
             for i, o in enumerate(self._objects)
             if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius <= reach + 1.0
-        ]
+        ] if self._objects else []
         if clear - radius > reach + 1e-6 and not objs:
             self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
             return 1.0, None, True
         if objs and self._collision == "push":
             return self._move_substeps(dl, dr)
-        if reach + radius > self._index.reach:
+        if reach > _MOVE_REACH:
+            lim = radius + reach + 1e-3
             segs = self._segments
-        lim = radius + reach + 1e-3
-        near = [("wall", sg) for sg in segs if geometry.segment_distance(sg, x, y) <= lim]
+            near = [("wall", sg) for sg in segs if geometry.segment_distance(sg, x, y) <= lim]
+        else:
+            near = [("wall", sg) for sg in segs]
         for i in objs:
             obj = self._objects[i]
             ox, oy = self._obj_pos[i]
@@ -356,7 +363,7 @@ class SimBox(Environment):
             vx, vy = qx - px, qy - py
             tmin, what = INF, None
             for kind, shape in near:
-                if kind == "wall" or len(shape) == 5:
+                if kind == "wall" or len(shape) != 3:
                     t = sweep_segment(px, py, vx, vy, shape, radius)
                 else:
                     t = sweep_circle(px, py, vx, vy, *shape)
