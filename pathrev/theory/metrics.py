@@ -143,8 +143,10 @@ def within(d: float, eps: float) -> bool:
 def continuous_verdict(d: float, eps: float) -> float:
     """A continuous verdict in ``[-1, 1]`` of ``d <= eps`` (§3.5): how far ``d`` is from ``eps``.
 
-    ``(eps - d) / (eps + d)``: ``1`` at ``d = 0``, ``0`` at ``d = eps``, toward ``-1`` as ``d``
-    grows; its sign agrees with :func:`within` except at the boundary ``d = eps`` (0).
+    ``(eps - d) / (eps + d)``, computed as ``2 / (1 + d/eps) - 1`` so that rounding never breaks
+    monotonicity: ``1`` at ``d = 0``, ``0`` at ``d = eps``, toward ``-1`` as ``d`` grows. Its
+    sign agrees with :func:`within` exactly: where rounding would give ``0`` next to the
+    boundary, the smallest float of the right sign is returned instead.
     With ``eps = inf`` every finite distance gives ``1``; with ``eps = 0`` only ``d = 0`` does,
     anything else gives ``-1``.
 
@@ -162,6 +164,11 @@ def continuous_verdict(d: float, eps: float) -> float:
         return -1.0 if not math.isinf(eps) else 0.0
     if math.isinf(eps):
         return 1.0
-    if math.isinf(eps + d):  # both huge: halve them (exactly) so the sign survives
-        eps, d = eps / 2, d / 2
-    return (eps - d) / (eps + d)
+    if eps == 0:
+        return -1.0
+    v = 2.0 / (1.0 + d / eps) - 1.0
+    if d < eps and v <= 0:
+        return math.ulp(0.0)
+    if d > eps and v >= 0:
+        return -math.ulp(0.0)
+    return v
