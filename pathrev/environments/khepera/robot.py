@@ -95,6 +95,14 @@ class Khepera(Environment):
     ``ambient``: whether :meth:`read` also reads the ambient light (``O``).
     ``prompt``: called with the message for ``home("prompt")`` and returns when the
     operator confirmed (default: print to stderr and wait for Enter on stdin).
+
+    >>> from pathrev.environments.khepera import open_khepera
+    >>> from pathrev.environments.virtual import VirtualKhepera
+    >>> from pathrev.theory.actions import action
+    >>> with VirtualKhepera(seed=0) as vk, open_khepera(vk.path, home="virtual") as k:
+    ...     out = k.act(action("a6"))
+    ...     out.achieved, out.collided, round(out.pose.heading, 3), out.info["status"]
+    ((-200, 200), False, 0.604, 'reached')
     """
 
     def __init__(
