@@ -1,0 +1,97 @@
+"""``sweep.rrd``: each predictor's success rate against each swept parameter (Rerun).
+
+For every grid key there is one timeline, named after the key, and one plot
+``/sweep/<key>``: at each of the key's values, the mean over every other parameter and
+every seed of each predictor's success rate (``/sweep/<key>/<predictor>``) and of the
+collisions (``/sweep/<key>/collisions``, its own plot). A value's place on its timeline is
+the value itself when every value of the key is a whole number (thresholds such as 50, 100,
+inf is not one), else its index in the grid; the value is logged beside it
+(``/sweep/<key>/value``) either way. The seeds' spread is in ``results.csv``.
+
+>>> rows = [{"params": {"local.eps_rev": v}, "seed": s, "figures": {"IRR.success_rate": r}}
+...         for v, s, r in [(50, 0, 0.5), (50, 1, 0.7), (100, 0, 0.9), (100, 1, 0.8)]]
+>>> [(v, m["IRR.success_rate"]) for v, m in marginal_means(rows, "local.eps_rev", [50, 100])]
+[(50, 0.6), (100, 0.85)]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from pathrev.recording import dumps
+
+#: The figures plotted, by suffix.
+RATE = ".success_rate"
+
+
+def marginal_means(results: Sequence[Mapping[str, Any]], key: str, values: Sequence[Any]) -> list[tuple[Any, dict[str, float]]]:
+    """For each value of ``key``: the mean of every numeric figure over the runs with that value."""
+    out = []
+    for v in values:
+        canon = dumps(v)
+        rows = [r for r in results if dumps(r["params"].get(key)) == canon]
+        sums: dict[str, list[float]] = {}
+        for r in rows:
+            for name, fig in r["figures"].items():
+                if isinstance(fig, int | float) and not isinstance(fig, bool):
+                    sums.setdefault(name, []).append(float(fig))
+        out.append((v, {name: round(math.fsum(xs) / len(xs), 12) for name, xs in sums.items()}))
+    return out
+
+
+def positions(values: Sequence[Any]) -> list[int]:
+    """Where each value sits on its timeline: the value when all are whole numbers, else its index.
+
+    >>> positions([50, 100, 200]), positions([0.05, 0.1]), positions([100, float("inf")])
+    ([50, 100, 200], [0, 1], [0, 1])
+    """
+    whole = all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v == int(v) for v in values
+    )
+    return [int(v) for v in values] if whole else list(range(len(values)))
+
+
+def _part(key: str) -> str:
+    import rerun as rr
+
+    return rr.escape_entity_path_part(key)
+
+
+def write_rrd(path: Path | str, axes: Sequence[Any], results: Sequence[Mapping[str, Any]]) -> None:
+    """Write ``sweep.rrd`` for the grid ``axes`` (each with ``key`` and ``values``)."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    from pathrev.viz.stream import open_stream
+
+    rate_names = sorted({n for r in results for n in r["figures"] if n.endswith(RATE)})
+    views = []
+    for axis in axes:
+        origin = f"/sweep/{_part(axis.key)}"
+        views.append(rrb.TimeSeriesView(origin=origin, contents=[f"{origin}/rates/**"], name=f"success rate vs {axis.key}"))
+        views.append(rrb.TimeSeriesView(origin=f"{origin}/collisions", name=f"collisions vs {axis.key}"))
+    blueprint = rrb.Blueprint(
+        rrb.Grid(*views) if views else rrb.TextDocumentView(origin="/"),
+        rrb.TimePanel(timeline=axes[0].key) if axes else rrb.TimePanel(),
+        collapse_panels=False,
+    )
+    with open_stream(path, application="pathrev-sweep", recording_id="pathrev-sweep", blueprint=blueprint) as stream:
+        rec = stream.rec
+        for axis in axes:
+            origin = f"/sweep/{_part(axis.key)}"
+            for name in rate_names:
+                predictor = name[: -len(RATE)]
+                rec.log(f"{origin}/rates/{_part(predictor)}", rr.SeriesLines(names=predictor), static=True)
+            rec.log(f"{origin}/collisions", rr.SeriesLines(names="collisions"), static=True)
+            for (value, means), pos in zip(marginal_means(results, axis.key, axis.values), positions(axis.values)):
+                rec.set_time(axis.key, sequence=pos)
+                rec.log(f"{origin}/value", rr.AnyValues(value=dumps(value)))
+                for name in rate_names:
+                    if name in means:
+                        rec.log(f"{origin}/rates/{_part(name[: -len(RATE)])}", rr.Scalars(means[name]))
+                if "collisions" in means:
+                    rec.log(f"{origin}/collisions", rr.Scalars(means["collisions"]))
+            rec.reset_time()
