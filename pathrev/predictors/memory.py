@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from itertools import chain
 from typing import Generic, TypeVar
 
 import numpy as np
@@ -205,10 +206,11 @@ class IndexedMemory(_Base[V]):
 
     The distinct points are numbered in order of first appearance; each keeps the insertion
     indices of its experiences, so repeated readings cost no index work. A large tree covers
-    the oldest distinct points, a small tree the next ones, and a linear buffer of fewer than
-    ``buffer`` points the newest (a memory with fewer distinct points is a plain scan). When
-    the buffer fills, the small tree is rebuilt over itself and the buffer; when the small
-    tree would outgrow a quarter of the large one, the large tree is rebuilt over everything.
+    the oldest distinct points, a small tree the next ones, and a linear buffer the newest (a
+    memory with fewer than ``buffer`` distinct points is a plain scan). When a query finds the
+    buffer full, the small tree is rebuilt over itself and the buffer; when the small tree
+    would outgrow a quarter of the large one, the large tree is rebuilt over everything (so
+    adding many experiences before querying builds once).
     Each point is thus rebuilt into the large tree O(log n) times, and a query visits at most
     two trees and the buffer. The trees only propose candidates: distances are recomputed by
     the scan's own formula and ties (same distance) are resolved by insertion index after
@@ -226,7 +228,7 @@ class IndexedMemory(_Base[V]):
         metric: str = "euclidean",
         components: Sequence[int] | None = None,
         *,
-        buffer: int = 2048,
+        buffer: int = 512,
     ):
         super().__init__(metric, components)
         self._buffer = _k(buffer)
@@ -259,8 +261,6 @@ class IndexedMemory(_Base[V]):
             self._upts[uid] = q
             self._uid[q] = uid
             self._members.append([n])
-            if uid + 1 - self._indexed >= self._buffer:
-                self._rebuild()
         else:
             self._members[uid].append(n)
         self._counts[uid] += 1
@@ -277,6 +277,11 @@ class IndexedMemory(_Base[V]):
 
         tree = cKDTree(self._upts[start:end], balanced_tree=False, compact_nodes=False)
         return (tree, start, end)
+
+    def _refresh(self) -> None:
+        """Index the buffer if it is full (done at query time, so bulk additions build once)."""
+        if len(self._members) - self._indexed >= self._buffer:
+            self._rebuild()
 
     def _rebuild(self) -> None:
         nu = len(self._members)
@@ -325,9 +330,7 @@ class IndexedMemory(_Base[V]):
             return [(du, -i, values[-i]) for du, i in pairs]
         lists = [members[u] if per_point is None else members[u][-per_point:] for u in uids]
         counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
-        idx = np.fromiter(
-            (i for m in lists for i in m), dtype=np.intp, count=int(counts.sum())
-        )
+        idx = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(counts.sum()))
         hits = self._hits(np.repeat(d, counts), idx)
         return hits if k is None else hits[:k]
 
@@ -342,6 +345,7 @@ class IndexedMemory(_Base[V]):
         if not n:
             return []
         q = self._project(point)
+        self._refresh()
         uids, d = self._exact(q, self._ball(q, radius), radius)
         if len(uids) > 64 and 8 * int(self._counts[uids].sum()) > n:
             d = _distances(self._upts[self._where[:n]], q, self._p)
@@ -356,57 +360,61 @@ class IndexedMemory(_Base[V]):
         if not self._values:
             return []
         q = self._project(point)
+        self._refresh()
         nu = len(self._members)
+        members = self._members
         # Candidates: the whole buffer, and the k + 1 nearest distinct points of each tree.
+        uids = np.arange(self._indexed, nu)
         d = _distances(self._upts[self._indexed : nu], q, self._p)
-        keep = np.flatnonzero(d <= radius)
-        uids, d = keep + self._indexed, d[keep]
         open_trees = []  # trees whose unseen points may still lie within the bound
         if self._indexed:
             ub = _slack(radius)
-            parts = [uids]
+            cand: list[int] = []
             for tree, start, end in self._trees():
                 size = end - start
                 kq = min(k + 1, size)
                 dd, ii = tree.query(q, k=kq, p=self._p, distance_upper_bound=ub)
-                dd, ii = np.atleast_1d(dd), np.atleast_1d(ii)
-                found = ii < size
-                nfound = int(found.sum())
-                parts.append(ii[found] + start)
-                if nfound == kq and kq < size:
-                    open_trees.append((tree, start, float(dd[nfound - 1])))
-            tree_uids, tree_d = self._exact(q, np.concatenate(parts[1:]), radius)
-            uids, d = np.concatenate((uids, tree_uids)), np.concatenate((d, tree_d))
-        if not len(uids):
-            if not open_trees:
-                return []
-            bound = radius
+                if kq == 1:
+                    dd, ii = [float(dd)], [int(ii)]
+                else:
+                    dd, ii = dd.tolist(), ii.tolist()
+                found = [i + start for i in ii if i < size]
+                cand.extend(found)
+                if len(found) == kq and kq < size:
+                    open_trees.append((tree, start, dd[kq - 1]))
+            if cand:
+                c = np.array(cand, dtype=np.intp)
+                uids = np.concatenate((uids, c))
+                d = np.concatenate((d, _distances(self._upts[c], q, self._p)))
+        if radius != math.inf:
+            keep = d <= radius
+            uids, d = uids[keep], d[keep]
+        if not len(uids) and not open_trees:
+            return []
+        # The distance of the k-th experience among the candidates bounds the answer; the
+        # k nearest distinct candidates hold at least k experiences.
+        if len(uids) > k:
+            near = np.argpartition(d, k - 1)[:k]
+            pairs = sorted(zip(d[near].tolist(), uids[near].tolist()))
         else:
-            # The distance of the k-th experience among the candidates bounds the answer; the
-            # k nearest distinct candidates hold at least k experiences.
-            if len(uids) > k:
-                near = np.argpartition(d, k - 1)[:k]
-            else:
-                near = np.arange(len(uids))
-            counts = self._counts[uids[near]]
-            if counts.sum() < k:
-                bound = radius
-            else:
-                order = near[np.argsort(d[near], kind="stable")]
-                reach = int(np.searchsorted(np.cumsum(self._counts[uids[order]]), k))
-                bound = float(d[order[reach]])
+            pairs = sorted(zip(d.tolist(), uids.tolist()))
+        bound, total = radius, 0
+        for dist, u in pairs:
+            total += len(members[u])
+            if total >= k:
+                bound = dist
+                break
         # A tree whose (k + 1)-th point is not clearly beyond the bound may hide ties: ask it.
-        extra = [uids[d <= bound]]
+        keep = d <= bound
+        uids, d = uids[keep], d[keep]
+        extra = []
         for tree, start, last in open_trees:
             if last <= _slack(bound):
                 found = tree.query_ball_point(q, _slack(bound), p=self._p)
                 if found:
                     extra.append(np.asarray(found, dtype=np.intp) + start)
-        if len(extra) > 1:
-            uids, d = self._exact(q, np.unique(np.concatenate(extra)), bound)
-        else:
-            keep = d <= bound
-            uids, d = uids[keep], d[keep]
+        if extra:
+            uids, d = self._exact(q, np.unique(np.concatenate([uids, *extra])), bound)
         return self._collect(uids, d, k, k)
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:

@@ -1,0 +1,161 @@
+"""Nearest-experience search: the k-d tree index against the plain scan it must equal.
+
+Both memories (:mod:`pathrev.predictors.memory`) are filled with the same 10^4, 10^5 and
+10^6 sensor-like states — the 2D setup's four logical sensors, each at the noise floor
+(0–15, many exact repeats) with probability 0.7 and anywhere in 0–1023 otherwise — and
+asked the same queries, drawn from the same distribution, of IRR's kinds:
+
+- ``nearest``: the k = 5 nearest within ``eps_orig`` = 10000 (the thesis' 2D value, which
+  covers the whole sensor space: in effect an unbounded k-nearest search);
+- ``within``: every experience within radius 5 (the states "similar" to the query). A radius
+  as large as the thesis' ``eps_orig`` would return nearly the whole memory — an answer of
+  size O(n) that no index can shorten — so the radius workload uses a small one; its answers
+  still grow with the memory (``mean_hits``);
+- ``interleaved``: IRR's own rhythm on the filled memory — add one experience, then ask for
+  the k nearest — so the index pays for its rebuilds (buffer, small tree) as it goes.
+
+The memories are filled first (``fill_s``; the index builds its tree at the first query,
+included there). Each workload runs on the index, then on the scan (one after the other, not
+interleaved query by query: a scan streams the whole memory through the caches, which would
+leave every index query cold), and the figures are medians over the queries, so a burst of
+load from other processes on a shared machine moves them little. ``speedup`` per size is the
+scan's summed median time over the index's.
+The linear scan at 10^6 is sampled over fewer queries (``linear_queries``; the index answers
+all ``queries``, and its figure is the median over the same sample). ``same_predictions`` is
+true when every query asked of both memories gave identical hits (distances, indices, values,
+order).
+
+Run: ``python benchmarks/neighbours.py [--sizes 10000,100000,1000000] [--queries 300]``.
+The last line of output is a JSON object with ``speedup_at_1e5``, ``same_predictions``, the
+index's and the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+import scipy.spatial  # noqa: F401  (imported before timing anything)
+
+from pathrev.predictors.memory import IndexedMemory, LinearMemory
+
+K = 5
+EPS_ORIG = 10000.0
+RADIUS = 5.0
+KINDS = ("nearest", "within", "interleaved")
+
+
+def states(rng: np.random.Generator, n: int, dim: int = 4) -> np.ndarray:
+    """Sensor-like states: each component at the noise floor w.p. 0.7, else anywhere."""
+    floor = rng.integers(0, 16, size=(n, dim))
+    spread = rng.integers(0, 1024, size=(n, dim))
+    return np.where(rng.random((n, dim)) < 0.7, floor, spread).astype(float)
+
+
+def fill(points: np.ndarray, probe: list[float]):
+    lin, idx = LinearMemory(), IndexedMemory()
+    t0 = time.perf_counter()
+    for i, p in enumerate(points.tolist()):
+        lin.add(p, i)
+    t1 = time.perf_counter()
+    for i, p in enumerate(points.tolist()):
+        idx.add(p, i)
+    idx.nearest(probe, K, EPS_ORIG)  # builds the tree
+    t2 = time.perf_counter()
+    return lin, idx, t1 - t0, t2 - t1
+
+
+def clock(f):
+    t0 = time.perf_counter()
+    out = f()
+    return out, time.perf_counter() - t0
+
+
+def measure(size: int, queries: int, linear_queries: int, seed: int) -> dict:
+    rng = np.random.default_rng([seed, size])
+    qs = states(rng, queries).tolist()
+    lin, idx, lin_fill, idx_fill = fill(states(rng, size), qs[0])
+    new = states(rng, queries).tolist()
+    out = {
+        "size": size,
+        "queries": queries,
+        "linear_queries": linear_queries,
+        "fill_s": {"linear": round(lin_fill, 3), "indexed": round(idx_fill, 3)},
+        "distinct_points": len(idx._members),
+    }
+    same = True
+    asks = {
+        "nearest": lambda m, j: m.nearest(qs[j], K, EPS_ORIG),
+        "within": lambda m, j: m.within(qs[j], RADIUS),
+        "interleaved": lambda m, j: (m.add(new[j], size + j), m.nearest(qs[j], K, EPS_ORIG))[1],
+    }
+    for kind in KINDS:
+        ask = asks[kind]
+        n_idx = linear_queries if kind == "interleaved" else queries  # same additions to both
+        got_idx, t_idx = zip(*(clock(lambda: ask(idx, j)) for j in range(n_idx)))
+        got_lin, t_lin = zip(*(clock(lambda: ask(lin, j)) for j in range(linear_queries)))
+        same = same and list(got_idx[:linear_queries]) == list(got_lin)
+        out[kind] = {
+            "indexed_us": round(1e6 * statistics.median(t_idx[:linear_queries]), 1),
+            "indexed_all_us": round(1e6 * statistics.median(t_idx), 1),
+            "linear_us": round(1e6 * statistics.median(t_lin), 1),
+            "mean_hits": round(sum(map(len, got_idx)) / n_idx, 1),
+        }
+        out[kind]["speedup"] = round(out[kind]["linear_us"] / out[kind]["indexed_us"], 1)
+    out["same"] = same
+    lin_total = sum(out[kind]["linear_us"] for kind in KINDS)
+    idx_total = sum(out[kind]["indexed_us"] for kind in KINDS)
+    out["speedup"] = round(lin_total / idx_total, 1)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="10000,100000,1000000")
+    ap.add_argument("--queries", type=int, default=300)
+    ap.add_argument(
+        "--linear-queries-1e6",
+        type=int,
+        default=40,
+        help="queries the linear scan answers at sizes >= 10^6 (it is slow)",
+    )
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    sizes = [int(s) for s in args.sizes.split(",")]
+    results = []
+    for size in sizes:
+        lq = args.queries if size < 1_000_000 else min(args.queries, args.linear_queries_1e6)
+        r = measure(size, args.queries, lq, args.seed)
+        results.append(r)
+        cells = "  ".join(
+            f"{kind}: {r[kind]['indexed_us']:.1f} vs {r[kind]['linear_us']:.1f} us "
+            f"({r[kind]['speedup']}x)"
+            for kind in KINDS
+        )
+        print(
+            f"n={size:>8} distinct={r['distinct_points']:>7} fill {r['fill_s']}  {cells}  "
+            f"same={r['same']}",
+            flush=True,
+        )
+    by_size = {r["size"]: r for r in results}
+    summary = {
+        "benchmark": "neighbours",
+        "speedup_at_1e5": by_size[100_000]["speedup"] if 100_000 in by_size else None,
+        "same_predictions": all(r["same"] for r in results),
+        "sizes": results,
+    }
+    if 10_000 in by_size and 1_000_000 in by_size:
+        small, big = by_size[10_000], by_size[1_000_000]
+        for which, key in (("indexed", "indexed_us"), ("linear", "linear_us")):
+            summary[f"{which}_growth_1e4_to_1e6"] = {
+                kind: round(big[kind][key] / small[kind][key], 1) for kind in KINDS
+            }
+    print(json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
