@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
 
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
-    from pathrev.explorer.explorer import Explorer, Reseeded, plan
+    from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
     from pathrev.recording import RRD, SUMMARY, TREE, atomic_write_json, read_events
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     if args.port:
         env = open_environment(args, scenario, seed_value)
     else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
-        env = Reseeded(lambda s: open_environment(args, scenario, s), seed_value)
+        env = Reseeded(simulator(scenario.world), seed_value)
     stream = None
     try:
         if log is None:

@@ -60,6 +60,29 @@ def run_seed(seed: int, run: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(run)]).generate_state(1, dtype=np.uint64)[0] >> 1)
 
 
+def simulator(world) -> Callable[[int], Environment]:
+    """A maker of simulated boxes of ``world``, one per seed, for :class:`Reseeded`.
+
+    Building a :class:`~pathrev.environments.simbox.SimBox` prepares the world's geometry
+    index, which costs far more than a run; the boxes made here are shallow copies of one
+    prepared box with their own ``seed``. From its first :meth:`~SimBox.home` on (every run
+    starts there) a copy behaves as ``SimBox(world, seed)``: its counters of steps and homes
+    are a fresh box's, and HOME resets its pose and objects. A test checks the equivalence.
+    """
+    import copy
+
+    from pathrev.environments.simbox import SimBox
+
+    template = SimBox(world, seed=0)
+
+    def make(seed: int) -> Environment:
+        box = copy.copy(template)
+        box.seed = int(seed)
+        return box
+
+    return make
+
+
 class Reseeded(Environment):
     """An environment made afresh for each run by ``make(run_seed(seed, run))``.
 

@@ -11,7 +11,7 @@ import pytest
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.simbox import SimBox
-from pathrev.explorer.explorer import Explorer, Planned, Reseeded, irreversible, plan, run_seed
+from pathrev.explorer.explorer import Explorer, Planned, Reseeded, irreversible, plan, run_seed, simulator
 from pathrev.explorer.session import TreeReplay
 from pathrev.scenarios import load
 from pathrev.scenarios.explore import ExploreSpec, PredefinedRun
@@ -236,12 +236,12 @@ def test_run_seed_independent_per_run():
 
 def test_reseeded_environment_is_remade_per_run():
     """A Reseeded environment depends on (seed, run) only: run 5 is the same after runs 0..4 or alone."""
-    box = load(None)
     made: list[int] = []
+    boxes = simulator(load(None).world)
 
     def make(s):
         made.append(s)
-        return SimBox(box.world, seed=s)
+        return boxes(s)
 
     a = Reseeded(make, 2)
     for r in range(5):
@@ -256,6 +256,7 @@ def test_reseeded_environment_is_remade_per_run():
     b.home()
     out_b = b.act(action("a5"))
     assert out_a.true_pose == out_b.true_pose
+    assert made == [run_seed(2, r) for r in (0, 1, 2, 3, 4, 5, 0, 5)]  # run 0 made up front, not again
 
 
 # -- on the simulator: the default box ------------------------------------------------------------
@@ -267,7 +268,7 @@ def box():
 
 def simulate(box, runs: int, territorial: bool, seed: int = 0):
     spec = dataclasses.replace(box.explore, runs=runs)
-    env = Reseeded(lambda s: SimBox(box.world, seed=s), seed)
+    env = Reseeded(simulator(box.world), seed)
     return explore(env, spec, seed=seed, territorial=territorial)
 
 
@@ -309,7 +310,7 @@ def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
     from pathlib import Path
 
     scenario = load(Path(__file__).parents[2] / "scenarios" / "wall-run.toml")
-    env = Reseeded(lambda s: SimBox(scenario.world, seed=s), 0)
+    env = Reseeded(simulator(scenario.world), 0)
     ex, _ = explore(env, scenario.explore)
     (path,) = scenario.explore.predefined
     nodes = [ex.tree.attrs(ex.tree.find(path.sequence[:k])) for k in range(1, len(path.sequence) + 1)]
@@ -318,3 +319,24 @@ def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
     assert all(n["back_path"] for n in short)
     assert all(n["recursive"] for n in long)
     assert sum(n["back_path"] is False for n in long) >= 0.6 * len(long)
+
+
+@pytest.mark.parametrize("seed", [0, 7, 123456789], ids=["seed-0", "seed-7", "seed-large"])
+def test_simulator_copies_behave_as_fresh_boxes(box, seed):
+    """A box from simulator(world) acts and reads exactly as SimBox(world, seed), from HOME on."""
+
+
+    make = simulator(box.world)
+    copy, fresh = make(seed), SimBox(box.world, seed=seed)
+    trace = []
+    for env in (copy, fresh):
+        env.home()
+        out = [env.read()]
+        for name in ("a5", "a5", "a6", "a5", "a8", "a7") * 4:
+            o = env.act(action(name))
+            out.append((o.true_pose, o.pose, o.collided, o.achieved, env.read()))
+        env.home()
+        out.append((env.true_pose, env.read()))
+        trace.append(out)
+    assert trace[0] == trace[1]
+    assert make(seed + 1).seed == seed + 1 and make(seed).seed == seed

@@ -9,7 +9,7 @@ import pytest
 from pathrev.environments.simbox import SimBox
 from pathrev.errors import RecordingError
 from pathrev.explorer import session as ses
-from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
 from pathrev.explorer.tree import SequenceTree
 from pathrev.recording import EventLog, read_events
 from pathrev.scenarios import load
@@ -29,7 +29,7 @@ def record(box, out, runs=25, seed=0, start=0, stop=None):
         log, header, events = ses.open_session(out, header, resume=False)
     else:
         log, header, events = ses.open_session(out, None, resume=True)
-    env = Reseeded(lambda s: SimBox(box.world, seed=s), seed)
+    env = Reseeded(simulator(box.world), seed)
     ex = Explorer(env, spec, seed=seed, tree=ses.replay(events), record=log.append)
     ex.explore(planned[: stop or len(planned)], start)
     log.close()

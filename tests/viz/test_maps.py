@@ -10,7 +10,7 @@ import pytest
 
 from pathrev.environments.simbox import SimBox
 from pathrev.explorer import session as ses
-from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios import load
 from pathrev.viz import maps
@@ -49,7 +49,7 @@ def drawn(tmp_path_factory):
     spec = dataclasses.replace(box.explore, runs=40)
     header = ses.make_header(seed=1, runs=40, scenario=box, options={"territorial": False})
     events: list[dict] = []
-    env = Reseeded(lambda s: SimBox(box.world, seed=s), 1)
+    env = Reseeded(simulator(box.world), 1)
     ex = Explorer(env, spec, seed=1, record=lambda e: (events.append(e), e)[1])
     ex.explore(plan(spec))
     path = tmp_path_factory.mktemp("maps") / "session.rrd"
