@@ -311,3 +311,67 @@ def test_arbitrary_actions():
     assert out.true_pose.heading == pytest.approx(-200 * MM_PER_PULSE / 53.0)
     moved = replace(out.true_pose, x=out.true_pose.x - 250, y=out.true_pose.y - 175)
     assert out.pose.as_list() == pytest.approx(moved.as_list())
+
+
+POSTS = (
+    ((150, 110), (190, 110), (190, 150), (150, 150)),
+    ((310, 220), (350, 220), (350, 260), (310, 260)),
+    ((360, 70), (400, 70), (400, 110), (360, 110)),
+)
+
+
+def _posts_world(**kw):
+    return world(home=(60, 290, 0), obstacles=POSTS, **kw)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi),
+    pulses=st.integers(-600, 600), collision=st.sampled_from(["stop", "slip"]),
+)
+def test_swept_moves_equal_substeps(x, y, h, pulses, collision):
+    """A straight move swept in closed form ends where the sub-step search with bisection ends."""
+    w = _posts_world(collision=collision, motion=MotionModel(wheel_noise=0.0, slide_mm=0.0))
+    if not w.free(x, y):
+        return
+    a, b = SimBox(w), SimBox(w)
+    for box in (a, b):
+        box._x, box._y, box._h = x, y, h
+    d = pulses * MM_PER_PULSE
+    fa, ca, full_a = a._move(d, d)
+    fb, cb, full_b = b._move_substeps(d, d)
+    assert ca == cb and full_a == full_b
+    assert fa == pytest.approx(fb, abs=1e-3)
+    assert math.hypot(a._x - b._x, a._y - b._y) < 1e-3
+
+
+@settings(max_examples=300, deadline=None)
+@given(x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi), rays=st.integers(1, 5),
+       half=st.floats(0, 40))
+def test_one_sided_culling_equals_the_plain_loop(x, y, h, rays, half):
+    """Skipping the back faces of closed polygons never changes what a sensor sees."""
+    w = _posts_world()
+    if not w.free(x, y):
+        return
+    segs = w.segments()
+    c = cone(half, rays)
+    ref = distances(x, y, h, c, segs)
+    fast = SensorArray(c, reach=100.0, half_angle_deg=half).distances(x, y, h, segs, (), True)
+    for r, f in zip(ref, fast, strict=True):
+        assert (f == pytest.approx(r, abs=1e-6)) if r <= 100.0 else f > 100.0
+
+
+@pytest.mark.parametrize("collision", ["stop", "slip"])
+def test_arbitrary_arcs_never_enter_a_wall(collision):
+    """Arbitrary wheel moves among posts keep the body out of every wall (invariant)."""
+    w = _posts_world(collision=collision, motion=MotionModel(wheel_noise=0.05))
+    box = SimBox(w, seed=4)
+    segs = w.segments()
+    rng = random.Random(collision)
+    collided = 0
+    for _ in range(1500):
+        out = box.act(Action("any", rng.randint(-400, 400), rng.randint(-400, 400)))
+        collided += out.collided
+        p = box.true_pose
+        assert min(geometry.segment_distance(s, p.x, p.y) for s in segs) >= RADIUS_MM - 1e-4
+    assert collided > 50

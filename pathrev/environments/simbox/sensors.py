@@ -186,8 +186,9 @@ class SensorArray:
         """Per sensor, the distance from the sensor to the nearest surface along its rays.
 
         ``one_sided``: the segments are edges of closed polygons oriented with the free side
-        on their left (as :meth:`WorldSpec.segments` gives them); an edge the robot is right
-        of faces away and is hidden behind another edge of its polygon, so it is skipped.
+        on their left (as :meth:`WorldSpec.segments` gives them); an edge a sensor is right
+        of faces away from it and is hidden behind another edge of its polygon, so it is
+        skipped.
         """
         lim = self.body + self.reach
         lim2 = self._lim2
@@ -199,12 +200,15 @@ class SensorArray:
         facing = self._facing
         scale = self._scale
         two_pi = 2 * math.pi
+        body = self.body
+        everyone = range(self._n)
         for ax, ay, ex, ey, inv, k, nx, ny, theta in segments:
             wx, wy = x - ax, y - ay
             c = (ex * wy - ey * wx) * k  # distance to the line, positive when the robot is left of a→b
-            if c <= 0.0:
+            straddle = -body < c < body  # the line crosses the body: sensors on both sides
+            if c <= -body:
                 if one_sided:
-                    continue  # a back face
+                    continue  # a back face for every sensor
                 c, nx, ny, theta = -c, -nx, -ny, theta + math.pi
             if c > lim:
                 continue
@@ -220,12 +224,21 @@ class SensorArray:
             px, py = -wx * ch - wy * sh, wx * sh - wy * ch
             qx, qy = ex * ch + ey * sh, ey * ch - ex * sh
             nx, ny = nx * ch + ny * sh, ny * ch - nx * sh
-            bucket = int(((theta - heading) % two_pi) * scale)
-            for i in facing[bucket if bucket < _BUCKETS else 0]:
+            if straddle:
+                which = everyone
+            else:
+                bucket = int(((theta - heading) % two_pi) * scale)
+                which = facing[bucket if bucket < _BUCKETS else 0]
+            for i in which:
                 ox, oy, dirs, rx, ry, lx, ly = sensors[i]
                 p = c - nx * ox - ny * oy
+                nx_, ny_ = nx, ny
+                if p < 0.0:  # this sensor is beyond the line (only when it crosses the body)
+                    if one_sided:
+                        continue
+                    p, nx_, ny_ = -p, -nx, -ny
                 b = best[i]
-                if p > reach or p >= b or p < 0.0:
+                if p > reach or p >= b:
                     continue
                 # Both ends beyond the same outermost ray: the segment is outside the cone.
                 ax_, ay_ = px - ox, py - oy
@@ -238,7 +251,7 @@ class SensorArray:
                 # too, no other ray can meet the segment nearer.
                 bu = bx = by = 0.0
                 for ux, uy in dirs:
-                    un = ux * nx + uy * ny
+                    un = ux * nx_ + uy * ny_
                     if un > bu:
                         bu, bx, by = un, ux, uy
                 if bu <= 1e-12:
@@ -251,7 +264,7 @@ class SensorArray:
                     best[i] = t
                     continue
                 for ux, uy in dirs:
-                    un = ux * nx + uy * ny
+                    un = ux * nx_ + uy * ny_
                     if un <= 1e-12:
                         continue
                     t = p / un
