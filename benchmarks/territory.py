@@ -21,7 +21,6 @@ import statistics
 import time
 
 from pathrev import scenarios
-from pathrev.environments.simbox import SimBox
 from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
 from pathrev.explorer.session import counts
 
@@ -30,7 +29,9 @@ def one(scenario, runs: int, seed: int, territorial: bool) -> dict:
     spec = dataclasses.replace(scenario.explore, runs=runs)
     events: list[dict] = []
     env = Reseeded(simulator(scenario.world), seed)
-    ex = Explorer(env, spec, seed=seed, territorial=territorial, record=lambda e: (events.append(e), e)[1])
+    ex = Explorer(
+        env, spec, seed=seed, territorial=territorial, record=lambda e: (events.append(e), e)[1]
+    )
     t0 = time.perf_counter()
     ex.explore(plan(spec))
     seconds = time.perf_counter() - t0
@@ -68,7 +69,9 @@ def main() -> None:
         result[mode] = {k: round(v, 3) for k, v in means.items()}
         print(f"{mode:12s} " + "  ".join(f"{k}={v:.2f}" for k, v in means.items()))
     p, t = result["plain"], result["territorial"]
-    result["ratio_collision_runs"] = round(t["collision_runs_per_100"] / p["collision_runs_per_100"], 3)
+    result["ratio_collision_runs"] = round(
+        t["collision_runs_per_100"] / p["collision_runs_per_100"], 3
+    )
     result["ratio_seconds"] = round(t["seconds"] / p["seconds"], 3)
     print(json.dumps(result))
 

@@ -26,21 +26,41 @@ path, compared with HOME). With no options it explores the default box on the si
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "explore", help="explore action sequences from HOME: global reversibility (the main job)",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+        "explore",
+        help="explore action sequences from HOME: global reversibility (the main job)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--scenario", metavar="PATH", help="scenario file (default: the embedded box)")
-    p.add_argument("--runs", type=count, metavar="N",
-                   help="random runs (default: the scenario's [explore] runs, 200 in the default box)")
+    p.add_argument(
+        "--runs",
+        type=count,
+        metavar="N",
+        help="random runs (default: the scenario's [explore] runs, 400 in the default box)",
+    )
     p.add_argument("--seed", type=seed, metavar="S", help="random seed (default 0)")
-    p.add_argument("--out", metavar="DIR", help="recording folder (default recordings/<time-stamp>/)")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the interrupted session in --out DIR from its events.jsonl")
-    p.add_argument("--territorial", action="store_true", default=None,
-                   help="never extend a sequence known to be irreversible (stay in the safe area)")
-    p.add_argument("--viewer", action="store_true", help="open the Rerun viewer and stream the maps live")
-    p.add_argument("--connect", metavar="ADDR",
-                   help="stream the maps to a running Rerun viewer (e.g. rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument(
+        "--out", metavar="DIR", help="recording folder (default recordings/<time-stamp>/)"
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted session in --out DIR from its events.jsonl",
+    )
+    p.add_argument(
+        "--territorial",
+        action="store_true",
+        default=None,
+        help="never extend a sequence known to be irreversible (stay in the safe area)",
+    )
+    p.add_argument(
+        "--viewer", action="store_true", help="open the Rerun viewer and stream the maps live"
+    )
+    p.add_argument(
+        "--connect",
+        metavar="ADDR",
+        help="stream the maps to a running Rerun viewer (e.g. rerun+http://127.0.0.1:9876/proxy)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_environment_args(p, home_modes=True)
     p.set_defaults(func=run)
@@ -74,12 +94,16 @@ def run(args: argparse.Namespace) -> int:
         if not args.out:
             raise UsageError("--resume needs --out DIR: the folder of the session to continue")
         if args.scenario or args.seed is not None or args.territorial:
-            raise UsageError("--resume continues the recorded session: its scenario, seed and "
-                             "--territorial cannot be changed")
+            raise UsageError(
+                "--resume continues the recorded session: its scenario, seed and "
+                "--territorial cannot be changed"
+            )
         out = Path(args.out)
         log, header, events = ses.open_session(out, None, resume=True)
         try:
-            scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / "events.jsonl")))
+            scenario = from_dict(
+                header["scenario"], header.get("scenario_source", str(out / "events.jsonl"))
+            )
         except Exception:
             log.close()
             raise
@@ -107,24 +131,49 @@ def run(args: argparse.Namespace) -> int:
     stream = None
     try:
         if log is None:
-            options = {"territorial": territorial, "environment": "khepera" if args.port else "simbox"}
+            options = {
+                "territorial": territorial,
+                "environment": "khepera" if args.port else "simbox",
+            }
             if args.port:
                 options.update(port=args.port, baud=args.baud, home=args.home or "prompt")
             header = ses.make_header(seed=seed_value, runs=runs, scenario=scenario, options=options)
-        stream = open_stream(out / RRD, recording_id=header.get("recording_id"), blueprint=maps.blueprint(),
-                             viewer=args.viewer, connect=args.connect)
-        sink = maps.MapSink(stream.rec, maps.Arena.from_world(scenario.world),
-                            every=maps.snapshot_every(len(planned)))
+        stream = open_stream(
+            out / RRD,
+            recording_id=header.get("recording_id"),
+            blueprint=maps.blueprint(),
+            viewer=args.viewer,
+            connect=args.connect,
+        )
+        sink = maps.MapSink(
+            stream.rec,
+            maps.Arena.from_world(scenario.world),
+            every=maps.snapshot_every(len(planned)),
+        )
         if log is None:
             log, header, events = ses.open_session(out, header, resume=False)
         elif start < len(planned):
             log.append({"type": "resume", "run": start, "runs": runs})
         for e in events:
             sink(e)
-        explorer = Explorer(env, spec, seed=seed_value, territorial=territorial, tree=ses.replay(events),
-                            record=log.append, observers=[sink])
-        bar = tqdm(total=len(planned), initial=start, unit="run", desc="explore", file=sys.stderr,
-                   disable=args.no_progress, leave=False)
+        explorer = Explorer(
+            env,
+            spec,
+            seed=seed_value,
+            territorial=territorial,
+            tree=ses.replay(events),
+            record=log.append,
+            observers=[sink],
+        )
+        bar = tqdm(
+            total=len(planned),
+            initial=start,
+            unit="run",
+            desc="explore",
+            file=sys.stderr,
+            disable=args.no_progress,
+            leave=False,
+        )
         interrupted = False
         try:
             explorer.explore(planned, start, progress=bar.update)
@@ -149,12 +198,16 @@ def run(args: argparse.Namespace) -> int:
     summary = ses.summarize(header, events, tree)
     atomic_write_json(out / SUMMARY, summary)
     if interrupted:
-        print(f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",
-              file=sys.stderr)
+        print(
+            f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",
+            file=sys.stderr,
+        )
         raise KeyboardInterrupt
     print(f"recorded {out}/ (events.jsonl, {TREE}, {SUMMARY}, {RRD})")
     print(f"open it with: rerun {out / RRD}")
-    print(f"{summary['runs']} runs, {summary['nodes']} nodes, {summary['safe']} safe, "
-          f"{summary['irreversible_frontier']} on the irreversible frontier, "
-          f"{summary['collision_runs']} runs with a collision")
+    print(
+        f"{summary['runs']} runs, {summary['nodes']} nodes, {summary['safe']} safe, "
+        f"{summary['irreversible_frontier']} on the irreversible frontier, "
+        f"{summary['collision_runs']} runs with a collision"
+    )
     return 0

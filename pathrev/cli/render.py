@@ -18,15 +18,21 @@ RENDERERS = {"explore": "pathrev.viz.maps", "local": "pathrev.viz.local"}
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "render", help="rebuild session.rrd from a recording's events.jsonl",
+        "render",
+        help="rebuild session.rrd from a recording's events.jsonl",
         description="Rebuild DIR/session.rrd from DIR/events.jsonl (the record); the file is "
-                    "replaced atomically. Open it with 'rerun DIR/session.rrd'.",
+        "replaced atomically. Open it with 'rerun DIR/session.rrd'.",
     )
     p.add_argument("dir", metavar="DIR", help="a recording folder (holding events.jsonl)")
-    p.add_argument("--out", metavar="FILE", help="write the recording here instead of DIR/session.rrd")
-    p.add_argument("--screenshot", metavar="PNG",
-                   help="also save a picture of the recording in the viewer (headless; needs a Vulkan "
-                        "driver, e.g. Mesa's software one)")
+    p.add_argument(
+        "--out", metavar="FILE", help="write the recording here instead of DIR/session.rrd"
+    )
+    p.add_argument(
+        "--screenshot",
+        metavar="PNG",
+        help="also save a picture of the recording in the viewer (headless; needs a Vulkan "
+        "driver, e.g. Mesa's software one)",
+    )
     p.set_defaults(func=run)
 
 
@@ -36,11 +42,15 @@ def renderer(kind: str):
 
     name = RENDERERS.get(kind)
     if name is None:
-        raise RecordingError(f"no renderer for recordings of kind {kind!r} (known: {', '.join(RENDERERS)})")
+        raise RecordingError(
+            f"no renderer for recordings of kind {kind!r} (known: {', '.join(RENDERERS)})"
+        )
     try:
         module = importlib.import_module(name)
     except ImportError as exc:
-        raise RecordingError(f"the renderer of {kind!r} recordings is not available ({exc})") from None
+        raise RecordingError(
+            f"the renderer of {kind!r} recordings is not available ({exc})"
+        ) from None
     return module.render
 
 

@@ -57,7 +57,9 @@ def run_seed(seed: int, run: int) -> int:
     >>> run_seed(0, 1) == run_seed(0, 1) != run_seed(0, 2)
     True
     """
-    return int(np.random.SeedSequence([int(seed), int(run)]).generate_state(1, dtype=np.uint64)[0] >> 1)
+    return int(
+        np.random.SeedSequence([int(seed), int(run)]).generate_state(1, dtype=np.uint64)[0] >> 1
+    )
 
 
 def simulator(world) -> Callable[[int], Environment]:
@@ -206,7 +208,9 @@ class Explorer:
         while depth < self.spec.max_depth:
             kids = tree.children(node)
             known = sorted(kids.items())
-            novel = [a.name for a in self.actions if a.name not in kids and self.weights[a.name] > 0]
+            novel = [
+                a.name for a in self.actions if a.name not in kids and self.weights[a.name] > 0
+            ]
             if self.territorial:
                 known = [(a, c) for a, c in known if not irreversible(tree.attrs(c))]
             if novel and (not known or rng.random() < self.spec.p_novel):
@@ -256,18 +260,33 @@ class Explorer:
         else:
             node = self.choose(rng)
         sequence = tuple(self.tree.sequence(node))
-        start = self.emit({
-            "type": "run", "run": r, "mode": planned.mode, "name": planned.name,
-            "node": node, "sequence": list(sequence),
-            "home_true_pose": _pose(getattr(env, "true_pose", None)),
-        })
+        start = self.emit(
+            {
+                "type": "run",
+                "run": r,
+                "mode": planned.mode,
+                "name": planned.name,
+                "node": node,
+                "sequence": list(sequence),
+                "home_true_pose": _pose(getattr(env, "true_pose", None)),
+            }
+        )
         del start
         s_home = env.read().state
         collisions = 0
         forward = [action(n) for n in sequence]
         if not forward:
-            return self.emit({"type": "run_end", "run": r, "node": node, "sequence": [],
-                              "observation": None, "collisions": 0, "drift": _pose(env.odometry())})
+            return self.emit(
+                {
+                    "type": "run_end",
+                    "run": r,
+                    "node": node,
+                    "sequence": [],
+                    "observation": None,
+                    "collisions": 0,
+                    "drift": _pose(env.odometry()),
+                }
+            )
 
         s_before = s_home
         end_pose = end_true = None
@@ -304,28 +323,61 @@ class Explorer:
             "collisions": collisions,
         }
         self.tree.observe(node, observation)
-        return self.emit({
-            "type": "run_end", "run": r, "node": node, "sequence": list(sequence),
-            "observation": observation, "collisions": collisions,
-            "drift": _pose(env.odometry()),
-            "drift_true": _pose(getattr(env, "true_pose", None)),
-        })
+        return self.emit(
+            {
+                "type": "run_end",
+                "run": r,
+                "node": node,
+                "sequence": list(sequence),
+                "observation": observation,
+                "collisions": collisions,
+                "drift": _pose(env.odometry()),
+                "drift_true": _pose(getattr(env, "true_pose", None)),
+            }
+        )
 
     def _action(self, r: int, phase: str, k: int, act: Action, out) -> None:
-        self.emit({
-            "type": "action", "run": r, "phase": phase, "k": k, "action": act.name,
-            "commanded": list(out.commanded), "achieved": list(out.achieved),
-            "collided": bool(out.collided), "pose": _pose(out.pose), "true_pose": _pose(out.true_pose),
-        })
+        self.emit(
+            {
+                "type": "action",
+                "run": r,
+                "phase": phase,
+                "k": k,
+                "action": act.name,
+                "commanded": list(out.commanded),
+                "achieved": list(out.achieved),
+                "collided": bool(out.collided),
+                "pose": _pose(out.pose),
+                "true_pose": _pose(out.true_pose),
+            }
+        )
 
-    def _test(self, r: int, test: str, d: float, eps: float, before: Sequence[float], after: Sequence[float]) -> None:
-        self.emit({
-            "type": "test", "run": r, "test": test, "d": d, "eps": eps, "holds": within(d, eps),
-            "before": [float(v) for v in before], "after": [float(v) for v in after],
-        })
+    def _test(
+        self,
+        r: int,
+        test: str,
+        d: float,
+        eps: float,
+        before: Sequence[float],
+        after: Sequence[float],
+    ) -> None:
+        self.emit(
+            {
+                "type": "test",
+                "run": r,
+                "test": test,
+                "d": d,
+                "eps": eps,
+                "holds": within(d, eps),
+                "before": [float(v) for v in before],
+                "after": [float(v) for v in after],
+            }
+        )
 
     # -- a session ------------------------------------------------------------------------------
-    def explore(self, runs: Sequence[Planned], start: int = 0, progress: Callable[[], object] | None = None) -> None:
+    def explore(
+        self, runs: Sequence[Planned], start: int = 0, progress: Callable[[], object] | None = None
+    ) -> None:
         """Run the planned runs from number ``start`` on; ``progress()`` after each."""
         for r in range(start, len(runs)):
             self.run(r, runs[r])

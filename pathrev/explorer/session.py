@@ -106,7 +106,9 @@ def write_tree(directory: Path | str, events: Iterable[dict] | None = None) -> S
     return tree
 
 
-def open_session(directory: Path | str, header: dict | None, *, resume: bool) -> tuple[EventLog, dict, list[dict]]:
+def open_session(
+    directory: Path | str, header: dict | None, *, resume: bool
+) -> tuple[EventLog, dict, list[dict]]:
     """Create (``header`` given) or resume the recording in ``directory``.
 
     Resuming a folder with no recording, or one that is not an exploration, is a

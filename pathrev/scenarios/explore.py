@@ -120,8 +120,11 @@ def parse(table: Table) -> ExploreSpec:
     table.check("actions", len(set(actions)) == len(actions), f"repeated action in {list(actions)}")
     weights = table.numbers("weights", None, minimum=0)
     if weights is not None:
-        table.check("weights", len(weights) == len(actions),
-                    f"expected one weight per action ({len(actions)}), got {len(weights)}")
+        table.check(
+            "weights",
+            len(weights) == len(actions),
+            f"expected one weight per action ({len(actions)}), got {len(weights)}",
+        )
         table.check("weights", sum(weights) > 0, "at least one weight must be > 0")
         weights = tuple(weights)
     runs = table.integer("runs", DEFAULT_RUNS, minimum=0)
@@ -132,9 +135,15 @@ def parse(table: Table) -> ExploreSpec:
     d_rev = table.string("d_rev", "euclidean")
     components = table.raw("components", None)
     if components is not None:
-        table.check("components", isinstance(components, list) and components
-                    and all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c < 4 for c in components),
-                    f"expected a list of sensor indices 0..3 (front, rear, left, right), got {components!r}")
+        table.check(
+            "components",
+            isinstance(components, list)
+            and components
+            and all(
+                isinstance(c, int) and not isinstance(c, bool) and 0 <= c < 4 for c in components
+            ),
+            f"expected a list of sensor indices 0..3 (front, rear, left, right), got {components!r}",
+        )
         components = tuple(components)
     table.convert("d_rev", lambda name: distance(name, components), d_rev)
     eps_local = table.number("eps_local", DEFAULT_EPS, minimum=0)
@@ -150,10 +159,21 @@ def parse(table: Table) -> ExploreSpec:
         t.done()
         predefined.append(PredefinedRun(name, tuple(seq), repeat))
     names = [p.name for p in predefined]
-    table.check("predefined", len(set(names)) == len(names), f"repeated predefined run name in {names}")
+    table.check(
+        "predefined", len(set(names)) == len(names), f"repeated predefined run name in {names}"
+    )
     table.check("runs", runs > 0 or predefined, "must be >= 1 when there are no predefined runs")
     return ExploreSpec(
-        actions=actions, weights=weights, runs=runs, p_novel=p_novel, follow=follow, max_depth=max_depth, d_rev=d_rev,
-        components=components, eps_local=eps_local, eps_back_path=eps_back_path,
-        territorial=territorial, predefined=tuple(predefined),
+        actions=actions,
+        weights=weights,
+        runs=runs,
+        p_novel=p_novel,
+        follow=follow,
+        max_depth=max_depth,
+        d_rev=d_rev,
+        components=components,
+        eps_local=eps_local,
+        eps_back_path=eps_back_path,
+        territorial=territorial,
+        predefined=tuple(predefined),
     )

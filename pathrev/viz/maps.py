@@ -61,8 +61,10 @@ class Arena:
         obstacles and its movable objects where they start; HOME's heading in radians."""
         polygons = [world.arena, *world.obstacles, *(m.polygon() for m in world.movables)]
         x, y, heading_deg = world.home
-        closed = tuple(tuple((float(a), float(b)) for a, b in p) + ((float(p[0][0]), float(p[0][1])),)
-                       for p in polygons)
+        closed = tuple(
+            tuple((float(a), float(b)) for a, b in p) + ((float(p[0][0]), float(p[0][1])),)
+            for p in polygons
+        )
         return cls(closed, (float(x), float(y), math.radians(heading_deg)))
 
     def to_world(self, odometry: Sequence[float]) -> tuple[float, float]:
@@ -85,8 +87,12 @@ def blueprint():
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Horizontal(
-                    rrb.Spatial2DView(origin="/map/reversible", name="globally reversible (back path holds)"),
-                    rrb.Spatial2DView(origin="/map/irreversible", name="globally irreversible (back path fails)"),
+                    rrb.Spatial2DView(
+                        origin="/map/reversible", name="globally reversible (back path holds)"
+                    ),
+                    rrb.Spatial2DView(
+                        origin="/map/irreversible", name="globally irreversible (back path fails)"
+                    ),
                 ),
                 rrb.Tabs(
                     rrb.TimeSeriesView(origin="/metrics", name="counts per run"),
@@ -131,13 +137,27 @@ class MapSink:
         home = _xy(self.arena.home)
         for view in VIEWS:
             if walls:
-                self.rec.log(f"/map/{view}/walls", rr.LineStrips2D(walls, colors=[WALL], radii=[3.0], draw_order=5.0), static=True)
-            self.rec.log(f"/map/{view}/home", rr.Points2D([home], colors=[HOME], radii=[10.0], labels=["HOME"], draw_order=40.0),
-                         static=True)
-        for name, colour in (("nodes", GREY), ("safe", GREEN), ("irreversible_frontier", RED),
-                             ("collision_runs", (230, 140, 30))):
-            self.rec.log(f"/metrics/{name}", rr.SeriesLines(colors=[colour], names=[name.replace("_", " ")]),
-                         static=True)
+                self.rec.log(
+                    f"/map/{view}/walls",
+                    rr.LineStrips2D(walls, colors=[WALL], radii=[3.0], draw_order=5.0),
+                    static=True,
+                )
+            self.rec.log(
+                f"/map/{view}/home",
+                rr.Points2D([home], colors=[HOME], radii=[10.0], labels=["HOME"], draw_order=40.0),
+                static=True,
+            )
+        for name, colour in (
+            ("nodes", GREY),
+            ("safe", GREEN),
+            ("irreversible_frontier", RED),
+            ("collision_runs", (230, 140, 30)),
+        ):
+            self.rec.log(
+                f"/metrics/{name}",
+                rr.SeriesLines(colors=[colour], names=[name.replace("_", " ")]),
+                static=True,
+            )
 
     # -- events ---------------------------------------------------------------------------------
     def __call__(self, event: dict) -> None:
@@ -180,11 +200,15 @@ class MapSink:
             rec.log("/distances/d_back_path", rr.Scalars([float(obs["d_back_path"])]))
             seq = " ".join(event["sequence"])
             yes = {True: "holds", False: "fails"}
-            rec.log("/log", rr.TextLog(
-                f"run {r}: node {node} [{seq}] local {yes[obs['local']]} (d={obs['d_local']:.0f}), "
-                f"back path {yes[obs['back_path']]} (d={obs['d_back_path']:.0f}), "
-                f"collisions {event.get('collisions', 0)}",
-                level="INFO" if obs["back_path"] else "WARN"))
+            rec.log(
+                "/log",
+                rr.TextLog(
+                    f"run {r}: node {node} [{seq}] local {yes[obs['local']]} (d={obs['d_local']:.0f}), "
+                    f"back path {yes[obs['back_path']]} (d={obs['d_back_path']:.0f}), "
+                    f"collisions {event.get('collisions', 0)}",
+                    level="INFO" if obs["back_path"] else "WARN",
+                ),
+            )
         counts = self.replay.counts()
         rec.log("/metrics/nodes", rr.Scalars([counts["nodes"]]))
         rec.log("/metrics/safe", rr.Scalars([counts["safe"]]))
@@ -225,14 +249,34 @@ class MapSink:
         for view in VIEWS:
             base = f"/map/{view}"
             body_colour = PATH_REV if view == "reversible" else PATH_IRR
-            rec.log(f"{base}/paths", rr.LineStrips2D([b for b in bodies[view] if len(b) >= 2] or [],
-                                                     colors=[body_colour], radii=[1.2], draw_order=10.0))
-            rec.log(f"{base}/last", rr.LineStrips2D(lasts[view], colors=last_colours[view] or None, radii=[2.0],
-                                                     draw_order=20.0))
-            rec.log(f"{base}/ends", rr.Points2D([p for p, _ in ends[view]], colors=[c for _, c in ends[view]] or None,
-                                                radii=[3.5], draw_order=30.0))
-        rec.log("/map/reversible/territory", rr.Points2D(territory, colors=[TERRITORY], radii=[RADIUS_MM],
-                                                                draw_order=0.0))
+            rec.log(
+                f"{base}/paths",
+                rr.LineStrips2D(
+                    [b for b in bodies[view] if len(b) >= 2] or [],
+                    colors=[body_colour],
+                    radii=[1.2],
+                    draw_order=10.0,
+                ),
+            )
+            rec.log(
+                f"{base}/last",
+                rr.LineStrips2D(
+                    lasts[view], colors=last_colours[view] or None, radii=[2.0], draw_order=20.0
+                ),
+            )
+            rec.log(
+                f"{base}/ends",
+                rr.Points2D(
+                    [p for p, _ in ends[view]],
+                    colors=[c for _, c in ends[view]] or None,
+                    radii=[3.5],
+                    draw_order=30.0,
+                ),
+            )
+        rec.log(
+            "/map/reversible/territory",
+            rr.Points2D(territory, colors=[TERRITORY], radii=[RADIUS_MM], draw_order=0.0),
+        )
         self._log_tree()
 
     def _log_tree(self) -> None:
@@ -248,8 +292,17 @@ class MapSink:
             colours.append(node_colour(attrs, node == tree.root))
             positions.append([x * 12.0, y * 30.0])
         edges = [(str(a), str(b)) for a, b in tree.G.edges()]
-        self.rec.log("/tree", rr.GraphNodes(ids, labels=labels, colors=colours, positions=positions,
-                                            radii=[6.0], show_labels=False))
+        self.rec.log(
+            "/tree",
+            rr.GraphNodes(
+                ids,
+                labels=labels,
+                colors=colours,
+                positions=positions,
+                radii=[6.0],
+                show_labels=False,
+            ),
+        )
         self.rec.log("/tree", rr.GraphEdges(edges, graph_type="directed"))
 
     def close(self) -> None:
@@ -305,15 +358,26 @@ def arena_of(header: dict) -> Arena:
     return Arena.from_world(scenario.world)
 
 
-def render(header: dict, events: Iterable[dict], path: str | Path, *, viewer: bool = False,
-           connect: str | None = None) -> Path:
+def render(
+    header: dict,
+    events: Iterable[dict],
+    path: str | Path,
+    *,
+    viewer: bool = False,
+    connect: str | None = None,
+) -> Path:
     """Write the maps of a recorded exploration to ``path`` (a ``session.rrd``)."""
     from pathrev.viz.stream import open_stream
 
     events = list(events)
     runs = sum(1 for e in events if e.get("type") == "run_end")
-    with open_stream(path, recording_id=header.get("recording_id"), blueprint=blueprint(),
-                     viewer=viewer, connect=connect) as stream:
+    with open_stream(
+        path,
+        recording_id=header.get("recording_id"),
+        blueprint=blueprint(),
+        viewer=viewer,
+        connect=connect,
+    ) as stream:
         sink = MapSink(stream.rec, arena_of(header), every=snapshot_every(runs))
         for e in events:
             sink(e)
@@ -346,8 +410,14 @@ def viewer_binary() -> Path | None:
     return Path(found) if found else None
 
 
-def screenshot(rrd: str | Path, png: str | Path, *, size: str = "1280x800", settle: float = 7.0,
-               timeout: float = 60.0) -> Path:
+def screenshot(
+    rrd: str | Path,
+    png: str | Path,
+    *,
+    size: str = "1280x800",
+    settle: float = 7.0,
+    timeout: float = 60.0,
+) -> Path:
     """Open ``rrd`` in a headless native viewer and save what it shows to ``png``.
 
     Needs a Vulkan driver; without a GPU, Mesa's software one (Debian: ``mesa-vulkan-drivers
@@ -371,25 +441,45 @@ def screenshot(rrd: str | Path, png: str | Path, *, size: str = "1280x800", sett
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    cmd = [str(exe), "--headless", "--renderer", "vulkan", "--window-size", size,
-           "--bind", "127.0.0.1", "--port", str(port), str(rrd)]
-    proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, start_new_session=True)
+    cmd = [
+        str(exe),
+        "--headless",
+        "--renderer",
+        "vulkan",
+        "--window-size",
+        size,
+        "--bind",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        str(rrd),
+    ]
+    proc = subprocess.Popen(
+        cmd,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     deadline = time.monotonic() + timeout
     try:
         client = None
         while True:
             if proc.poll() is not None:
                 err = proc.stderr.read().decode(errors="replace").strip().splitlines()
-                raise PathrevError(f"cannot take a screenshot: the viewer stopped ({err[-1] if err else proc.returncode})")
+                raise PathrevError(
+                    f"cannot take a screenshot: the viewer stopped ({err[-1] if err else proc.returncode})"
+                )
             if time.monotonic() > deadline:
-                raise PathrevError("cannot take a screenshot: the viewer did not load the recording in time")
+                raise PathrevError(
+                    "cannot take a screenshot: the viewer did not load the recording in time"
+                )
             try:
                 client = client or ViewerClient.connect(f"rerun+http://127.0.0.1:{port}/proxy")
                 state = client.get_state()
                 if not state.loading and any(r.timelines for r in state.recordings):
                     break
-            except Exception:  # not listening yet
+            except Exception:  # noqa: BLE001 — not listening yet (the client raises several kinds)
                 client = None
             time.sleep(0.2)
         time.sleep(settle)

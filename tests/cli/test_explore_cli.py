@@ -12,7 +12,16 @@ import pytest
 from pathrev import cli
 from pathrev.recording import read_events
 
-CONTRACT = ("sequence", "local", "back_path", "recursive", "d_local", "d_back_path", "visits", "pose")
+CONTRACT = (
+    "sequence",
+    "local",
+    "back_path",
+    "recursive",
+    "d_local",
+    "d_back_path",
+    "visits",
+    "pose",
+)
 
 
 def explore(*args: str) -> int:
@@ -94,9 +103,18 @@ def test_resume_after_a_cut_gives_the_same_tree(session, tmp_path, where):
     n = len(events)
     keep, torn = {
         "header-only": (0, False),
-        "after-a-run": (_event_index(session, lambda e: e["type"] == "run_end" and e["run"] == 9) + 1, False),
-        "inside-a-run": (_event_index(session, lambda e: e["type"] == "test" and e["run"] == 17), False),
-        "torn-line": (_event_index(session, lambda e: e["type"] == "action" and e["run"] == 22), True),
+        "after-a-run": (
+            _event_index(session, lambda e: e["type"] == "run_end" and e["run"] == 9) + 1,
+            False,
+        ),
+        "inside-a-run": (
+            _event_index(session, lambda e: e["type"] == "test" and e["run"] == 17),
+            False,
+        ),
+        "torn-line": (
+            _event_index(session, lambda e: e["type"] == "action" and e["run"] == 22),
+            True,
+        ),
         "before-end": (n - 1, False),
         "complete": (n, False),
     }[where]
@@ -105,7 +123,9 @@ def test_resume_after_a_cut_gives_the_same_tree(session, tmp_path, where):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # the torn line is dropped with a warning
         assert explore("--resume", "--out", str(out)) == 0
-    assert json.loads((out / "tree.json").read_text()) == json.loads((session / "tree.json").read_text())
+    assert json.loads((out / "tree.json").read_text()) == json.loads(
+        (session / "tree.json").read_text()
+    )
     assert (out / "session.rrd").stat().st_size > 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary == json.loads((session / "summary.json").read_text())
@@ -137,15 +157,15 @@ def test_existing_recording_is_not_overwritten(session, capsys):
     assert (session / "events.jsonl").read_bytes() == before
 
 
+WORLD = "[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n"
+
+
 @pytest.mark.parametrize(
     "body, message",
     [
-        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
-         '[explore]\np_novel = 2\n', "explore.p_novel"),
-        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
-         '[explore]\nactions = ["a5", "a9"]\n', "explore.actions"),
-        ('[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [40, 310, 0]\n'
-         '[explore]\nrunz = 3\n', "explore.runz"),
+        (WORLD + "[explore]\np_novel = 2\n", "explore.p_novel"),
+        (WORLD + '[explore]\nactions = ["a5", "a9"]\n', "explore.actions"),
+        (WORLD + "[explore]\nrunz = 3\n", "explore.runz"),
     ],
     ids=["p_novel-above-1", "unknown-action", "unknown-key"],
 )

@@ -32,8 +32,13 @@ def test_render_rebuilds_the_maps_of_an_exploration(explored, capsys):
     assert f"rerun {rrd}" in capsys.readouterr().out
     after = entities(rrd)
     assert after == before
-    for path in ("/map/reversible/walls", "/map/irreversible/walls", "/map/reversible/ends", "/tree",
-                 "/metrics/nodes"):
+    for path in (
+        "/map/reversible/walls",
+        "/map/irreversible/walls",
+        "/map/reversible/ends",
+        "/tree",
+        "/metrics/nodes",
+    ):
         assert path in after
     assert not list(explored.glob(".session.rrd*"))  # no temporary left behind
 

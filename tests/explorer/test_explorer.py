@@ -11,7 +11,15 @@ import pytest
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.simbox import SimBox
-from pathrev.explorer.explorer import Explorer, Planned, Reseeded, irreversible, plan, run_seed, simulator
+from pathrev.explorer.explorer import (
+    Explorer,
+    Planned,
+    Reseeded,
+    irreversible,
+    plan,
+    run_seed,
+    simulator,
+)
 from pathrev.explorer.session import TreeReplay
 from pathrev.scenarios import load
 from pathrev.scenarios.explore import ExploreSpec, PredefinedRun
@@ -40,9 +48,11 @@ class Grid(Environment):
 
     def read(self) -> Reading:
         self.calls.append(("read",))
+
         def wall(turn: int) -> int:
             dx, dy = STEPS[(self.h + turn) % 4]
             return 1000 if self._blocked(self.x + dx, self.y + dy) else 0
+
         front, left, rear, right = wall(0), wall(1), wall(2), wall(3)
         # logical() takes 8 raw sensors: left = 0, front = mean(2, 3), right = 5, rear = mean(6, 7)
         return Reading((left, 0, front, front, 0, right, rear, rear))
@@ -63,8 +73,14 @@ class Grid(Environment):
         else:
             turn = 1 if act.name == "a6" else -1
             self.h, self.oh = (self.h + turn) % 4, (self.oh + turn) % 4
-        return Outcome(act, act.wheels, (0, 0) if collided else act.wheels, collided,
-                       self.odometry(), self.true_pose)
+        return Outcome(
+            act,
+            act.wheels,
+            (0, 0) if collided else act.wheels,
+            collided,
+            self.odometry(),
+            self.true_pose,
+        )
 
     @property
     def true_pose(self) -> Pose:
@@ -101,18 +117,39 @@ def test_run_executes_sequence_then_counter_then_reverse_path():
     ex = Explorer(env, SPEC, seed=0, record=lambda e: (events.append(e), e)[1])
     ex.run(0, Planned("predefined", ("a5", "a6", "a5")))
     assert env.calls == [
-        ("home",), ("read",),
-        ("act", "a5"), ("act", "a6"), ("read",), ("act", "a5"),
-        ("act", "a8"), ("read",),
-        ("act", "a7"), ("act", "a8"), ("read",),
+        ("home",),
+        ("read",),
+        ("act", "a5"),
+        ("act", "a6"),
+        ("read",),
+        ("act", "a5"),
+        ("act", "a8"),
+        ("read",),
+        ("act", "a7"),
+        ("act", "a8"),
+        ("read",),
     ]
     kinds = [(e["type"], e.get("phase") or e.get("test")) for e in events]
     assert kinds == [
-        ("run", None), ("action", "forward"), ("action", "forward"), ("action", "forward"),
-        ("action", "reverse"), ("test", "local"), ("action", "reverse"), ("action", "reverse"),
-        ("test", "back_path"), ("run_end", None),
+        ("run", None),
+        ("action", "forward"),
+        ("action", "forward"),
+        ("action", "forward"),
+        ("action", "reverse"),
+        ("test", "local"),
+        ("action", "reverse"),
+        ("action", "reverse"),
+        ("test", "back_path"),
+        ("run_end", None),
     ]
-    assert [e["action"] for e in events if e["type"] == "action"] == ["a5", "a6", "a5", "a8", "a7", "a8"]
+    assert [e["action"] for e in events if e["type"] == "action"] == [
+        "a5",
+        "a6",
+        "a5",
+        "a8",
+        "a7",
+        "a8",
+    ]
 
 
 def test_single_action_run_reads_home_as_the_state_before():
@@ -130,7 +167,8 @@ def test_single_action_run_reads_home_as_the_state_before():
     [
         (("a5",), True, True, True),
         (("a5", "a5", "a5"), True, True, True),
-        (("a5", "a5", "a5", "a5"), False, True, False),  # hits the east wall; the reverse path still ends home
+        # into the east wall; the reverse path still ends at HOME
+        (("a5", "a5", "a5", "a5"), False, True, False),
         (("a8",), False, False, False),  # backs into the west wall, the counter-action leaves it
         (("a6", "a5", "a5", "a5"), False, True, False),  # north into the top wall
     ],
@@ -173,7 +211,7 @@ def test_same_seed_same_session_other_seed_other():
 def test_run_is_a_function_of_seed_run_and_tree():
     """Run r chooses the same node whether earlier runs happened in this process or the tree was
     rebuilt from their events (what resuming relies on)."""
-    ex, events = explore(Grid(), seed=1)
+    _, events = explore(Grid(), seed=1)
     replay = TreeReplay()
     ends = [e for e in events if e["type"] == "run_end"]
     for e in ends[:30]:
@@ -185,7 +223,7 @@ def test_run_is_a_function_of_seed_run_and_tree():
 
 def test_walks_respect_max_depth_and_mostly_test_new_sequences():
     """No tested sequence is longer than max_depth; a run below max_depth tests a new node."""
-    ex, events = explore(Grid(6, 6, (2, 2, 0)), dataclasses.replace(SPEC, runs=120, max_depth=4))
+    _, events = explore(Grid(6, 6, (2, 2, 0)), dataclasses.replace(SPEC, runs=120, max_depth=4))
     ends = [e for e in events if e["type"] == "run_end"]
     assert max(len(e["sequence"]) for e in ends) <= 4
     seen: set[tuple] = set()
@@ -256,10 +294,12 @@ def test_reseeded_environment_is_remade_per_run():
     b.home()
     out_b = b.act(action("a5"))
     assert out_a.true_pose == out_b.true_pose
-    assert made == [run_seed(2, r) for r in (0, 1, 2, 3, 4, 5, 0, 5)]  # run 0 made up front, not again
+    # run 0's box is made up front and not again when run 0 starts
+    assert made == [run_seed(2, r) for r in (0, 1, 2, 3, 4, 5, 0, 5)]
 
 
 # -- on the simulator: the default box ------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def box():
@@ -276,8 +316,10 @@ def test_territorial_mode_has_clearly_fewer_collisions(box):
     """Staying in the safe area: runs that end in a collision are clearly fewer in territorial mode."""
     _, plain = simulate(box, 200, territorial=False)
     _, safe = simulate(box, 200, territorial=True)
+
     def collision_runs(events):
         return sum(1 for e in events if e["type"] == "run_end" and e["collisions"] > 0)
+
     assert collision_runs(safe) < 0.6 * collision_runs(plain)
 
 
@@ -313,7 +355,9 @@ def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
     env = Reseeded(simulator(scenario.world), 0)
     ex, _ = explore(env, scenario.explore)
     (path,) = scenario.explore.predefined
-    nodes = [ex.tree.attrs(ex.tree.find(path.sequence[:k])) for k in range(1, len(path.sequence) + 1)]
+    nodes = [
+        ex.tree.attrs(ex.tree.find(path.sequence[:k])) for k in range(1, len(path.sequence) + 1)
+    ]
     assert all(n["visits"] == 3 for n in nodes)
     short, long = nodes[:10], nodes[19:]
     assert all(n["back_path"] for n in short)
@@ -324,7 +368,6 @@ def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
 @pytest.mark.parametrize("seed", [0, 7, 123456789], ids=["seed-0", "seed-7", "seed-large"])
 def test_simulator_copies_behave_as_fresh_boxes(box, seed):
     """A box from simulator(world) acts and reads exactly as SimBox(world, seed), from HOME on."""
-
 
     make = simulator(box.world)
     copy, fresh = make(seed), SimBox(box.world, seed=seed)

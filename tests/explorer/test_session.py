@@ -6,7 +6,6 @@ import dataclasses
 
 import pytest
 
-from pathrev.environments.simbox import SimBox
 from pathrev.errors import RecordingError
 from pathrev.explorer import session as ses
 from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
@@ -60,13 +59,19 @@ def test_resumed_session_equals_uninterrupted_one(box, tmp_path):
     record(box, cut, start=12)
     _, a = read_events(full)
     _, b = read_events(cut)
-    assert [{k: v for k, v in e.items() if k != "i"} for e in a] == [{k: v for k, v in e.items() if k != "i"} for e in b]
+    assert [{k: v for k, v in e.items() if k != "i"} for e in a] == [
+        {k: v for k, v in e.items() if k != "i"} for e in b
+    ]
 
 
 def test_completed_runs_ignores_a_run_cut_short():
     """A run with no run_end is not complete: the session continues from it."""
-    events = [{"type": "run", "run": 0}, {"type": "run_end", "run": 0}, {"type": "run", "run": 1},
-              {"type": "action", "run": 1}]
+    events = [
+        {"type": "run", "run": 0},
+        {"type": "run_end", "run": 0},
+        {"type": "run", "run": 1},
+        {"type": "action", "run": 1},
+    ]
     assert ses.completed_runs(events) == 1
     assert ses.completed_runs([]) == 0
 
@@ -74,7 +79,9 @@ def test_completed_runs_ignores_a_run_cut_short():
 def test_replay_refuses_events_that_name_another_node():
     """A run_end whose node id disagrees with the replayed tree is a corrupt recording."""
     obs = {"local": True, "back_path": True, "d_local": 1.0, "d_back_path": 1.0, "pose": [0, 0, 0]}
-    events = [{"type": "run_end", "run": 0, "node": 5, "sequence": ["a5"], "observation": obs, "i": 3}]
+    events = [
+        {"type": "run_end", "run": 0, "node": 5, "sequence": ["a5"], "observation": obs, "i": 3}
+    ]
     with pytest.raises(RecordingError, match="names node 5"):
         ses.replay(events)
 

@@ -8,7 +8,6 @@ from collections import defaultdict
 
 import pytest
 
-from pathrev.environments.simbox import SimBox
 from pathrev.explorer import session as ses
 from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
 from pathrev.explorer.tree import SequenceTree
@@ -60,7 +59,9 @@ def drawn(tmp_path_factory):
 def test_every_tested_sequence_ends_in_the_view_of_its_back_path_verdict(drawn):
     """Reversible view: the sequences whose back path holds; irreversible view: the others."""
     _, tree, _, rows = drawn
-    tested = [tree.attrs(n) for n in tree if n != tree.root and tree.attrs(n)["back_path"] is not None]
+    tested = [
+        tree.attrs(n) for n in tree if n != tree.root and tree.attrs(n)["back_path"] is not None
+    ]
     holds = sum(1 for a in tested if a["back_path"])
     assert len(rows["/map/reversible/ends"].get("positions", [])) == holds
     assert len(rows["/map/irreversible/ends"].get("positions", [])) == len(tested) - holds
@@ -70,7 +71,11 @@ def test_every_tested_sequence_ends_in_the_view_of_its_back_path_verdict(drawn):
 def test_end_points_are_coloured_by_the_local_verdict(drawn):
     """Blue where the last action was locally reversible, red where it was not."""
     _, tree, _, rows = drawn
-    tested = [tree.attrs(n) for n in sorted(tree) if n != tree.root and tree.attrs(n)["back_path"] is not None]
+    tested = [
+        tree.attrs(n)
+        for n in sorted(tree)
+        if n != tree.root and tree.attrs(n)["back_path"] is not None
+    ]
     for view, holds in (("reversible", True), ("irreversible", False)):
         want = [maps.BLUE if a["local"] else maps.RED for a in tested if a["back_path"] is holds]
         got = [rgba(c) for c in rows[f"/map/{view}/ends"].get("colors", [])]
@@ -81,7 +86,10 @@ def test_end_points_are_where_the_robot_truly_was(drawn):
     """An end point is the true pose at the end of the sequence, y pointing up (negated)."""
     _, tree, _, rows = drawn
     tested = [tree.attrs(n) for n in sorted(tree) if n != tree.root and tree.attrs(n)["back_path"]]
-    want = [[a["observations"][-1]["true_pose"][0], -a["observations"][-1]["true_pose"][1]] for a in tested]
+    want = [
+        [a["observations"][-1]["true_pose"][0], -a["observations"][-1]["true_pose"][1]]
+        for a in tested
+    ]
     got = rows["/map/reversible/ends"]["positions"]
     assert [v for p in got for v in p] == pytest.approx([v for p in want for v in p], abs=1e-3)
 
@@ -98,7 +106,11 @@ def test_walls_and_home_come_from_the_scenario(drawn):
 def test_safe_territory_holds_the_safe_sequences(drawn):
     """The territory has one disc per safe sequence (recursively and back-path reversible)."""
     _, tree, _, rows = drawn
-    safe = [n for n in tree if n != tree.root and tree.attrs(n)["recursive"] and tree.attrs(n)["back_path"]]
+    safe = [
+        n
+        for n in tree
+        if n != tree.root and tree.attrs(n)["recursive"] and tree.attrs(n)["back_path"]
+    ]
     assert len(rows["/map/reversible/territory"]["positions"]) == len(safe) > 0
 
 

@@ -22,7 +22,9 @@ def missing_tools() -> str | None:
         return "the Rerun viewer binary (rerun-sdk's rerun_cli) is not installed"
     if ctypes.util.find_library("vulkan") is None:
         return "no Vulkan loader (Debian: apt-get install libvulkan1)"
-    if not glob.glob("/usr/share/vulkan/icd.d/*.json") and not glob.glob("/etc/vulkan/icd.d/*.json"):
+    if not glob.glob("/usr/share/vulkan/icd.d/*.json") and not glob.glob(
+        "/etc/vulkan/icd.d/*.json"
+    ):
         return "no Vulkan driver (Debian: apt-get install mesa-vulkan-drivers)"
     return None
 
@@ -41,7 +43,7 @@ def test_session_renders_to_a_picture_with_the_maps_drawn(tmp_path):
     image = np.asarray(Image.open(png).convert("RGB")).astype(int)
     h, w, _ = image.shape
     assert w >= 1280 and h >= 800
-    top = image[int(0.08 * h): int(0.7 * h), : int(0.74 * w)]  # the two maps
+    top = image[int(0.08 * h) : int(0.7 * h), : int(0.74 * w)]  # the two maps
     background = np.median(top.reshape(-1, 3), axis=0)
     drawn = np.abs(top - background).sum(axis=2) > 60
     assert drawn.mean() > 0.01  # walls, paths, territory
