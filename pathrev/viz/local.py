@@ -9,9 +9,10 @@ Entities, all on one ``step`` timeline (the index of the executed action):
   sensors after each action.
 - ``/collisions/events`` (a point at 1 for each collided action) and
   ``/collisions/per_100_actions``.
-- ``/map/path`` (the path so far, ground truth where known, else odometry) and
-  ``/map/collisions`` (where actions collided), in mm.
-- ``/events`` — faults (jams, reboots) and censor refusals, as text.
+- ``/map/trail`` (the robot's centre after each action: ground truth where known, else
+  odometry) and ``/map/collisions`` (where actions collided), in mm, one point per step; the
+  map view shows every point up to the time cursor, over ``/map/walls``.
+- ``/events`` — faults (one line where a jam or a reboot starts) and censor refusals, as text.
 
 :class:`LocalSink` is an observer of the Switch: it buffers rows and sends them in columns
 (``send_columns``) every ``batch`` actions, so the same code serves a live run (the viewer
@@ -36,16 +37,39 @@ SCORED = ("action", "counter")
 
 
 def blueprint(names: Sequence[str] = ()) -> Any:
-    """The layout: success rates large on the left; sensors, collisions and the map on the right."""
+    """The layout: success rates large on the left; sensors, collisions and the map on the right.
+
+    The time series show the whole run whatever the time cursor; the map shows the trail up to
+    the cursor.
+    """
     import rerun.blueprint as rrb
+
+    def whole(origin: str, name: str):
+        return rrb.TimeSeriesView(
+            origin=origin,
+            name=name,
+            axis_x=rrb.archetypes.TimeAxis(
+                view_range=rrb.TimeRange(
+                    start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
+                )
+            ),
+        )
 
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.TimeSeriesView(origin="/metrics", name="success rate per window of scored actions"),
+            whole("/metrics", "success rate per window of scored actions"),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="/sensors", name="logical sensors"),
-                rrb.TimeSeriesView(origin="/collisions", name="collisions"),
-                rrb.Spatial2DView(origin="/map", name="path (mm)"),
+                whole("/sensors", "logical sensors"),
+                whole("/collisions", "collisions"),
+                rrb.Spatial2DView(
+                    origin="/map",
+                    name="path (mm)",
+                    time_ranges=rrb.VisibleTimeRange(
+                        "step",
+                        start=rrb.TimeRangeBoundary.infinite(),
+                        end=rrb.TimeRangeBoundary.cursor_relative(seq=0),
+                    ),
+                ),
                 rrb.TextLogView(origin="/events", name="faults and refusals"),
             ),
             column_shares=[3, 2],
@@ -70,10 +94,11 @@ class LocalSink:
         self._collided_in_100 = 0
         self._rows: dict[str, tuple[list[int], list[float]]] = {}
         self._points: tuple[list[int], list[float]] = ([], [])
-        self._path: list[list[float]] = []
-        self._hits: list[list[float]] = []
+        self._trail: tuple[list[int], list[list[float]]] = ([], [])
+        self._hits: tuple[list[int], list[list[float]]] = ([], [])
         self._pending = 0
         self._last_step = 0
+        self._fault_steps: dict[str, int] = {}
         self._static()
 
     def _static(self) -> None:
@@ -89,6 +114,16 @@ class LocalSink:
         rec.log(
             "/collisions/events",
             rr.SeriesPoints(names="collided", colors=[(220, 30, 30)], marker_sizes=2.0),
+            static=True,
+        )
+        rec.log(
+            "/map/trail",
+            rr.Points2D.from_fields(colors=[(70, 110, 230)], radii=0.8),
+            static=True,
+        )
+        rec.log(
+            "/map/collisions",
+            rr.Points2D.from_fields(colors=[(230, 40, 40)], radii=2.0),
             static=True,
         )
         rec.log(
@@ -108,9 +143,15 @@ class LocalSink:
             self._action(event)
         elif kind in ("fault", "refused", "forced"):
             step = int(event.get("step", self._last_step))
-            self.rec.set_time("step", sequence=step)
             if kind == "fault":
-                text, level = f"fault: {event['fault']} {event.get('detail') or ''}".strip(), "WARN"
+                # One line per run of consecutive faulty steps ("jam from step 1300").
+                fault = event["fault"]
+                last = self._fault_steps.get(fault)
+                self._fault_steps[fault] = step
+                if last is not None and step <= last + 1:
+                    return
+                detail = event.get("detail") or ""
+                text, level = f"{fault} from step {step} {detail}".strip(), "WARN"
             elif kind == "refused":
                 text, level = (
                     f"censor {event.get('by')} refused {event['action']} ({event['role']})",
@@ -121,6 +162,7 @@ class LocalSink:
                     f"every action refused: {event['action']} forced ({event['role']})",
                     "WARN",
                 )
+            self.rec.set_time("step", sequence=step)
             self.rec.log("/events", self.rr.TextLog(text, level=level))
 
     def _action(self, event: dict) -> None:
@@ -130,13 +172,15 @@ class LocalSink:
             self._row(f"/sensors/{name}", step, value)
         pose = event.get("true_pose") or event.get("pose")
         if pose:
-            self._path.append([float(pose[0]), float(pose[1])])
+            self._trail[0].append(step)
+            self._trail[1].append([float(pose[0]), float(pose[1])])
         if event["collided"]:
             self._points[0].append(step)
             self._points[1].append(1.0)
             self._collided_in_100 += 1
             if pose:
-                self._hits.append([float(pose[0]), float(pose[1])])
+                self._hits[0].append(step)
+                self._hits[1].append([float(pose[0]), float(pose[1])])
         if (step + 1) % 100 == 0:
             self._row("/collisions/per_100_actions", step, self._collided_in_100)
             self._collided_in_100 = 0
@@ -176,14 +220,18 @@ class LocalSink:
                 columns=rr.Scalars.columns(scalars=values),
             )
         self._points = ([], [])
-        if self._pending and self._path:
-            rec.set_time("step", sequence=self._last_step)
-            rec.log("/map/path", rr.LineStrips2D([self._path], colors=[(90, 90, 200)], radii=0.4))
-            if self._hits:
-                rec.log(
-                    "/map/collisions", rr.Points2D(self._hits, colors=[(220, 30, 30)], radii=1.5)
+        for path, (steps, positions) in (
+            ("/map/trail", self._trail),
+            ("/map/collisions", self._hits),
+        ):
+            if steps:
+                rec.send_columns(
+                    path,
+                    indexes=[rr.TimeColumn("step", sequence=steps)],
+                    columns=rr.Points2D.columns(positions=positions).partition([1] * len(steps)),
                 )
-            rec.log("/map/robot", rr.Points2D([self._path[-1]], colors=[(30, 30, 30)], radii=35.0))
+        self._trail = ([], [])
+        self._hits = ([], [])
         self._pending = 0
 
     def close(self) -> None:
@@ -197,7 +245,11 @@ def log_walls(rec: Any, header: dict) -> None:
 
     segments = walls(header)
     if segments:
-        rec.log("/map/walls", rr.LineStrips2D(segments, colors=[(0, 0, 0)], radii=1.0), static=True)
+        rec.log(
+            "/map/walls",
+            rr.LineStrips2D(segments, colors=[(200, 200, 200)], radii=1.0),
+            static=True,
+        )
 
 
 def walls(header: dict) -> list[list[list[float]]]:
