@@ -18,7 +18,9 @@ Feedback — what one experience is worth:
 
 - *reversibility* (:class:`Reversibility`): an experienced reversibility ``(s0, a0, s1, a1,
   s2)`` gives one experience, for the forward action ``a0`` from ``s0``, valued ``d_rev(s0,
-  s2)``. With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam —
+  s2)`` (the counter-action is not credited: IRR and RL2 get the same information, §5.1,
+  which leaves RL2's table sparse — a region-action pair is learned only where the Actor's
+  random action started). With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam —
   ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move`` and neither action's wheels
   achieved ``move_fraction`` of their command, see
   :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible.
@@ -32,7 +34,8 @@ Learning — when experiences are taken: *per reversibility* (IRR, REW, RL2: whe
 ``"counter"`` transition completes the pending ``"action"`` one, see
 :class:`~pathrev.predictors.base.Pairing`; reward feedback then takes both transitions'
 triplets, the action's and the counter's) or *every step* (REW2, RL: every transition,
-explore moves included). Reversibility feedback exists only per reversibility.
+explore moves included) — who learns when as in §5.1. Reversibility feedback exists only per
+reversibility.
 
 State representation — how experiences answer a query:
 
