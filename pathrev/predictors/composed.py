@@ -20,8 +20,9 @@ Feedback — what one experience is worth:
   s2)`` gives one experience, for the forward action ``a0`` from ``s0``, valued ``d_rev(s0,
   s2)`` (the counter-action is not credited: IRR and RL2 get the same information, §5.1,
   which leaves RL2's table sparse — a region-action pair is learned only where the Actor's
-  random action started). With ``strong``, a reversibility that holds but not strongly (nothing moved: a jam —
-  ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move`` and neither action's wheels
+  random action started). With ``strong``, a reversibility that holds but not strongly
+  (nothing moved: a jam — ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move``
+  and neither action's wheels
   achieved ``move_fraction`` of their command, see
   :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible.
   A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
