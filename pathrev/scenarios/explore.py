@@ -7,6 +7,8 @@
 >>> spec = parse(Table({"predefined": [{"name": "wall", "sequence": ["a5", "a5"]}]}, "w.toml", "explore"))
 >>> spec.predefined[0].prefixes()
 (('a5',), ('a5', 'a5'))
+>>> parse(Table({"components": ["front", "rear"]}, "box.toml", "explore")).components
+(0, 1)
 >>> parse(Table({"p_novel": 1.5}, "box.toml", "explore"))
 Traceback (most recent call last):
 pathrev.errors.ScenarioError: box.toml: key 'explore.p_novel': must be <= 1, got 1.5
@@ -28,7 +30,8 @@ Keys (all optional; see ``scenarios/README.md``):
   short ones; ``"weights"``, by the action weights.
 - ``max_depth`` — the longest sequence a random run may test (default 40).
 - ``d_rev``, ``components`` — the (hemi)metric on logical-sensor states that both tests use
-  (default ``"euclidean"`` over all four sensors ``(front, rear, left, right)``).
+  (default ``"euclidean"`` over ``"all"`` four sensors; or a list of ``front``, ``rear``,
+  ``left``, ``right``, or their indices 0..3).
 - ``eps_local`` — the threshold of the local test: the state after the last action and its
   counter-action against the state before that action (default 150).
 - ``eps_back_path`` — the threshold of the back-path test: the state at the end of the whole
@@ -134,17 +137,25 @@ def parse(table: Table) -> ExploreSpec:
     max_depth = table.integer("max_depth", DEFAULT_MAX_DEPTH, minimum=1)
     d_rev = table.string("d_rev", "euclidean")
     components = table.raw("components", None)
+    if components == "all":
+        components = None
     if components is not None:
+        names = {"front": 0, "rear": 1, "left": 2, "right": 3}
+        ok = isinstance(components, list) and bool(components)
+        out = []
+        for c in components if ok else ():
+            if isinstance(c, str) and c in names:
+                out.append(names[c])
+            elif isinstance(c, int) and not isinstance(c, bool) and 0 <= c < 4:
+                out.append(c)
+            else:
+                ok = False
         table.check(
             "components",
-            isinstance(components, list)
-            and components
-            and all(
-                isinstance(c, int) and not isinstance(c, bool) and 0 <= c < 4 for c in components
-            ),
-            f"expected a list of sensor indices 0..3 (front, rear, left, right), got {components!r}",
+            ok,
+            f'expected "all" or a list of front, rear, left, right (or 0..3), got {components!r}',
         )
-        components = tuple(components)
+        components = tuple(out)
     table.convert("d_rev", lambda name: distance(name, components), d_rev)
     eps_local = table.number("eps_local", DEFAULT_EPS, minimum=0)
     eps_back_path = table.number("eps_back_path", DEFAULT_EPS, minimum=0)
