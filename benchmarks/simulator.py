@@ -73,8 +73,14 @@ def time_simbox(world: WorldSpec, seq: list[Action], seed: int, repeats: int = 5
             read()
         times.append(_clock() - start)
     best = min(times)
-    return {"actions": len(seq), "repeats": repeats, "seconds": best, "actions_per_s": len(seq) / best,
-            "median_actions_per_s": len(seq) / sorted(times)[len(times) // 2], "collisions": collisions}
+    return {
+        "actions": len(seq),
+        "repeats": repeats,
+        "seconds": best,
+        "actions_per_s": len(seq) / best,
+        "median_actions_per_s": len(seq) / sorted(times)[len(times) // 2],
+        "collisions": collisions,
+    }
 
 
 def irsim_yaml(world: WorldSpec, half_angle_deg: float, beams: int) -> str:
@@ -101,10 +107,20 @@ def irsim_yaml(world: WorldSpec, half_angle_deg: float, beams: int) -> str:
                 "offset": [RADIUS_MM * m * math.cos(phi), RADIUS_MM * m * math.sin(phi), phi],
             }
         )
-    obstacles = [{"shape": {"name": "linestring", "vertices": pts(world.arena, True)}, "state": [0, 0, 0]}]
-    obstacles += [{"shape": {"name": "polygon", "vertices": pts(p, False)}, "state": [0, 0, 0]} for p in world.obstacles]
+    obstacles = [
+        {"shape": {"name": "linestring", "vertices": pts(world.arena, True)}, "state": [0, 0, 0]}
+    ]
+    obstacles += [
+        {"shape": {"name": "polygon", "vertices": pts(p, False)}, "state": [0, 0, 0]}
+        for p in world.obstacles
+    ]
     doc = {
-        "world": {"height": max(ys) * m, "width": max(xs) * m, "step_time": STEP_TIME, "collision_mode": "contact"},
+        "world": {
+            "height": max(ys) * m,
+            "width": max(xs) * m,
+            "step_time": STEP_TIME,
+            "collision_mode": "contact",
+        },
         "robot": [
             {
                 "kinematics": {"name": "diff"},
@@ -149,31 +165,52 @@ def time_irsim(world: WorldSpec, seq: list[Action], half_angle_deg: float, beams
     elapsed = _clock() - start
     pose = env.get_robot_state().ravel().tolist()
     env.end(0) if hasattr(env, "end") else None
-    return {"actions": len(seq), "seconds": elapsed, "actions_per_s": len(seq) / elapsed,
-            "collisions": collisions, "final_pose_m": [round(v, 4) for v in pose[:3]]}
+    return {
+        "actions": len(seq),
+        "seconds": elapsed,
+        "actions_per_s": len(seq) / elapsed,
+        "collisions": collisions,
+        "final_pose_m": [round(v, 4) for v in pose[:3]],
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--actions", type=int, default=20_000, help="actions per SimBox run (best of 5 runs)")
+    parser.add_argument(
+        "--actions", type=int, default=20_000, help="actions per SimBox run (best of 5 runs)"
+    )
     parser.add_argument("--irsim-actions", type=int, default=1_000, help="actions per ir-sim world")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     seq = random_actions(args.actions, args.seed)
-    result: dict = {"benchmark": "simulator", "actions_kind": "random a5..a8, act + read (8 sensors)", "worlds": {}}
+    result: dict = {
+        "benchmark": "simulator",
+        "actions_kind": "random a5..a8, act + read (8 sensors)",
+        "worlds": {},
+    }
     irsim_error = None
     for name, world in worlds().items():
         entry = {"segments": len(world.segments()), "simbox": time_simbox(world, seq, args.seed)}
         if irsim_error is None:
             try:
-                entry["irsim"] = time_irsim(world, seq[: args.irsim_actions], world.sensors.half_angle_deg)
-                entry["ratio_vs_irsim"] = entry["simbox"]["actions_per_s"] / entry["irsim"]["actions_per_s"]
-            except Exception as exc:  # any failure to set ir-sim up is reported, not hidden
+                entry["irsim"] = time_irsim(
+                    world, seq[: args.irsim_actions], world.sensors.half_angle_deg
+                )
+                entry["ratio_vs_irsim"] = (
+                    entry["simbox"]["actions_per_s"] / entry["irsim"]["actions_per_s"]
+                )
+            except Exception as exc:  # noqa: BLE001 -- any failure to set ir-sim up is reported, not hidden
                 irsim_error = f"{type(exc).__name__}: {exc}"
         result["worlds"][name] = entry
-        print(f"{name}: SimBox {entry['simbox']['actions_per_s']:,.0f} actions/s"
-              + (f", ir-sim {entry['irsim']['actions_per_s']:,.0f} actions/s" if "irsim" in entry else ""),
-              file=sys.stderr)
+        print(
+            f"{name}: SimBox {entry['simbox']['actions_per_s']:,.0f} actions/s"
+            + (
+                f", ir-sim {entry['irsim']['actions_per_s']:,.0f} actions/s"
+                if "irsim" in entry
+                else ""
+            ),
+            file=sys.stderr,
+        )
     ws = result["worlds"].values()
     result["actions_per_s"] = round(min(w["simbox"]["actions_per_s"] for w in ws))
     if irsim_error is None:

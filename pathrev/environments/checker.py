@@ -37,33 +37,58 @@ def _is_int(v) -> bool:
 
 def check_reading(reading) -> None:
     """A :class:`Reading` of 8 ints within 0..1023 (ambient, when present, 8 ints too)."""
-    _require(isinstance(reading, Reading), f"read() must return a Reading, got {type(reading).__name__}")
+    _require(
+        isinstance(reading, Reading), f"read() must return a Reading, got {type(reading).__name__}"
+    )
     p = reading.proximity
-    _require(isinstance(p, tuple) and len(p) == 8, f"proximity must be a tuple of 8 values, got {p!r}")
-    _require(all(_is_int(v) and 0 <= v <= PROXIMITY_MAX for v in p), f"proximity values must be ints 0..1023, got {p!r}")
+    _require(
+        isinstance(p, tuple) and len(p) == 8, f"proximity must be a tuple of 8 values, got {p!r}"
+    )
+    _require(
+        all(_is_int(v) and 0 <= v <= PROXIMITY_MAX for v in p),
+        f"proximity values must be ints 0..1023, got {p!r}",
+    )
     if reading.ambient is not None:
         a = reading.ambient
-        _require(isinstance(a, tuple) and len(a) == 8 and all(_is_int(v) for v in a), f"bad ambient {a!r}")
+        _require(
+            isinstance(a, tuple) and len(a) == 8 and all(_is_int(v) for v in a),
+            f"bad ambient {a!r}",
+        )
     _require(len(reading.state) == 4, "Reading.state must be the 4 logical sensors")
 
 
 def check_pose(pose, what: str) -> None:
     """A :class:`Pose` of finite floats."""
     _require(isinstance(pose, Pose), f"{what} must be a Pose, got {type(pose).__name__}")
-    _require(all(isinstance(v, float | int) and math.isfinite(v) for v in (pose.x, pose.y, pose.heading)),
-             f"{what} must be finite numbers, got {pose!r}")
+    _require(
+        all(
+            isinstance(v, float | int) and math.isfinite(v) for v in (pose.x, pose.y, pose.heading)
+        ),
+        f"{what} must be finite numbers, got {pose!r}",
+    )
 
 
 def check_outcome(outcome, action: Action) -> None:
     """An :class:`Outcome` of ``action`` with well-typed fields."""
-    _require(isinstance(outcome, Outcome), f"act() must return an Outcome, got {type(outcome).__name__}")
-    _require(outcome.action == action, f"outcome.action {outcome.action!r} is not the action {action!r}")
-    _require(outcome.commanded == (action.left, action.right),
-             f"outcome.commanded {outcome.commanded!r} is not the action's wheels {action.wheels!r}")
+    _require(
+        isinstance(outcome, Outcome), f"act() must return an Outcome, got {type(outcome).__name__}"
+    )
+    _require(
+        outcome.action == action, f"outcome.action {outcome.action!r} is not the action {action!r}"
+    )
+    _require(
+        outcome.commanded == (action.left, action.right),
+        f"outcome.commanded {outcome.commanded!r} is not the action's wheels {action.wheels!r}",
+    )
     a = outcome.achieved
-    _require(isinstance(a, tuple) and len(a) == 2 and all(_is_int(v) for v in a),
-             f"outcome.achieved must be 2 ints, got {a!r}")
-    _require(isinstance(outcome.collided, bool), f"outcome.collided must be a bool, got {outcome.collided!r}")
+    _require(
+        isinstance(a, tuple) and len(a) == 2 and all(_is_int(v) for v in a),
+        f"outcome.achieved must be 2 ints, got {a!r}",
+    )
+    _require(
+        isinstance(outcome.collided, bool),
+        f"outcome.collided must be a bool, got {outcome.collided!r}",
+    )
     check_pose(outcome.pose, "outcome.pose")
     if outcome.true_pose is not None:
         check_pose(outcome.true_pose, "outcome.true_pose")
@@ -89,7 +114,10 @@ def check_environment(env: Environment, actions: Sequence[Action], *, close: boo
     _require(len(actions) > 0, "give at least one action to check")
     env.home()
     check_pose(env.odometry(), "odometry()")
-    _require(_near(env.odometry(), Pose(0.0, 0.0, 0.0)), f"home() must zero odometry, got {env.odometry()!r}")
+    _require(
+        _near(env.odometry(), Pose(0.0, 0.0, 0.0)),
+        f"home() must zero odometry, got {env.odometry()!r}",
+    )
     check_reading(env.read())
     check_reading(env.read())
     acts = 0
@@ -99,10 +127,16 @@ def check_environment(env: Environment, actions: Sequence[Action], *, close: boo
         check_outcome(outcome, action)
         odo = env.odometry()
         check_pose(odo, "odometry()")
-        _require(_near(outcome.pose, odo), f"outcome.pose {outcome.pose!r} differs from odometry() {odo!r}")
+        _require(
+            _near(outcome.pose, odo),
+            f"outcome.pose {outcome.pose!r} differs from odometry() {odo!r}",
+        )
         check_reading(env.read())
     env.home()
-    _require(_near(env.odometry(), Pose(0.0, 0.0, 0.0)), f"home() must zero odometry, got {env.odometry()!r}")
+    _require(
+        _near(env.odometry(), Pose(0.0, 0.0, 0.0)),
+        f"home() must zero odometry, got {env.odometry()!r}",
+    )
     check_reading(env.read())
     closed = False
     if close:

@@ -26,8 +26,8 @@ from typing import Any
 from pathrev.environments.simbox.world import (
     COLLISIONS,
     SHAPES,
-    Movable,
     MotionModel,
+    Movable,
     SensorModel,
     WorldError,
     WorldSpec,
@@ -63,7 +63,11 @@ def _pairs(table: Table, name: str, integer: bool) -> list[tuple[float, float]]:
     for item in value:
         ok = isinstance(item, list) and len(item) == 2
         nums = [_as_number(v) for v in item] if ok else []
-        if not ok or None in nums or (integer and any(not isinstance(v, int) or isinstance(v, bool) for v in item)):
+        if (
+            not ok
+            or None in nums
+            or (integer and any(not isinstance(v, int) or isinstance(v, bool) for v in item))
+        ):
             kind = "whole numbers" if integer else "numbers"
             raise table.error(name, f"expected [a, b] pairs of {kind}, got {item!r}")
         out.append((int(item[0]), int(item[1])) if integer else (nums[0], nums[1]))
@@ -101,7 +105,9 @@ def _sensors(table: Table | None) -> SensorModel:
     s = SensorModel(
         noise=table.number("noise", _SENSORS.noise, minimum=0),
         baselines=baselines,
-        half_angle_deg=table.number("half_angle_deg", _SENSORS.half_angle_deg, minimum=0, maximum=89),
+        half_angle_deg=table.number(
+            "half_angle_deg", _SENSORS.half_angle_deg, minimum=0, maximum=89
+        ),
         rays=table.integer("rays", _SENSORS.rays, minimum=1, maximum=64),
         calibration=calibration,
     )
@@ -132,21 +138,25 @@ def parse(table: Table) -> WorldSpec:
     home = table.numbers("home", length=3)
     movables = [_movable(t) for t in table.tables("movables")]
     d = _WORLD_DEFAULTS
-    kwargs = dict(
-        arena=arena,
-        home=home,
-        obstacles=obstacles,
-        movables=movables,
-        home_noise_mm=table.number("home_noise_mm", d.home_noise_mm, minimum=0),
-        home_heading_noise_deg=table.number("home_heading_noise_deg", d.home_heading_noise_deg, minimum=0),
-        collision=table.string("collision", d.collision, choices=COLLISIONS),
-        motion=_motion(table.table("motion")),
-        sensors=_sensors(table.table("sensors")),
-        jams=_pairs(table, "jams", integer=True),
-        reboots=[],
-    )
+    kwargs: dict[str, Any] = {
+        "arena": arena,
+        "home": home,
+        "obstacles": obstacles,
+        "movables": movables,
+        "home_noise_mm": table.number("home_noise_mm", d.home_noise_mm, minimum=0),
+        "home_heading_noise_deg": table.number(
+            "home_heading_noise_deg", d.home_heading_noise_deg, minimum=0
+        ),
+        "collision": table.string("collision", d.collision, choices=COLLISIONS),
+        "motion": _motion(table.table("motion")),
+        "sensors": _sensors(table.table("sensors")),
+        "jams": _pairs(table, "jams", integer=True),
+        "reboots": [],
+    }
     reboots = table.raw("reboots", [])
-    if not isinstance(reboots, list) or any(not isinstance(v, int) or isinstance(v, bool) for v in reboots):
+    if not isinstance(reboots, list) or any(
+        not isinstance(v, int) or isinstance(v, bool) for v in reboots
+    ):
         raise table.error("reboots", f"expected a list of whole numbers (steps), got {reboots!r}")
     kwargs["reboots"] = reboots
     try:

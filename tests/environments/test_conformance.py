@@ -26,7 +26,12 @@ KINDS = {
 }
 
 #: The thesis' actions plus arbitrary relative moves a driver may command.
-CHECK_ACTIONS = (*ACTIONS.values(), Action("arc", 150, 90), Action("tiny", 1, -2), Action("still", 0, 0))
+CHECK_ACTIONS = (
+    *ACTIONS.values(),
+    Action("arc", 150, 90),
+    Action("tiny", 1, -2),
+    Action("still", 0, 0),
+)
 
 
 def _random_actions(n: int, seed: int) -> list[Action]:

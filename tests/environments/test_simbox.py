@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 from dataclasses import replace
@@ -12,19 +13,25 @@ from hypothesis import strategies as st
 
 from pathrev.environments.base import Pose
 from pathrev.environments.robot import MM_PER_PULSE, RADIUS_MM, RESPONSE_TABLE
-from pathrev.environments.simbox import Movable, MotionModel, SensorModel, SimBox, WorldSpec
-from pathrev.environments.simbox import geometry
+from pathrev.environments.simbox import (
+    MotionModel,
+    Movable,
+    SensorModel,
+    SimBox,
+    WorldSpec,
+    geometry,
+)
 from pathrev.environments.simbox.sensors import SensorArray, cone, distances
 from pathrev.scenarios import load
 from pathrev.theory.actions import ACTIONS, ACTIONS_1D, ACTIONS_2D, Action, action
 
 BOX = ((0, 0), (500, 0), (500, 350), (0, 350))
-QUIET = dict(
-    home_noise_mm=0.0,
-    home_heading_noise_deg=0.0,
-    motion=MotionModel(wheel_noise=0.0),
-    sensors=SensorModel(noise=0.0),
-)
+QUIET = {
+    "home_noise_mm": 0.0,
+    "home_heading_noise_deg": 0.0,
+    "motion": MotionModel(wheel_noise=0.0),
+    "sensors": SensorModel(noise=0.0),
+}
 
 
 def world(home=(250, 175, 0), **kw) -> WorldSpec:
@@ -56,7 +63,9 @@ def test_wall_stops_the_robot(gap):
     box = SimBox(world(home=(500 - RADIUS_MM - gap, 175, 0)))
     out = box.act(action("a1"))  # 24 mm forward
     assert out.collided and out.info["contact"] == "wall"
-    assert out.achieved[0] < out.commanded[0] and out.achieved[0] == pytest.approx(gap / MM_PER_PULSE, abs=1)
+    assert out.achieved[0] < out.commanded[0] and out.achieved[0] == pytest.approx(
+        gap / MM_PER_PULSE, abs=1
+    )
     assert 500 - out.true_pose.x == pytest.approx(RADIUS_MM, abs=1e-3)
     assert out.pose.x == pytest.approx(out.achieved[0] * MM_PER_PULSE)
 
@@ -101,7 +110,7 @@ def test_push_moves_the_object(obj):
     gap = front - (250 + RADIUS_MM)
     out = box.act(Action("long", 600, 600))  # 48 mm
     assert out.collided and out.info["contact"] == "object" and out.achieved == out.commanded
-    (ox, oy), = box.objects
+    ((ox, oy),) = box.objects
     assert ox - 330 == pytest.approx(48 - gap, abs=1e-3) and oy == pytest.approx(175)
     box.home()
     assert box.objects == ((330, 175),)
@@ -121,7 +130,7 @@ def test_push_against_a_wall_stalls():
     box = SimBox(world(home=(370, 175, 0), movables=(obj,), collision="push"))
     out = box.act(Action("long", 800, 800))  # 64 mm, the object can slide 35
     assert out.collided and out.achieved[0] < 800
-    (ox, _), = box.objects
+    ((ox, _),) = box.objects
     assert 500 - ox == pytest.approx(25, abs=1.5)
     assert ox - box.true_pose.x == pytest.approx(25 + RADIUS_MM, abs=1.5)
 
@@ -172,7 +181,7 @@ def test_sensors_rise_toward_a_wall():
     front = [box.read().state[0]]
     while not box.act(action("a2")).collided:
         front.append(box.read().state[0])
-    assert all(b >= a for a, b in zip(front, front[1:], strict=False))
+    assert all(b >= a for a, b in itertools.pairwise(front))
     assert front[0] < 80 and front[-1] > 900
 
 
@@ -193,7 +202,10 @@ def test_far_sensor_reads_its_baseline():
 def test_user_calibration_table():
     """A calibration table given in the world replaces the K-Team one."""
     cal = ((5, 900), (50, 100))
-    w = world(home=(500 - RADIUS_MM - 20, 175, -10), sensors=SensorModel(noise=0, calibration=cal, baselines=(10,) * 8))
+    w = world(
+        home=(500 - RADIUS_MM - 20, 175, -10),
+        sensors=SensorModel(noise=0, calibration=cal, baselines=(10,) * 8),
+    )
     assert SimBox(w).read().proximity[2] == round(900 - 800 * 15 / 45)
 
 
@@ -222,7 +234,9 @@ def test_home_placement_noise_within_two_mm():
         headings.append(abs(p.heading - math.radians(w.home[2])))
         assert box.odometry().as_list() == [0.0, 0.0, 0.0]
     assert max(offsets) <= w.home_noise_mm <= 2.0 and max(offsets) > 0.5 * w.home_noise_mm
-    assert max(headings) <= math.radians(w.home_heading_noise_deg) + 1e-12 and min(offsets) < max(offsets)
+    assert max(headings) <= math.radians(w.home_heading_noise_deg) + 1e-12 and min(offsets) < max(
+        offsets
+    )
 
 
 def test_motion_noise_makes_long_sequences_drift():
@@ -241,7 +255,9 @@ def test_seeds_differ():
     """Different seeds give different noise."""
     w = load(None).world
     a, b = SimBox(w, seed=1), SimBox(w, seed=2)
-    assert [a.act(action("a5")).true_pose for _ in range(5)] != [b.act(action("a5")).true_pose for _ in range(5)]
+    assert [a.act(action("a5")).true_pose for _ in range(5)] != [
+        b.act(action("a5")).true_pose for _ in range(5)
+    ]
 
 
 def test_redriven_run_equals_the_original():
@@ -284,14 +300,24 @@ _segments_world = load(None).world
 
 @settings(max_examples=200, deadline=None)
 @given(
-    x=st.floats(40, 460), y=st.floats(40, 310), h=st.floats(-math.pi, math.pi),
-    rays=st.integers(1, 5), half=st.floats(0, 40),
-    walls=st.lists(st.tuples(st.floats(0, 500), st.floats(0, 350), st.floats(0, 500), st.floats(0, 350)), max_size=6),
+    x=st.floats(40, 460),
+    y=st.floats(40, 310),
+    h=st.floats(-math.pi, math.pi),
+    rays=st.integers(1, 5),
+    half=st.floats(0, 40),
+    walls=st.lists(
+        st.tuples(st.floats(0, 500), st.floats(0, 350), st.floats(0, 500), st.floats(0, 350)),
+        max_size=6,
+    ),
 )
 def test_culled_rays_equal_the_plain_loop(x, y, h, rays, half, walls):
     """The simulator's culled ray cast agrees with the plain every-ray loop within the sensors' reach."""
-    extra = [geometry.make_segment(*w) for w in walls if math.hypot(w[2] - w[0], w[3] - w[1]) > 1e-3]
-    segs = geometry.polygon_segments(BOX) + [s for s in extra if geometry.segment_distance(s, x, y) > RADIUS_MM]
+    extra = [
+        geometry.make_segment(*w) for w in walls if math.hypot(w[2] - w[0], w[3] - w[1]) > 1e-3
+    ]
+    segs = geometry.polygon_segments(BOX) + [
+        s for s in extra if geometry.segment_distance(s, x, y) > RADIUS_MM
+    ]
     circles = [(250.0, 175.0, 20.0)]
     c = cone(half, rays)
     ref = distances(x, y, h, c, segs, circles)
@@ -326,8 +352,11 @@ def _posts_world(**kw):
 
 @settings(max_examples=300, deadline=None)
 @given(
-    x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi),
-    pulses=st.integers(-600, 600), collision=st.sampled_from(["stop", "slip"]),
+    x=st.floats(36, 464),
+    y=st.floats(36, 314),
+    h=st.floats(-math.pi, math.pi),
+    pulses=st.integers(-600, 600),
+    collision=st.sampled_from(["stop", "slip"]),
 )
 def test_swept_moves_equal_substeps(x, y, h, pulses, collision):
     """A straight move swept in closed form ends where the sub-step search with bisection ends."""
@@ -346,8 +375,13 @@ def test_swept_moves_equal_substeps(x, y, h, pulses, collision):
 
 
 @settings(max_examples=300, deadline=None)
-@given(x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi), rays=st.integers(1, 5),
-       half=st.floats(0, 40))
+@given(
+    x=st.floats(36, 464),
+    y=st.floats(36, 314),
+    h=st.floats(-math.pi, math.pi),
+    rays=st.integers(1, 5),
+    half=st.floats(0, 40),
+)
 def test_one_sided_culling_equals_the_plain_loop(x, y, h, rays, half):
     """Skipping the back faces of closed polygons never changes what a sensor sees."""
     w = _posts_world()

@@ -46,7 +46,9 @@ def test_scenario_files_load_and_simulate(name):
 
 def test_full_world_table_round_trips():
     """Every documented key is read into the spec."""
-    w = loads(GOOD + """
+    w = loads(
+        GOOD
+        + """
 obstacles = [[[200, 100], [260, 100], [260, 160]]]
 home_noise_mm = 2
 home_heading_noise_deg = 0.5
@@ -76,11 +78,17 @@ radius = 20
 shape = "box"
 center = [400, 80]
 size = [30, 50]
-""").world
+"""
+    ).world
     assert w.obstacles == (((200, 100), (260, 100), (260, 160)),)
     assert (w.home_noise_mm, w.home_heading_noise_deg, w.collision) == (2, 0.5, "slip")
     assert w.jams == ((1300, 1600), (1700, 1800)) and w.reboots == (250, 900)
-    assert (w.motion.wheel_noise, w.motion.slide_mm, w.motion.substep_mm, w.motion.jam_travel) == (0.05, 0.5, 2, 0.1)
+    assert (w.motion.wheel_noise, w.motion.slide_mm, w.motion.substep_mm, w.motion.jam_travel) == (
+        0.05,
+        0.5,
+        2,
+        0.1,
+    )
     s = w.sensors
     assert (s.noise, s.baselines, s.half_angle_deg, s.rays) == (20, (40,) * 8, 30, 5)
     assert s.calibration == ((5, 1000), (60, 50)) and s.range_mm == 60
@@ -99,21 +107,53 @@ size = [30, 50]
         ("home_noise_mm = 'big'", "world.home_noise_mm", "expected a number"),
         ("obstacles = [[[10, 10], [20, 20]]]", "world.obstacles[0]", "at least 3 points"),
         ("obstacles = [[[10, 10], [20, 20], [30, 30]]]", "world.obstacles[0]", "zero area"),
-        ("obstacles = [[[100, 100], [200, 200], [200, 100], [100, 200]]]", "world.obstacles[0]", "crosses itself"),
+        (
+            "obstacles = [[[100, 100], [200, 200], [200, 100], [100, 200]]]",
+            "world.obstacles[0]",
+            "crosses itself",
+        ),
         ("obstacles = [[[20, 290], [60, 290], [60, 330]]]", "world.home", "inside obstacles[0]"),
-        ("obstacles = [[[400, 300], [600, 300], [600, 330]]]", "world.obstacles[0]", "outside the arena"),
+        (
+            "obstacles = [[[400, 300], [600, 300], [600, 330]]]",
+            "world.obstacles[0]",
+            "outside the arena",
+        ),
         ("[world.sensors]\nnoise = -3", "world.sensors.noise", ">= 0"),
         ("[world.sensors]\nbaselines = [1, 2, 3]", "world.sensors.baselines", "expected 8 numbers"),
         ("[world.sensors]\nrays = 0", "world.sensors.rays", ">= 1"),
-        ("[world.sensors]\ncalibration = [[50, 10], [20, 500]]", "world.sensors.calibration", "increase"),
+        (
+            "[world.sensors]\ncalibration = [[50, 10], [20, 500]]",
+            "world.sensors.calibration",
+            "increase",
+        ),
         ("[world.sensors]\nloudness = 3", "world.sensors.loudness", "unknown key"),
         ("[world.motion]\nwheel_noise = -0.1", "world.motion.wheel_noise", ">= 0"),
         ("[world.motion]\nsubstep_mm = 0", "world.motion.substep_mm", "> 0"),
-        ("[[world.movables]]\nshape = 'circle'\ncenter = [250, 175]\nradius = -5", "world.movables[0].radius", "> 0"),
-        ("[[world.movables]]\nshape = 'box'\ncenter = [250, 175]\nsize = [10, -5]", "world.movables[0].size", "> 0"),
-        ("[[world.movables]]\nshape = 'cone'\ncenter = [250, 175]", "world.movables[0].shape", "unknown value"),
-        ("[[world.movables]]\nshape = 'circle'\ncenter = [490, 175]\nradius = 20", "world.movables[0]", "overlaps a wall"),
-        ("[[world.movables]]\nshape = 'circle'\ncenter = [60, 300]\nradius = 20", "world.home", "overlaps movables[0]"),
+        (
+            "[[world.movables]]\nshape = 'circle'\ncenter = [250, 175]\nradius = -5",
+            "world.movables[0].radius",
+            "> 0",
+        ),
+        (
+            "[[world.movables]]\nshape = 'box'\ncenter = [250, 175]\nsize = [10, -5]",
+            "world.movables[0].size",
+            "> 0",
+        ),
+        (
+            "[[world.movables]]\nshape = 'cone'\ncenter = [250, 175]",
+            "world.movables[0].shape",
+            "unknown value",
+        ),
+        (
+            "[[world.movables]]\nshape = 'circle'\ncenter = [490, 175]\nradius = 20",
+            "world.movables[0]",
+            "overlaps a wall",
+        ),
+        (
+            "[[world.movables]]\nshape = 'circle'\ncenter = [60, 300]\nradius = 20",
+            "world.home",
+            "overlaps movables[0]",
+        ),
     ],
     ids=lambda v: v if isinstance(v, str) and v.startswith("world.") else None,
 )
@@ -131,14 +171,37 @@ def test_bad_world_names_file_and_key(extra, key, message):
         ("[[0, 0], [500, 0]]", "[40, 310, 0]", "world.arena", "at least 3 points"),
         ("[[0, 0], [250, 0], [500, 0]]", "[40, 310, 0]", "world.arena", "zero area"),
         ("[[0, 0], [500, 0], [500, 350], [0, 350], [0, 0]]", "[40, 310, 0]", None, None),
-        ("[[0, 0], [500, 0], [500, 350], [0, 350]]", "[20, 310, 0]", "world.home", "overlaps a wall"),
-        ("[[0, 0], [500, 0], [500, 350], [0, 350]]", "[600, 310, 0]", "world.home", "outside the arena"),
-        ("[[0, 0], [500, 0], [500, 350], [0, 350]]", "[40, 310]", "world.home", "expected 3 numbers"),
+        (
+            "[[0, 0], [500, 0], [500, 350], [0, 350]]",
+            "[20, 310, 0]",
+            "world.home",
+            "overlaps a wall",
+        ),
+        (
+            "[[0, 0], [500, 0], [500, 350], [0, 350]]",
+            "[600, 310, 0]",
+            "world.home",
+            "outside the arena",
+        ),
+        (
+            "[[0, 0], [500, 0], [500, 350], [0, 350]]",
+            "[40, 310]",
+            "world.home",
+            "expected 3 numbers",
+        ),
         ("'square'", "[40, 310, 0]", "world.arena", "list of [x, y] points"),
         ("[[0, 0], [500, 'x'], [500, 350]]", "[40, 310, 0]", "world.arena", "numbers in [x, y]"),
     ],
-    ids=["two-points", "collinear", "closed-explicitly", "home-in-wall", "home-outside", "home-short",
-         "arena-string", "arena-text-point"],
+    ids=[
+        "two-points",
+        "collinear",
+        "closed-explicitly",
+        "home-in-wall",
+        "home-outside",
+        "home-short",
+        "arena-string",
+        "arena-text-point",
+    ],
 )
 def test_arena_and_home(arena, home, key, message):
     """The arena must be a simple polygon with area; HOME inside it, clear of walls."""

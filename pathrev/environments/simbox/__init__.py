@@ -7,6 +7,12 @@
 """
 
 from pathrev.environments.simbox.sim import SimBox
-from pathrev.environments.simbox.world import Movable, MotionModel, SensorModel, WorldError, WorldSpec
+from pathrev.environments.simbox.world import (
+    MotionModel,
+    Movable,
+    SensorModel,
+    WorldError,
+    WorldSpec,
+)
 
-__all__ = ["Movable", "MotionModel", "SensorModel", "SimBox", "WorldError", "WorldSpec"]
+__all__ = ["MotionModel", "Movable", "SensorModel", "SimBox", "WorldError", "WorldSpec"]

@@ -78,7 +78,14 @@ def segments_intersect(p1: Point, p2: Point, q1: Point, q2: Point) -> bool:
     """
     d1, d2 = _orient(q1, q2, p1), _orient(q1, q2, p2)
     d3, d4 = _orient(p1, p2, q1), _orient(p1, p2, q2)
-    if ((d1 > 0) != (d2 > 0)) and d1 != 0 and d2 != 0 and ((d3 > 0) != (d4 > 0)) and d3 != 0 and d4 != 0:
+    if (
+        ((d1 > 0) != (d2 > 0))
+        and d1 != 0
+        and d2 != 0
+        and ((d3 > 0) != (d4 > 0))
+        and d3 != 0
+        and d4 != 0
+    ):
         return True
     return (
         (d1 == 0 and _on_segment(q1, q2, p1))
@@ -158,7 +165,7 @@ def segment_normal(seg: Segment, x: float, y: float) -> tuple[float, float, floa
     ax, ay, ex, ey, inv = seg[:5]
     wx, wy = x - ax, y - ay
     s = (wx * ex + wy * ey) * inv
-    s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
+    s = 0.0 if s < 0.0 else min(s, 1.0)
     dx, dy = wx - s * ex, wy - s * ey
     d = math.sqrt(dx * dx + dy * dy)
     if d == 0.0:
@@ -201,7 +208,9 @@ def ray_circle(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float,
     return 0.0 if b + root >= 0.0 else INF
 
 
-def arc(x: float, y: float, heading: float, left: float, right: float, base: float) -> tuple[float, float, float]:
+def arc(
+    x: float, y: float, heading: float, left: float, right: float, base: float
+) -> tuple[float, float, float]:
     """The pose after a differential-drive move of ``left``/``right`` wheel travel (mm).
 
     The wheels turn in proportion (constant curvature), so the centre follows a circular arc
@@ -213,7 +222,11 @@ def arc(x: float, y: float, heading: float, left: float, right: float, base: flo
         return x + ds * math.cos(heading), y + ds * math.sin(heading), heading + dth
     rad = ds / dth
     h1 = heading + dth
-    return (x + rad * (math.sin(h1) - math.sin(heading)), y - rad * (math.cos(h1) - math.cos(heading)), h1)
+    return (
+        x + rad * (math.sin(h1) - math.sin(heading)),
+        y - rad * (math.cos(h1) - math.cos(heading)),
+        h1,
+    )
 
 
 def wrap(angle: float) -> float:
@@ -242,13 +255,11 @@ def segment_hits_box(seg: Segment, xmin: float, ymin: float, xmax: float, ymax: 
         if p < 0.0:
             if r > t1:
                 return False
-            if r > t0:
-                t0 = r
+            t0 = max(t0, r)
         else:
             if r < t0:
                 return False
-            if r < t1:
-                t1 = r
+            t1 = min(t1, r)
     return True
 
 
@@ -299,7 +310,9 @@ class StaticIndex:
         return self._outside
 
 
-def sweep_circle(px: float, py: float, vx: float, vy: float, cx: float, cy: float, r: float) -> float:
+def sweep_circle(
+    px: float, py: float, vx: float, vy: float, cx: float, cy: float, r: float
+) -> float:
     """First ``t`` in [0, 1] at which the point ``p + t v`` is within ``r`` of ``c``; ``inf`` if none.
 
     A point already within ``r`` gives 0 when it moves closer, ``inf`` when it moves away.
@@ -354,9 +367,7 @@ def sweep_segment(px: float, py: float, vx: float, vy: float, seg: Segment, r: f
             if 0.0 <= s <= 1.0:
                 return t
     t = sweep_circle(px, py, vx, vy, ax, ay, r)
-    if t < best:
-        best = t
+    best = min(best, t)
     t = sweep_circle(px, py, vx, vy, ax + ex, ay + ey, r)
-    if t < best:
-        best = t
+    best = min(best, t)
     return best

@@ -14,6 +14,7 @@ it falls to the sensor's own baseline.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -34,7 +35,7 @@ class Response:
     def __init__(self, table: Sequence[tuple[float, float]]) -> None:
         self.table = tuple((float(d), float(v)) for d, v in table)
         self.range = self.table[-1][0]
-        n = int(math.floor(self.range)) + 1
+        n = math.floor(self.range) + 1
         self._a: list[float] = []
         self._b: list[float] = []
         for i in range(n):
@@ -42,7 +43,7 @@ class Response:
             self._a.append(v0)
             self._b.append(v1 - v0)
         # Bins crossing a table point are not linear: keep the exact value for those.
-        self._kinks = {int(math.floor(d)) for d, _ in self.table if d != math.floor(d)}
+        self._kinks = {math.floor(d) for d, _ in self.table if d != math.floor(d)}
 
     def _exact(self, d: float) -> float:
         t = self.table
@@ -50,7 +51,7 @@ class Response:
             return t[0][1]
         if d > self.range + 1e-9:
             return 0.0
-        for (d0, v0), (d1, v1) in zip(t, t[1:], strict=False):
+        for (d0, v0), (d1, v1) in itertools.pairwise(t):
             if d <= d1:
                 return v0 + (v1 - v0) * (d - d0) / (d1 - d0)
         return t[-1][1]
@@ -64,7 +65,9 @@ class Response:
         return self._a[i] + self._b[i] * (d - i)
 
 
-def cone(half_angle_deg: float, rays: int, angles_deg: Sequence[float] = SENSOR_ANGLES_DEG) -> tuple[SensorRays, ...]:
+def cone(
+    half_angle_deg: float, rays: int, angles_deg: Sequence[float] = SENSOR_ANGLES_DEG
+) -> tuple[SensorRays, ...]:
     """The sensors' directions and their rays' directions, as cosines and sines relative to the
     heading; ``rays`` evenly spread over ``±half_angle_deg`` (one ray: the axis alone).
 
@@ -79,7 +82,13 @@ def cone(half_angle_deg: float, rays: int, angles_deg: Sequence[float] = SENSOR_
         else:
             h = math.radians(half_angle_deg)
             offs = [-h + 2 * h * k / (rays - 1) for k in range(rays)]
-        out.append((math.cos(phi), math.sin(phi), tuple((math.cos(phi + o), math.sin(phi + o)) for o in offs)))
+        out.append(
+            (
+                math.cos(phi),
+                math.sin(phi),
+                tuple((math.cos(phi + o), math.sin(phi + o)) for o in offs),
+            )
+        )
     return tuple(out)
 
 
@@ -115,12 +124,10 @@ def distances(
             uy = rs * ch + rc * sh
             for seg in segments:
                 t = ray_segment(ox, oy, ux, uy, seg)
-                if t < best:
-                    best = t
+                best = min(best, t)
             for cx, cy, r in circles:
                 t = ray_circle(ox, oy, ux, uy, cx, cy, r)
-                if t < best:
-                    best = t
+                best = min(best, t)
         out.append(best)
     return out
 
@@ -148,8 +155,13 @@ class SensorArray:
     [inf, inf, 66.54, 66.54]
     """
 
-    def __init__(self, rays: Sequence[SensorRays], body: float = RADIUS_MM, reach: float = 100.0,
-                 half_angle_deg: float = 25.0) -> None:
+    def __init__(
+        self,
+        rays: Sequence[SensorRays],
+        body: float = RADIUS_MM,
+        reach: float = 100.0,
+        half_angle_deg: float = 25.0,
+    ) -> None:
         self.rays = tuple(rays)
         self.body = float(body)
         self.reach = float(reach)
@@ -167,10 +179,13 @@ class SensorArray:
         facing = []
         for b in range(_BUCKETS):
             theta = (b + 0.5) * 2 * math.pi / _BUCKETS
-            facing.append(tuple(
-                i for i, (sc, ss, _) in enumerate(self.rays)
-                if abs((math.atan2(ss, sc) - theta + math.pi) % (2 * math.pi) - math.pi) < limit
-            ))
+            facing.append(
+                tuple(
+                    i
+                    for i, (sc, ss, _) in enumerate(self.rays)
+                    if abs((math.atan2(ss, sc) - theta + math.pi) % (2 * math.pi) - math.pi) < limit
+                )
+            )
         self._facing = tuple(facing)
         self._scale = _BUCKETS / (2 * math.pi)
 
@@ -204,7 +219,9 @@ class SensorArray:
         everyone = range(self._n)
         for ax, ay, ex, ey, inv, k, nx, ny, theta in segments:
             wx, wy = x - ax, y - ay
-            c = (ex * wy - ey * wx) * k  # distance to the line, positive when the robot is left of a→b
+            c = (
+                ex * wy - ey * wx
+            ) * k  # distance to the line, positive when the robot is left of a→b
             straddle = -body < c < body  # the line crosses the body: sensors on both sides
             if c <= -body:
                 if one_sided:
@@ -282,6 +299,5 @@ class SensorArray:
             for i, (ox, oy, dirs, *_) in enumerate(sensors):
                 for ux, uy in dirs:
                     t = ray_circle(ox, oy, ux, uy, cx, cy, r)
-                    if t < best[i]:
-                        best[i] = t
+                    best[i] = min(best[i], t)
         return best

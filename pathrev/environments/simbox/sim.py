@@ -67,12 +67,19 @@ _TWO_PI = 2 * math.pi
 @lru_cache(maxsize=1)
 def _normals() -> tuple[float, ...]:
     """A fixed table of standard normal numbers, shared by every simulator."""
-    return tuple(np.random.default_rng(20_090_601).standard_normal((1 << _TABLE_BITS) + 16).tolist())
+    return tuple(
+        np.random.default_rng(20_090_601).standard_normal((1 << _TABLE_BITS) + 16).tolist()
+    )
 
 
 def _mix(seed: int, step: int, salt: int) -> int:
     """A 64-bit hash of ``(seed, step, salt)`` (splitmix64 finaliser)."""
-    z = (seed * 0x9E3779B97F4A7C15 + step * 0xD1B54A32D192ED03 + salt * 0x8CB92BA72F3D8DD7 + 0x632BE59BD9B4E019) & _MASK64
+    z = (
+        seed * 0x9E3779B97F4A7C15
+        + step * 0xD1B54A32D192ED03
+        + salt * 0x8CB92BA72F3D8DD7
+        + 0x632BE59BD9B4E019
+    ) & _MASK64
     z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
     z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
     return z ^ (z >> 31)
@@ -97,9 +104,15 @@ class SimBox(Environment):
         # Two grids over the walls: what the sensors can see from a cell, and what a move of
         # up to _MOVE_REACH mm can touch (longer moves look at every wall).
         cell = max(10.0, math.sqrt(geometry.polygon_area(world.arena) / 4000.0))
-        self._sense_index = geometry.StaticIndex(self._segments, reach=self._radius + self._range, cell=cell)
-        self._index = geometry.StaticIndex(self._segments, reach=self._radius + _MOVE_REACH, cell=cell)
-        self._sensors = SensorArray(cone(s.half_angle_deg, s.rays), self._radius, self._range, s.half_angle_deg)
+        self._sense_index = geometry.StaticIndex(
+            self._segments, reach=self._radius + self._range, cell=cell
+        )
+        self._index = geometry.StaticIndex(
+            self._segments, reach=self._radius + _MOVE_REACH, cell=cell
+        )
+        self._sensors = SensorArray(
+            cone(s.half_angle_deg, s.rays), self._radius, self._range, s.half_angle_deg
+        )
         self._response = Response(s.calibration)
         self._baselines = tuple(float(b) for b in s.baselines)
         self._noise = float(s.noise)
@@ -182,7 +195,9 @@ class SimBox(Environment):
         if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
             for b, zi in zip(self._baselines, z):
                 v = b + noise * zi
-                out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
+                out.append(
+                    0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
+                )
         else:
             dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
             rng_ = self._range + 1e-9
@@ -190,10 +205,11 @@ class SimBox(Environment):
             for d, b, zi in zip(dist, self._baselines, z):
                 if d <= rng_:
                     r = resp(d)
-                    if r > b:
-                        b = r
+                    b = max(b, r)
                 v = b + noise * zi
-                out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5))
+                out.append(
+                    0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
+                )
         return Reading(tuple(out))
 
     # ------------------------------------------------------------------------------- act
@@ -219,16 +235,20 @@ class SimBox(Environment):
         else:
             sigma = self._wheel_noise
             zl, zr = table[idx], table[idx + 1]
-            zl = -3.0 if zl < -3.0 else 3.0 if zl > 3.0 else zl
-            zr = -3.0 if zr < -3.0 else 3.0 if zr > 3.0 else zr
-            frac, contact, full = self._move(cl * MM_PER_PULSE * (1 + sigma * zl), cr * MM_PER_PULSE * (1 + sigma * zr))
+            zl = -3.0 if zl < -3.0 else min(zl, 3.0)
+            zr = -3.0 if zr < -3.0 else min(zr, 3.0)
+            frac, contact, full = self._move(
+                cl * MM_PER_PULSE * (1 + sigma * zl), cr * MM_PER_PULSE * (1 + sigma * zr)
+            )
             if contact is None or full:
                 al, ar = cl, cr
             else:
                 al, ar = round(cl * frac), round(cr * frac)
             collided = contact is not None
         if al or ar:
-            ox, oy, oh = geometry.arc(self._ox, self._oy, self._oh, al * MM_PER_PULSE, ar * MM_PER_PULSE, WHEEL_BASE_MM)
+            ox, oy, oh = geometry.arc(
+                self._ox, self._oy, self._oh, al * MM_PER_PULSE, ar * MM_PER_PULSE, WHEEL_BASE_MM
+            )
             self._ox, self._oy, self._oh = ox, oy, (oh + _PI) % _TWO_PI - _PI
         self._h = (self._h + _PI) % _TWO_PI - _PI
         return Outcome(
@@ -251,7 +271,11 @@ class SimBox(Environment):
             if obj.shape == "circle":
                 circles.append((x, y, obj.radius))
             else:
-                segs.extend(geometry.polygon_segments(geometry.oriented(obj.polygon(x, y), counter_clockwise=False)))
+                segs.extend(
+                    geometry.polygon_segments(
+                        geometry.oriented(obj.polygon(x, y), counter_clockwise=False)
+                    )
+                )
         self._obj_circles = tuple(circles)
         self._obj_segs = tuple(segs)
 
@@ -263,7 +287,7 @@ class SimBox(Environment):
             ax, ay, ex, ey, inv, _, _, _, _ = seg
             wx, wy = x - ax, y - ay
             s = (wx * ex + wy * ey) * inv
-            s = 0.0 if s < 0.0 else 1.0 if s > 1.0 else s
+            s = 0.0 if s < 0.0 else min(s, 1.0)
             dx, dy = wx - s * ex, wy - s * ey
             if dx * dx + dy * dy < lim2:
                 return ("wall", seg)
@@ -331,11 +355,16 @@ class SimBox(Environment):
             return 1.0, None, True
         radius = self._radius
         clear, segs = self._index.lookup(x, y)
-        objs = [
-            i
-            for i, o in enumerate(self._objects)
-            if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius <= reach + 1.0
-        ] if self._objects else []
+        objs = (
+            [
+                i
+                for i, o in enumerate(self._objects)
+                if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius
+                <= reach + 1.0
+            ]
+            if self._objects
+            else []
+        )
         if clear - radius > reach + 1e-6 and not objs:
             self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
             return 1.0, None, True
@@ -353,13 +382,19 @@ class SimBox(Environment):
             if obj.shape == "circle":
                 near.append((("object", i), (ox, oy, radius + obj.radius)))
             else:
-                near.extend((("object", i), sg) for sg in geometry.polygon_segments(obj.polygon(ox, oy)))
+                near.extend(
+                    (("object", i), sg) for sg in geometry.polygon_segments(obj.polygon(ox, oy))
+                )
         end = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
         k = 1 if -_CHORD_TURN <= dth <= _CHORD_TURN else math.ceil(abs(dth) / _CHORD_TURN)
         px, py = x, y
         sweep_segment, sweep_circle = geometry.sweep_segment, geometry.sweep_circle
         for j in range(k):
-            qx, qy, _ = end if j == k - 1 else geometry.arc(x, y, h, dl * (j + 1) / k, dr * (j + 1) / k, WHEEL_BASE_MM)
+            qx, qy, _ = (
+                end
+                if j == k - 1
+                else geometry.arc(x, y, h, dl * (j + 1) / k, dr * (j + 1) / k, WHEEL_BASE_MM)
+            )
             vx, vy = qx - px, qy - py
             tmin, what = INF, None
             for kind, shape in near:
@@ -401,7 +436,8 @@ class SimBox(Environment):
         objs = [
             i
             for i, o in enumerate(self._objects)
-            if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius <= reach + 1.0
+            if math.hypot(self._obj_pos[i][0] - x, self._obj_pos[i][1] - y) - o.bound - radius
+            <= reach + 1.0
         ]
         if clear - radius > reach + 1e-6 and not objs:
             self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
@@ -487,7 +523,9 @@ def _objects_overlap(a: Movable, ax: float, ay: float, b: Movable, bx: float, by
         return math.hypot(ax - bx, ay - by) < a.radius + b.radius
     if a.shape == "box" and b.shape == "box":
         return abs(ax - bx) < (a.width + b.width) / 2 and abs(ay - by) < (a.height + b.height) / 2
-    c, cx, cy, box, bx_, by_ = (a, ax, ay, b, bx, by) if a.shape == "circle" else (b, bx, by, a, ax, ay)
+    c, cx, cy, box, bx_, by_ = (
+        (a, ax, ay, b, bx, by) if a.shape == "circle" else (b, bx, by, a, ax, ay)
+    )
     qx = min(max(cx, bx_ - box.width / 2), bx_ + box.width / 2)
     qy = min(max(cy, by_ - box.height / 2), by_ + box.height / 2)
     return math.hypot(cx - qx, cy - qy) < c.radius

@@ -66,7 +66,10 @@ class Movable:
             w, h = self.width / 2, self.height / 2
             return ((x - w, y - h), (x + w, y - h), (x + w, y + h), (x - w, y + h))
         return tuple(
-            (x + self.radius * math.cos(2 * math.pi * k / 24), y + self.radius * math.sin(2 * math.pi * k / 24))
+            (
+                x + self.radius * math.cos(2 * math.pi * k / 24),
+                y + self.radius * math.sin(2 * math.pi * k / 24),
+            )
             for k in range(24)
         )
 
@@ -142,7 +145,9 @@ class WorldSpec:
         arena = _polygon("arena", self.arena)
         object.__setattr__(self, "arena", arena)
         object.__setattr__(
-            self, "obstacles", tuple(_polygon(f"obstacles[{i}]", p) for i, p in enumerate(self.obstacles))
+            self,
+            "obstacles",
+            tuple(_polygon(f"obstacles[{i}]", p) for i, p in enumerate(self.obstacles)),
         )
         object.__setattr__(self, "movables", tuple(self.movables))
         object.__setattr__(self, "home", tuple(float(v) for v in self.home))
@@ -199,7 +204,9 @@ def _check(w: WorldSpec) -> None:
     if w.radius <= 0:
         raise WorldError("radius", f"must be > 0, got {w.radius:g}")
     if w.collision not in COLLISIONS:
-        raise WorldError("collision", f"unknown value {w.collision!r} (known: {', '.join(COLLISIONS)})")
+        raise WorldError(
+            "collision", f"unknown value {w.collision!r} (known: {', '.join(COLLISIONS)})"
+        )
     for name in ("home_noise_mm", "home_heading_noise_deg"):
         if not getattr(w, name) >= 0:
             raise WorldError(name, f"must be >= 0, got {getattr(w, name)!r}")
@@ -217,7 +224,9 @@ def _check(w: WorldSpec) -> None:
     if len(s.baselines) != 8 or any(not 0 <= b <= 1023 for b in s.baselines):
         raise WorldError("sensors.baselines", "expected 8 values within 0..1023")
     if not 0 <= s.half_angle_deg < 90:
-        raise WorldError("sensors.half_angle_deg", f"must be within 0..90 (excluded), got {s.half_angle_deg!r}")
+        raise WorldError(
+            "sensors.half_angle_deg", f"must be within 0..90 (excluded), got {s.half_angle_deg!r}"
+        )
     if not (isinstance(s.rays, int) and s.rays >= 1):
         raise WorldError("sensors.rays", f"must be a whole number >= 1, got {s.rays!r}")
     cal = s.calibration
@@ -229,7 +238,9 @@ def _check(w: WorldSpec) -> None:
         raise WorldError("sensors.calibration", "readings must be within 0..1023")
     for i, (a, b) in enumerate(w.jams):
         if not 0 <= a < b:
-            raise WorldError(f"jams[{i}]", f"expected [start, end] with 0 <= start < end, got [{a}, {b}]")
+            raise WorldError(
+                f"jams[{i}]", f"expected [start, end] with 0 <= start < end, got [{a}, {b}]"
+            )
     for i, step in enumerate(w.reboots):
         if step < 0:
             raise WorldError(f"reboots[{i}]", f"must be >= 0, got {step}")
@@ -239,13 +250,17 @@ def _check(w: WorldSpec) -> None:
     for i, obj in enumerate(w.movables):
         key = f"movables[{i}]"
         if obj.shape not in SHAPES:
-            raise WorldError(f"{key}.shape", f"unknown value {obj.shape!r} (known: {', '.join(SHAPES)})")
+            raise WorldError(
+                f"{key}.shape", f"unknown value {obj.shape!r} (known: {', '.join(SHAPES)})"
+            )
         sizes = ("radius",) if obj.shape == "circle" else ("width", "height")
         for name in sizes:
             if not getattr(obj, name) > 0:
                 raise WorldError(f"{key}.{name}", f"must be > 0, got {getattr(obj, name)!r}")
         if not _object_free(w, obj):
-            raise WorldError(key, f"the object at ({obj.x:g}, {obj.y:g}) is outside the arena or overlaps a wall")
+            raise WorldError(
+                key, f"the object at ({obj.x:g}, {obj.y:g}) is outside the arena or overlaps a wall"
+            )
     x, y, _ = w.home
     if not geometry.inside(w.arena, x, y):
         raise WorldError("home", f"({x:g}, {y:g}) is outside the arena")
@@ -277,7 +292,8 @@ def _object_free(w: WorldSpec, obj: Movable) -> bool:
         return w.clearance(obj.x, obj.y) >= obj.radius
     hw, hh = obj.width / 2, obj.height / 2
     return not any(
-        geometry.segment_hits_box(s, obj.x - hw, obj.y - hh, obj.x + hw, obj.y + hh) for s in w.segments()
+        geometry.segment_hits_box(s, obj.x - hw, obj.y - hh, obj.x + hw, obj.y + hh)
+        for s in w.segments()
     )
 
 
