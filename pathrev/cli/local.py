@@ -153,6 +153,12 @@ def run(args: argparse.Namespace) -> int:
                     "a resumed run keeps its own settings"
                 )
         if args.steps is not None:
+            done = sum(1 for e in recorded if e.get("type") == "action")
+            if args.steps < done:
+                raise UsageError(
+                    f"--steps {args.steps}: the recording already has {done} actions; "
+                    "a resumed run can only go on"
+                )
             header = {**header, "steps": args.steps}
         scenario = scenarios.from_dict(header["scenario"], header.get("source", str(out)))
     else:

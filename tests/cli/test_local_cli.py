@@ -167,6 +167,16 @@ def test_resume_refuses_other_settings(tmp_path, capsys):
     assert "--seed" in capsys.readouterr().err
 
 
+def test_resume_can_extend_but_not_shorten(tmp_path, capsys):
+    """--resume --steps N goes on to N actions; fewer than recorded is an error."""
+    out = tmp_path / "r"
+    assert local("--scenario", S1D, "--steps", "30", "--out", str(out), "--predictors", "RND") == 0
+    assert local("--resume", "--out", str(out), "--steps", "20") == 2
+    assert "already has 30 actions" in capsys.readouterr().err
+    assert local("--resume", "--out", str(out), "--steps", "45") == 0
+    assert json.loads((out / "summary.json").read_text())["steps"] == 45
+
+
 def test_bad_steps_exit_2_without_traceback(tmp_path):
     """The real command: a bad --steps is argparse's usage error, exit 2."""
     proc = subprocess.run(
