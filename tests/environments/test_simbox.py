@@ -409,3 +409,12 @@ def test_arbitrary_arcs_never_enter_a_wall(collision):
         p = box.true_pose
         assert min(geometry.segment_distance(s, p.x, p.y) for s in segs) >= RADIUS_MM - 1e-4
     assert collided > 50
+
+
+def test_readings_never_repeat_their_noise():
+    """Successive readings at one pose, before and after HOME, draw fresh noise."""
+    box = SimBox(world(home_noise_mm=0.0, sensors=SensorModel(noise=20.0)))
+    box.act(Action("still", 0, 0))
+    first = box.read()
+    box.home()
+    assert box.read() != first and box.read() != first
