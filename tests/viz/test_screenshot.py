@@ -56,3 +56,52 @@ def test_session_renders_to_a_picture_with_the_maps_drawn(tmp_path):
     assert grey.sum() > 500, "no walls drawn"
     colours = {tuple(c) for c in (top[::4, ::4] // 16).reshape(-1, 3)}
     assert len(colours) > 20
+
+
+def test_explore_streams_live_to_a_running_viewer(tmp_path):
+    """--connect sends the session to a viewer as it runs (a headless one on loopback here)."""
+    import socket
+    import subprocess
+    import time
+
+    from rerun.experimental import ViewerClient
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cmd = [str(maps.viewer_binary()), "--headless", "--renderer", "vulkan", "--bind", "127.0.0.1",
+           "--port", str(port)]  # fmt: skip
+    viewer = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    url = f"rerun+http://127.0.0.1:{port}/proxy"
+    try:
+        client = None
+        for _ in range(150):
+            try:
+                client = ViewerClient.connect(url)
+                client.get_state()
+                break
+            except Exception:  # noqa: BLE001 — not listening yet
+                client = None
+                time.sleep(0.1)
+        assert client is not None, "the viewer did not start"
+        out = tmp_path / "live"
+        assert (
+            cli.main(
+                ["explore", "--no-progress", "--runs", "20", "--out", str(out), "--connect", url]
+            )
+            == 0
+        )
+        for _ in range(100):
+            state = client.get_state()
+            timelines = [t for r in state.recordings for t in r.timelines if t.name == "run"]
+            if timelines and timelines[0].end == 19:
+                break
+            time.sleep(0.1)
+        assert timelines and timelines[0].end == 19  # every run arrived
+        assert {v.origin for v in state.views} >= {"/map/reversible", "/map/irreversible", "/tree"}
+        assert (out / "session.rrd").stat().st_size > 0  # and the file was written as well
+    finally:
+        viewer.terminate()
+        viewer.wait(10)
