@@ -44,6 +44,10 @@ class Engine(Protocol):
 
     name: str
 
+    def check(self) -> None:
+        """Fail now, before anything is written, if the engine cannot run (Ray missing, no cluster)."""
+        ...
+
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]: ...
 
 
@@ -74,6 +78,9 @@ class LocalEngine:
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = _check_workers(workers) or os.cpu_count() or 1
+
+    def check(self) -> None:
+        """Nothing to check: a process pool always starts."""
 
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
         """Run ``fn`` over ``tasks`` in worker processes, yielding results as they finish."""
@@ -158,13 +165,20 @@ class RayEngine:
         if address is not None:
             parse_address(address)
 
+    def check(self) -> None:
+        """Ray must be importable, and a cluster at ``address`` must answer."""
+        import_ray(loopback=self.address is None)
+        if self.address is not None:
+            check_reachable(self.address)
+
     def _start(self, ray) -> bool:
         """Connect or start; ``True`` when this engine started Ray (and must stop it)."""
-        if ray.is_initialized():
+        if self.address is not None:
+            check_reachable(self.address)
+        if ray.is_initialized():  # already connected in this process (a caller's own ray.init)
             return False
         common = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
         if self.address is not None:
-            check_reachable(self.address)
             try:
                 ray.init(address=self.address, **common)
             except (ConnectionError, RuntimeError, ValueError) as exc:

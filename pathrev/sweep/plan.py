@@ -139,6 +139,7 @@ def run_sweep(
     from tqdm import tqdm
 
     out = Path(out)
+    engine.check()
     store = SweepStore(out)
     store.open(sweep.identity())
     tasks = sweep.tasks(store.runs if keep_runs else None)

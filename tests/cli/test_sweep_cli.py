@@ -1,0 +1,82 @@
+"""``pathrev sweep`` on the command line: a real small sweep, resume, and bad input as exit 2."""
+
+from __future__ import annotations
+
+import csv
+import socket
+from pathlib import Path
+
+import pytest
+
+from pathrev import cli
+
+ROOT = Path(__file__).resolve().parents[2]
+LOCAL_1D = str(ROOT / "scenarios" / "local-1d.toml")
+
+
+def _sweep(out, *extra, grid=("eps_rev=50,100",), seeds="0-1", steps="40"):
+    argv = ["sweep", "--scenario", LOCAL_1D, "--seeds", seeds, "--steps", steps, "--out", str(out),
+            "--workers", "2", "--no-progress"]
+    for g in grid:
+        argv += ["--grid", g]
+    return cli.main([*argv, *extra])
+
+
+def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
+    """A 2 x 2 sweep: four rows, the recording, and the best thresholds per predictor printed."""
+    assert _sweep(tmp_path) == 0
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [(r["local.eps_rev"], r["seed"]) for r in rows] == [("50", "0"), ("50", "1"), ("100", "0"), ("100", "1")]
+    assert all(0 <= float(r["IRR.success_rate"]) <= 1 for r in rows)
+    assert (tmp_path / "sweep.rrd").exists()
+    out = capsys.readouterr().out
+    assert "4 runs" in out and "best IRR.success_rate" in out
+
+
+def test_same_command_resumes_without_rerunning(tmp_path):
+    """Run again, the sweep finds every run done and rewrites the same table."""
+    assert _sweep(tmp_path) == 0
+    table = (tmp_path / "results.csv").read_bytes()
+    stamps = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "runs").glob("*.json")}
+    assert _sweep(tmp_path) == 0
+    assert (tmp_path / "results.csv").read_bytes() == table
+    assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "runs").glob("*.json")} == stamps
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "extra", "message"),
+    [
+        ({"grid": ("local.eps_rv=1,2",)}, (), "unknown key 'local.eps_rv'"),
+        ({"grid": ("eps_rev=200:100:10",)}, (), "is empty"),
+        ({"seeds": "4-2"}, (), "--seeds '4-2': empty range"),
+        ({}, ("--engine", "ray", "--address", f"127.0.0.1:{_closed_port()}"), "cannot reach a Ray cluster"),
+        ({}, ("--address", "127.0.0.1:6379"), "--address is for the Ray engine"),
+    ],
+    ids=["unknown-key", "empty-range", "empty-seed-range", "unreachable-ray", "address-without-ray"],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, kwargs, extra, message):
+    """Bad input: exit 2, one stderr line naming the problem, and nothing written to --out."""
+    assert _sweep(tmp_path / "out", *extra, **kwargs) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_resume_with_another_grid_is_exit_2(tmp_path, capsys):
+    """The same --out with other parameters is refused."""
+    assert _sweep(tmp_path, grid=("eps_rev=50",), seeds="0") == 0
+    capsys.readouterr()
+    assert _sweep(tmp_path, grid=("eps_rev=60",), seeds="0") == 2
+    assert "grid differs" in capsys.readouterr().err
+
+
+def test_missing_scenario_is_exit_2(tmp_path, capsys):
+    """A scenario file that does not exist is named in the error."""
+    assert cli.main(["sweep", "--scenario", str(tmp_path / "nope.toml"), "--seeds", "0", "--out", str(tmp_path / "o")]) == 2
+    assert "nope.toml" in capsys.readouterr().err
