@@ -88,3 +88,28 @@ def test_replay_needs_actions():
     """A recording with no executed action cannot be summarized."""
     with pytest.raises(RecordingError, match="no executed action"):
         replay({"kind": "local", "scenario": {"local": {}}}, [{"type": "read", "i": 0}])
+
+
+_EVENT = st.builds(
+    lambda role, collided, p: {
+        "type": "action",
+        "role": role,
+        "collided": collided,
+        **({"predictions": {"X": p}} if role != "explore" else {}),
+    },
+    st.sampled_from(["action", "counter", "explore"]),
+    st.booleans(),
+    st.sampled_from([True, False, None]),
+)
+
+
+@given(st.lists(_EVENT, min_size=1, max_size=300))
+def test_summary_counts_add_up(events):
+    """predictions + abstentions = scored; success_rate = correct / scored; explore never scored."""
+    s = summarize({"predictors": ["X"]}, events, window=10)
+    x = s["predictors"]["X"]
+    scored = sum(1 for e in events if e["role"] != "explore")
+    assert s["scored"] == scored and x["predictions"] + x["abstentions"] == scored
+    assert x["correct"] <= x["predictions"]
+    assert x["success_rate"] == (x["correct"] / scored if scored else 0.0)
+    assert s["collisions"] == sum(e["collided"] for e in events) and s["steps"] == len(events)
