@@ -254,14 +254,14 @@ class MapSink:
                 rr.LineStrips2D(
                     [b for b in bodies[view] if len(b) >= 2] or [],
                     colors=[body_colour],
-                    radii=[1.2],
+                    radii=[0.8],
                     draw_order=10.0,
                 ),
             )
             rec.log(
                 f"{base}/last",
                 rr.LineStrips2D(
-                    lasts[view], colors=last_colours[view] or None, radii=[2.0], draw_order=20.0
+                    lasts[view], colors=last_colours[view] or None, radii=[1.4], draw_order=20.0
                 ),
             )
             rec.log(
@@ -269,7 +269,7 @@ class MapSink:
                 rr.Points2D(
                     [p for p, _ in ends[view]],
                     colors=[c for _, c in ends[view]] or None,
-                    radii=[3.5],
+                    radii=[2.5],
                     draw_order=30.0,
                 ),
             )
