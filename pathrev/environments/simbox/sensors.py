@@ -36,14 +36,17 @@ class Response:
         self.table = tuple((float(d), float(v)) for d, v in table)
         self.range = self.table[-1][0]
         n = math.floor(self.range) + 1
-        self._a: list[float] = []
-        self._b: list[float] = []
+        self.lut_a: list[float] = []
+        self.lut_b: list[float] = []
         for i in range(n):
             v0, v1 = self._exact(float(i)), self._exact(float(i + 1))
-            self._a.append(v0)
-            self._b.append(v1 - v0)
+            self.lut_a.append(v0)
+            self.lut_b.append(v1 - v0)
         # Bins crossing a table point are not linear: keep the exact value for those.
         self._kinks = {math.floor(d) for d, _ in self.table if d != math.floor(d)}
+        #: Whether every bin is linear (table distances in whole millimetres), so that
+        #: ``lut_a[i] + lut_b[i] * (d - i)`` with ``i = int(d)`` is the response.
+        self.linear = not self._kinks
 
     def _exact(self, d: float) -> float:
         t = self.table
@@ -62,7 +65,7 @@ class Response:
         i = int(d)
         if i in self._kinks:
             return self._exact(d)
-        return self._a[i] + self._b[i] * (d - i)
+        return self.lut_a[i] + self.lut_b[i] * (d - i)
 
 
 def cone(
@@ -132,8 +135,8 @@ def distances(
     return out
 
 
-#: Buckets of the direction of a segment's normal, for the table of the sensors facing it.
-_BUCKETS = 360
+#: Buckets of directions around the robot, for the table of the sensors that can see them.
+_BUCKETS = 72
 
 
 class SensorArray:
@@ -172,21 +175,24 @@ class SensorArray:
             (body * sc, body * ss, tuple(dirs), dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1])
             for sc, ss, dirs in self.rays
         )
-        # A sensor faces a line whose normal (from the robot to the line) is within
-        # 90° + half angle of its axis; per bucket of the normal's direction, which do
-        # (with a margin of one bucket, so the table never leaves one out).
-        limit = math.pi / 2 + math.radians(half_angle_deg) + 2 * math.pi / _BUCKETS
-        facing = []
-        for b in range(_BUCKETS):
-            theta = (b + 0.5) * 2 * math.pi / _BUCKETS
-            facing.append(
-                tuple(
-                    i
-                    for i, (sc, ss, _) in enumerate(self.rays)
-                    if abs((math.atan2(ss, sc) - theta + math.pi) % (2 * math.pi) - math.pi) < limit
+        # Which sensors' cones (axis ± half angle) meet the arc of directions from bucket a
+        # counter-clockwise to bucket b, both included.
+        width = 2 * math.pi / _BUCKETS
+        half = math.radians(half_angle_deg) + 1e-9
+        axes = [math.atan2(ss, sc) for sc, ss, _ in self.rays]
+        cover = []
+        for ba in range(_BUCKETS):
+            for bb in range(_BUCKETS):
+                span = ((bb - ba) % _BUCKETS + 1) * width
+                mid = ba * width + span / 2
+                cover.append(
+                    tuple(
+                        i
+                        for i, phi in enumerate(axes)
+                        if abs((phi - mid + math.pi) % (2 * math.pi) - math.pi) <= half + span / 2
+                    )
                 )
-            )
-        self._facing = tuple(facing)
+        self._cover = tuple(cover)
         self._scale = _BUCKETS / (2 * math.pi)
 
     def distances(
@@ -212,8 +218,9 @@ class SensorArray:
         ch, sh = math.cos(heading), math.sin(heading)
         best = [INF] * self._n
         sensors = self._sensors
-        facing = self._facing
+        cover = self._cover
         scale = self._scale
+        atan2 = math.atan2
         two_pi = 2 * math.pi
         body = self.body
         everyone = range(self._n)
@@ -223,6 +230,7 @@ class SensorArray:
                 ex * wy - ey * wx
             ) * k  # distance to the line, positive when the robot is left of a→b
             straddle = -body < c < body  # the line crosses the body: sensors on both sides
+            c_sign = c > 0.0
             if c <= -body:
                 if one_sided:
                     continue  # a back face for every sensor
@@ -244,8 +252,16 @@ class SensorArray:
             if straddle:
                 which = everyone
             else:
-                bucket = int(((theta - heading) % two_pi) * scale)
-                which = facing[bucket if bucket < _BUCKETS else 0]
+                # The sensors whose cones can reach the segment's directions from the centre
+                # (a point a sensor sees lies within its half angle of it, seen from the centre
+                # too), looked up by the buckets of the two ends' directions.
+                if c_sign:
+                    ba = int((atan2(py, px) % two_pi) * scale)
+                    bb = int((atan2(py + qy, px + qx) % two_pi) * scale)
+                else:
+                    bb = int((atan2(py, px) % two_pi) * scale)
+                    ba = int((atan2(py + qy, px + qx) % two_pi) * scale)
+                which = cover[ba * _BUCKETS + bb]
             for i in which:
                 ox, oy, dirs, rx, ry, lx, ly = sensors[i]
                 p = c - nx * ox - ny * oy

@@ -203,14 +203,26 @@ class SimBox(Environment):
             dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
             rng_ = self._range + 1e-9
             resp = self._response
-            for d, b, zi in zip(dist, self._baselines, z):
-                if d <= rng_:
-                    r = resp(d)
-                    b = max(b, r)
-                v = b + noise * zi
-                out.append(
-                    0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
-                )
+            if resp.linear:  # the response inlined: one bin of a per-millimetre table
+                lut_a, lut_b = resp.lut_a, resp.lut_b
+                for d, b, zi in zip(dist, self._baselines, z):
+                    if d <= rng_:
+                        i = int(d)
+                        r = lut_a[i] + lut_b[i] * (d - i)
+                        b = r if r > b else b
+                    v = b + noise * zi
+                    out.append(
+                        0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
+                    )
+            else:
+                for d, b, zi in zip(dist, self._baselines, z):
+                    if d <= rng_:
+                        r = resp(d)
+                        b = r if r > b else b
+                    v = b + noise * zi
+                    out.append(
+                        0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
+                    )
         return Reading(tuple(out))
 
     # ------------------------------------------------------------------------------- act
