@@ -76,3 +76,15 @@ def test_atomic_write_json_is_strict_json(tmp_path):
     atomic_write_json(tmp_path / "s.json", {"eps": float("inf")})
     assert json.loads((tmp_path / "s.json").read_text()) == {"eps": "inf"}
     assert [p.name for p in tmp_path.iterdir()] == ["s.json"]
+
+
+def test_atomic_write_gives_ordinary_permissions(tmp_path):
+    """A derived file gets the permissions the umask allows, not mkstemp's 0600."""
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        atomic_write_json(tmp_path / "s.json", {})
+    finally:
+        os.umask(umask)
+    assert (tmp_path / "s.json").stat().st_mode & 0o777 == 0o644
