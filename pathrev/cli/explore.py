@@ -78,6 +78,50 @@ def default_out(root: Path | str = "recordings") -> Path:
     return out
 
 
+def spawn_viewer(binary, wait: float = 10.0) -> str:
+    """Start the native Rerun viewer on a free loopback port; returns the address to stream to.
+
+    The viewer is started here rather than by Rerun's ``spawn`` so that it listens on
+    127.0.0.1 only. It keeps running after the session (close its window to stop it).
+    """
+    import socket
+    import subprocess
+
+    from pathrev.errors import PathrevError
+
+    if binary is None:
+        raise PathrevError(
+            "cannot open the viewer: the Rerun viewer is not installed (pip install rerun-sdk)"
+        )
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen(
+        [str(binary), "--bind", "127.0.0.1", "--port", str(port)],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            lines = [
+                ln for ln in proc.stderr.read().decode(errors="replace").splitlines() if ln.strip()
+            ]
+            why = lines[-1].strip() if lines else f"exit status {proc.returncode}"
+            if len(why) > 160:  # a long error names its source file first: keep its cause
+                why = why.rsplit(": ", 1)[-1][-160:]
+            raise PathrevError(f"cannot open the viewer: {why}")
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                proc.stderr.close()
+                return f"rerun+http://127.0.0.1:{port}/proxy"
+        time.sleep(0.1)
+    proc.terminate()
+    raise PathrevError("cannot open the viewer: it did not start listening in time")
+
+
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
@@ -124,11 +168,16 @@ def run(args: argparse.Namespace) -> int:
     planned = plan(spec, runs)
     start = ses.completed_runs(events) if events else 0
 
+    connect = args.connect
+    if args.viewer:
+        connect = spawn_viewer(maps.viewer_binary())
+    created = not out.exists()
     if args.port:
         env = open_environment(args, scenario, seed_value)
     else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
         env = Reseeded(simulator(scenario.world), seed_value)
     stream = None
+    rebuild = False
     try:
         if log is None:
             options = {
@@ -142,8 +191,7 @@ def run(args: argparse.Namespace) -> int:
             out / RRD,
             recording_id=header.get("recording_id"),
             blueprint=maps.blueprint(),
-            viewer=args.viewer,
-            connect=args.connect,
+            connect=connect,
         )
         sink = maps.MapSink(
             stream.rec,
@@ -184,17 +232,28 @@ def run(args: argparse.Namespace) -> int:
         if not interrupted and start < len(planned):
             log.append({"type": "end", "runs": len(planned)})
         sink.close()
-        stream.close()
-        stream = None
+        try:
+            stream.close()
+            stream = None
+        except RuntimeError as exc:  # a live viewer went away: the file is rebuilt below
+            print(
+                f"pathrev explore: the live stream failed ({exc}); rebuilding {RRD}",
+                file=sys.stderr,
+            )
+            rebuild = True
     finally:
         env.close()
         if stream is not None:
             stream.abandon()
         if log is not None:
             log.close()
+        if created and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()  # failed before anything was recorded: leave nothing behind
 
     header, events = read_events(out)
     tree = ses.write_tree(out, events)
+    if rebuild:
+        maps.render(header, events, out / RRD)
     summary = ses.summarize(header, events, tree)
     atomic_write_json(out / SUMMARY, summary)
     if interrupted:

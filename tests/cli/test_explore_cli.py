@@ -186,3 +186,19 @@ def test_territorial_flag_is_recorded(tmp_path):
     header, _ = read_events(out)
     assert header["options"]["territorial"] is True
     assert json.loads((out / "summary.json").read_text())["territorial"] is True
+
+
+def test_viewer_that_cannot_start_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+    """--viewer where the viewer cannot open a window: its reason in one line, exit 2, no folder."""
+    from pathrev.viz import maps
+
+    fake = tmp_path / "rerun"
+    fake.write_text(
+        "#!/bin/sh\necho 'Error: winit: neither WAYLAND_DISPLAY nor DISPLAY is set.' >&2\nexit 1\n"
+    )
+    fake.chmod(0o755)
+    monkeypatch.setattr(maps, "viewer_binary", lambda: fake)
+    assert explore("--runs", "3", "--viewer", "--out", str(tmp_path / "v")) == 2
+    err = capsys.readouterr().err
+    assert "cannot open the viewer" in err and "DISPLAY" in err and err.count("\n") == 1
+    assert not (tmp_path / "v").exists()
