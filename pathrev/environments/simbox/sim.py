@@ -190,39 +190,30 @@ class SimBox(Environment):
         self._reads += 1
         noise = self._noise
         z = self._table[base : base + 8]
-        out = []
         if self._obj_segs:
             segs = segs + self._obj_segs
         if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
-            for b, zi in zip(self._baselines, z):
-                v = b + noise * zi
-                out.append(
-                    0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
-                )
+            levels = self._baselines  # nothing within reach of any sensor
         else:
             dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
             rng_ = self._range + 1e-9
             resp = self._response
-            if resp.linear:  # the response inlined: one bin of a per-millimetre table
-                lut_a, lut_b = resp.lut_a, resp.lut_b
-                for d, b, zi in zip(dist, self._baselines, z):
-                    if d <= rng_:
+            lut_a, lut_b, linear = resp.lut_a, resp.lut_b, resp.linear
+            levels = []
+            for d, b in zip(dist, self._baselines):
+                if d <= rng_:
+                    if linear:  # the response inlined: one bin of a per-millimetre table
                         i = int(d)
                         r = lut_a[i] + lut_b[i] * (d - i)
-                        b = r if r > b else b
-                    v = b + noise * zi
-                    out.append(
-                        0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
-                    )
-            else:
-                for d, b, zi in zip(dist, self._baselines, z):
-                    if d <= rng_:
+                    else:
                         r = resp(d)
-                        b = r if r > b else b
-                    v = b + noise * zi
-                    out.append(
-                        0 if v < 0.5 else PROXIMITY_MAX if v >= PROXIMITY_MAX - 0.5 else int(v + 0.5)
-                    )
+                    b = r if r > b else b  # noqa: FURB136 -- no call on the hot path
+                levels.append(b)
+        top = PROXIMITY_MAX - 0.5
+        out = []
+        for b, zi in zip(levels, z):
+            v = b + noise * zi
+            out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= top else int(v + 0.5))
         return Reading(tuple(out))
 
     # ------------------------------------------------------------------------------- act
@@ -248,8 +239,10 @@ class SimBox(Environment):
         else:
             sigma = self._wheel_noise
             zl, zr = table[idx], table[idx + 1]
-            zl = -3.0 if zl < -3.0 else min(zl, 3.0)
-            zr = -3.0 if zr < -3.0 else min(zr, 3.0)
+            if not -3.0 <= zl <= 3.0:  # clipped at ±3σ
+                zl = 3.0 if zl > 0.0 else -3.0
+            if not -3.0 <= zr <= 3.0:
+                zr = 3.0 if zr > 0.0 else -3.0
             frac, contact, full = self._move(
                 cl * MM_PER_PULSE * (1 + sigma * zl), cr * MM_PER_PULSE * (1 + sigma * zr)
             )
@@ -264,14 +257,14 @@ class SimBox(Environment):
             )
             self._ox, self._oy, self._oh = ox, oy, (oh + _PI) % _TWO_PI - _PI
         self._h = (self._h + _PI) % _TWO_PI - _PI
-        return Outcome(
-            action=action,
-            commanded=(cl, cr),
-            achieved=(al, ar),
-            collided=collided,
-            pose=Pose(self._ox, self._oy, self._oh),
-            true_pose=Pose(self._x, self._y, self._h),
-            info={"jammed": jammed and not rebooted, "rebooted": rebooted, "contact": contact},
+        return Outcome(  # action, commanded, achieved, collided, pose, true_pose, info
+            action,
+            (cl, cr),
+            (al, ar),
+            collided,
+            Pose(self._ox, self._oy, self._oh),
+            Pose(self._x, self._y, self._h),
+            {"jammed": jammed and not rebooted, "rebooted": rebooted, "contact": contact},
         )
 
     def close(self) -> None:
