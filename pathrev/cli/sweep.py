@@ -34,24 +34,59 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--scenario", required=True, metavar="PATH", help="the scenario file to sweep")
-    p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...",
-                   help="a parameter and its values (repeat for more parameters)")
-    p.add_argument("--seeds", required=True, metavar="A-B", help="seeds: A-B (inclusive), A, or a list of them")
-    p.add_argument("--steps", type=count, default=None, metavar="N",
-                   help="actions per local run (default: the scenario's)")
-    p.add_argument("--runs", type=count, default=None, metavar="N",
-                   help="explorer runs per run (default: the scenario's)")
-    p.add_argument("--engine", choices=("local", "ray"), default="local",
-                   help="local: a process pool (default); ray: a Ray cluster")
-    p.add_argument("--address", default=None, metavar="ADDR",
-                   help="a running Ray cluster (HOST:PORT, ray://HOST:PORT or auto); "
-                        "default: start a local Ray for the sweep")
-    p.add_argument("--workers", type=count, default=None, metavar="N",
-                   help="runs at a time (default: every CPU; on a cluster, as many as it schedules)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,...",
+        help="a parameter and its values (repeat for more parameters)",
+    )
+    p.add_argument(
+        "--seeds", required=True, metavar="A-B", help="seeds: A-B (inclusive), A, or a list of them"
+    )
+    p.add_argument(
+        "--steps",
+        type=count,
+        default=None,
+        metavar="N",
+        help="actions per local run (default: the scenario's)",
+    )
+    p.add_argument(
+        "--runs",
+        type=count,
+        default=None,
+        metavar="N",
+        help="explorer runs per run (default: the scenario's)",
+    )
+    p.add_argument(
+        "--engine",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool (default); ray: a Ray cluster",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="a running Ray cluster (HOST:PORT, ray://HOST:PORT or auto); "
+        "default: start a local Ray for the sweep",
+    )
+    p.add_argument(
+        "--workers",
+        type=count,
+        default=None,
+        metavar="N",
+        help="runs at a time (default: every CPU; on a cluster, as many as it schedules)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder (resumable)")
-    p.add_argument("--keep-runs", action="store_true",
-                   help="keep every run's recording under OUT/runs/<key>/ (default: a temporary folder)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
+    p.add_argument(
+        "--keep-runs",
+        action="store_true",
+        help="keep every run's recording under OUT/runs/<key>/ (default: a temporary folder)",
+    )
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)"
+    )
     p.set_defaults(func=run)
 
 
@@ -65,19 +100,30 @@ def run(args: argparse.Namespace) -> int:
     from pathrev.scenarios import load
     from pathrev.sweep.engines import make_engine
     from pathrev.sweep.plan import best, plan, run_sweep
-    from pathrev.sweep.results import CSV, RRD
+    from pathrev.sweep.results import CSV, RRD, SweepStore
 
     engine = make_engine(args.engine, address=args.address, workers=args.workers)
     scenario = load(args.scenario)
     sweep = plan(scenario, args.grid, args.seeds, steps=args.steps, runs=args.runs)
     out = Path(args.out)
     progress = not args.no_progress and sys.stderr.isatty()
-    results = run_sweep(sweep, engine, out, keep_runs=args.keep_runs, progress=progress)
+    try:
+        results = run_sweep(sweep, engine, out, keep_runs=args.keep_runs, progress=progress)
+    except KeyboardInterrupt:
+        done = len(SweepStore(out).done() & {p.key for p in sweep.points})
+        print(
+            f"pathrev sweep: stopped with {done} of {len(sweep.points)} runs done; "
+            "the same command continues",
+            file=sys.stderr,
+        )
+        raise
     print(f"{len(results)} runs: {out / CSV}, {out / RRD}")
     rates = [f for f in (results[0]["figures"] if results else {}) if f.endswith(".success_rate")]
     for figure in rates:
         top = best(results, figure)
         if top is not None:
             params, mean, n = top
-            print(f"best {figure} = {mean:.4f} (mean of {n} run{'s' if n != 1 else ''}): {_fmt(params)}")
+            print(
+                f"best {figure} = {mean:.4f} (mean of {n} run{'s' if n != 1 else ''}): {_fmt(params)}"
+            )
     return 0

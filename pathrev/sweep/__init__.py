@@ -21,6 +21,20 @@ from pathrev.sweep.plan import SweepPlan, best, plan, run_sweep
 from pathrev.sweep.task import Task, run_one
 
 __all__ = [
-    "SHORT_FORMS", "Axis", "LocalEngine", "Point", "RayEngine", "SweepPlan", "Task", "best", "expand",
-    "make_engine", "parse_axis", "parse_grid", "parse_seeds", "plan", "run_one", "run_sweep",
+    "SHORT_FORMS",
+    "Axis",
+    "LocalEngine",
+    "Point",
+    "RayEngine",
+    "SweepPlan",
+    "Task",
+    "best",
+    "expand",
+    "make_engine",
+    "parse_axis",
+    "parse_grid",
+    "parse_seeds",
+    "plan",
+    "run_one",
+    "run_sweep",
 ]

@@ -3,7 +3,9 @@
 Two engines, one protocol (:class:`Engine`):
 
 - :class:`LocalEngine` — a pool of worker processes on this machine (``multiprocessing``
-  with the ``spawn`` context, safe with threads in the parent). The default.
+  with the ``forkserver`` context: workers are forked from a clean single-threaded server,
+  safe with threads in the parent, which has imported the runners once, so a worker starts
+  in milliseconds rather than re-importing numpy and scipy). The default.
 - :class:`RayEngine` — Ray: a running cluster at ``address``, or a local Ray started for
   the sweep (on loopback, no dashboard, usage reporting off) and stopped after it. Ray is
   the optional extra ``pathrev[cluster]``.
@@ -20,6 +22,7 @@ are dropped, and runs already finished have been yielded.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -31,8 +34,17 @@ from pathrev.errors import PathrevError
 
 #: Engine names of ``--engine``.
 ENGINES: tuple[str, ...] = ("local", "ray")
+#: Modules the pool's fork server imports once, so that its workers start with them loaded.
+PRELOAD: tuple[str, ...] = (
+    "pathrev.sweep.task",
+    "pathrev.experiments.local",
+    "pathrev.environments.simbox",
+    "pathrev.explorer.session",
+)
 #: The message when Ray is not installed.
-RAY_MISSING = "the Ray engine needs Ray: pip install 'pathrev[cluster]' (or: pip install 'ray>=2.40')"
+RAY_MISSING = (
+    "the Ray engine needs Ray: pip install 'pathrev[cluster]' (or: pip install 'ray>=2.40')"
+)
 
 
 class EngineError(PathrevError):
@@ -52,7 +64,9 @@ class Engine(Protocol):
 
 
 def _check_workers(workers: int | None) -> int | None:
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
         raise EngineError(f"workers must be a whole number >= 1, got {workers!r}")
     return workers
 
@@ -72,12 +86,17 @@ def _call(job: tuple[Callable[[Any], Any], int, Any]) -> tuple[int, Any]:
 
 
 class LocalEngine:
-    """A pool of ``workers`` processes (default: the number of CPUs)."""
+    """A pool of ``workers`` processes (default: the number of CPUs).
+
+    ``preload``: modules the fork server imports before forking workers (see :data:`PRELOAD`);
+    it takes effect when the process's fork server starts, i.e. for its first pool.
+    """
 
     name = "local"
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, preload: tuple[str, ...] = PRELOAD) -> None:
         self.workers = _check_workers(workers) or os.cpu_count() or 1
+        self.preload = tuple(preload)
 
     def check(self) -> None:
         """Nothing to check: a process pool always starts."""
@@ -86,7 +105,9 @@ class LocalEngine:
         """Run ``fn`` over ``tasks`` in worker processes, yielding results as they finish."""
         if not tasks:
             return
-        ctx = multiprocessing.get_context("spawn")
+        ctx = multiprocessing.get_context("forkserver")
+        if self.preload:
+            ctx.set_forkserver_preload(list(self.preload))
         pool = ctx.Pool(min(self.workers, len(tasks)), initializer=_quiet_worker)
         done = False
         try:
@@ -129,7 +150,9 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
             pass
     except OSError as exc:
         reason = exc.strerror or exc.__class__.__name__
-        raise EngineError(f"--address {address!r}: cannot reach a Ray cluster there ({reason})") from None
+        raise EngineError(
+            f"--address {address!r}: cannot reach a Ray cluster there ({reason})"
+        ) from None
 
 
 def import_ray(loopback: bool = False):
@@ -182,9 +205,13 @@ class RayEngine:
             try:
                 ray.init(address=self.address, **common)
             except (ConnectionError, RuntimeError, ValueError) as exc:
-                raise EngineError(f"--address {self.address!r}: cannot connect to Ray ({str(exc).splitlines()[0]})") from None
+                raise EngineError(
+                    f"--address {self.address!r}: cannot connect to Ray ({str(exc).splitlines()[0]})"
+                ) from None
             return True
-        ray.init(_node_ip_address="127.0.0.1", num_cpus=self.workers or os.cpu_count() or 1, **common)
+        ray.init(
+            _node_ip_address="127.0.0.1", num_cpus=self.workers or os.cpu_count() or 1, **common
+        )
         return True
 
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
@@ -216,10 +243,8 @@ class RayEngine:
                     yield i, result
         finally:
             for ref in pending:
-                try:
+                with contextlib.suppress(Exception):  # already finished or gone: nothing to stop
                     ray.cancel(ref, force=True)
-                except Exception:  # noqa: BLE001 — already finished or gone: nothing to stop
-                    pass
             if started:
                 ray.shutdown()
 

@@ -173,7 +173,7 @@ def parse_range(text: str, where: str) -> list[int | float]:
         raise UsageError(f"{where}: range {text!r}: STEP must be > 0")
     if stop < start:
         raise UsageError(f"{where}: range {text!r} is empty ({start} > {stop})")
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    n = math.floor((stop - start) / step + 1e-9) + 1
     if n > 100_000:
         raise UsageError(f"{where}: range {text!r} has {n} values; that is too many")
     if all(isinstance(v, int) for v in (start, stop, step)):
@@ -224,7 +224,9 @@ def parse_seeds(text: str) -> tuple[int, ...]:
     for item in text.split(","):
         m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", item)
         if not m:
-            raise UsageError(f"--seeds {text!r}: expected A-B, A, or a list of them (seeds are whole numbers >= 0)")
+            raise UsageError(
+                f"--seeds {text!r}: expected A-B, A, or a list of them (seeds are whole numbers >= 0)"
+            )
         a = int(m.group(1))
         b = a if m.group(2) is None else int(m.group(2))
         if b < a:

@@ -46,7 +46,10 @@ class SweepPlan:
         """What ``sweep.json`` holds: a resumed sweep must have the same."""
         raw = json.dumps(finite_json(self.scenario.raw), sort_keys=True, separators=(",", ":"))
         return {
-            "scenario": {"name": self.scenario.name, "sha256": hashlib.sha256(raw.encode()).hexdigest()},
+            "scenario": {
+                "name": self.scenario.name,
+                "sha256": hashlib.sha256(raw.encode()).hexdigest(),
+            },
             "grid": [[a.key, list(a.values)] for a in self.axes],
             "seeds": list(self.seeds),
             "steps": self.steps,
@@ -101,7 +104,9 @@ def plan(
         kinds = tuple(k for k in KINDS if getattr(scenario, k, None) is not None)
     kinds = tuple(kinds)
     if not kinds:
-        raise UsageError(f"{scenario.source}: the scenario has neither a [local] nor an [explore] table: nothing to sweep")
+        raise UsageError(
+            f"{scenario.source}: the scenario has neither a [local] nor an [explore] table: nothing to sweep"
+        )
     for k in kinds:
         if k not in KINDS:
             raise UsageError(f"unknown experiment {k!r} (known: {', '.join(KINDS)})")
@@ -114,13 +119,29 @@ def plan(
         for p in points:
             if p.params not in seen:
                 seen.add(p.params)
-                _check(scenario, p.overrides(), "--grid " + " ".join(f"{k}={dumps(v)}" for k, v in p.params))
-    return SweepPlan(scenario=scenario, axes=axes, seeds=seed_list, points=tuple(points), kinds=kinds,
-                     steps=steps, runs=runs)
+                _check(
+                    scenario,
+                    p.overrides(),
+                    "--grid " + " ".join(f"{k}={dumps(v)}" for k, v in p.params),
+                )
+    return SweepPlan(
+        scenario=scenario,
+        axes=axes,
+        seeds=seed_list,
+        points=tuple(points),
+        kinds=kinds,
+        steps=steps,
+        runs=runs,
+    )
 
 
 def _result(point: Point, figures: Mapping[str, Any]) -> dict[str, Any]:
-    return {"key": point.key, "params": dict(point.params), "seed": point.seed, "figures": dict(figures)}
+    return {
+        "key": point.key,
+        "params": dict(point.params),
+        "seed": point.seed,
+        "figures": dict(figures),
+    }
 
 
 def run_sweep(
@@ -146,8 +167,14 @@ def run_sweep(
     done = store.done()
     pending = [t for t in tasks if t.key not in done]
     by_key = {p.key: p for p in sweep.points}
-    with tqdm(total=len(tasks), initial=len(tasks) - len(pending), unit="run", desc="sweep",
-              disable=not progress, dynamic_ncols=True) as bar:
+    with tqdm(
+        total=len(tasks),
+        initial=len(tasks) - len(pending),
+        unit="run",
+        desc="sweep",
+        disable=not progress,
+        dynamic_ncols=True,
+    ) as bar:
         for i, figures in engine.map(fn, pending):
             key = pending[i].key
             store.save(key, finite_json(_result(by_key[key], figures)))
@@ -160,7 +187,9 @@ def run_sweep(
     return results
 
 
-def best(results: Sequence[Mapping[str, Any]], figure: str) -> tuple[dict[str, Any], float, int] | None:
+def best(
+    results: Sequence[Mapping[str, Any]], figure: str
+) -> tuple[dict[str, Any], float, int] | None:
     """The parameters with the highest mean of ``figure`` over seeds: ``(params, mean, runs)``.
 
     Ties go to the combination listed first in the grid.

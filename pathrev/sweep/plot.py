@@ -27,7 +27,9 @@ from pathrev.recording import dumps
 RATE = ".success_rate"
 
 
-def marginal_means(results: Sequence[Mapping[str, Any]], key: str, values: Sequence[Any]) -> list[tuple[Any, dict[str, float]]]:
+def marginal_means(
+    results: Sequence[Mapping[str, Any]], key: str, values: Sequence[Any]
+) -> list[tuple[Any, dict[str, float]]]:
     """For each value of ``key``: the mean of every numeric figure over the runs with that value."""
     out = []
     for v in values:
@@ -49,7 +51,8 @@ def positions(values: Sequence[Any]) -> list[int]:
     ([50, 100, 200], [0, 1], [0, 1])
     """
     whole = all(
-        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v == int(v) for v in values
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v == int(v)
+        for v in values
     )
     return [int(v) for v in values] if whole else list(range(len(values)))
 
@@ -71,27 +74,43 @@ def write_rrd(path: Path | str, axes: Sequence[Any], results: Sequence[Mapping[s
     views = []
     for axis in axes:
         origin = f"/sweep/{_part(axis.key)}"
-        views.append(rrb.TimeSeriesView(origin=origin, contents=[f"{origin}/rates/**"], name=f"success rate vs {axis.key}"))
-        views.append(rrb.TimeSeriesView(origin=f"{origin}/collisions", name=f"collisions vs {axis.key}"))
+        views.append(
+            rrb.TimeSeriesView(
+                origin=origin, contents=[f"{origin}/rates/**"], name=f"success rate vs {axis.key}"
+            )
+        )
+        views.append(
+            rrb.TimeSeriesView(origin=f"{origin}/collisions", name=f"collisions vs {axis.key}")
+        )
     blueprint = rrb.Blueprint(
         rrb.Grid(*views) if views else rrb.TextDocumentView(origin="/"),
         rrb.TimePanel(timeline=axes[0].key) if axes else rrb.TimePanel(),
         collapse_panels=False,
     )
-    with open_stream(path, application="pathrev-sweep", recording_id="pathrev-sweep", blueprint=blueprint) as stream:
+    with open_stream(
+        path, application="pathrev-sweep", recording_id="pathrev-sweep", blueprint=blueprint
+    ) as stream:
         rec = stream.rec
         for axis in axes:
             origin = f"/sweep/{_part(axis.key)}"
             for name in rate_names:
                 predictor = name[: -len(RATE)]
-                rec.log(f"{origin}/rates/{_part(predictor)}", rr.SeriesLines(names=predictor), static=True)
+                rec.log(
+                    f"{origin}/rates/{_part(predictor)}",
+                    rr.SeriesLines(names=predictor),
+                    static=True,
+                )
             rec.log(f"{origin}/collisions", rr.SeriesLines(names="collisions"), static=True)
-            for (value, means), pos in zip(marginal_means(results, axis.key, axis.values), positions(axis.values)):
+            for (value, means), pos in zip(
+                marginal_means(results, axis.key, axis.values), positions(axis.values)
+            ):
                 rec.set_time(axis.key, sequence=pos)
                 rec.log(f"{origin}/value", rr.AnyValues(value=dumps(value)))
                 for name in rate_names:
                     if name in means:
-                        rec.log(f"{origin}/rates/{_part(name[: -len(RATE)])}", rr.Scalars(means[name]))
+                        rec.log(
+                            f"{origin}/rates/{_part(name[: -len(RATE)])}", rr.Scalars(means[name])
+                        )
                 if "collisions" in means:
                     rec.log(f"{origin}/collisions", rr.Scalars(means["collisions"]))
             rec.reset_time()

@@ -75,7 +75,9 @@ class SweepStore:
                 )
         else:
             if self.root.exists() and any(self.root.iterdir()):
-                raise SweepMismatch(f"{self.root}: the folder is not empty and holds no {SWEEP}; use another --out")
+                raise SweepMismatch(
+                    f"{self.root}: the folder is not empty and holds no {SWEEP}; use another --out"
+                )
             atomic_write_json(path, want)
         self.runs.mkdir(parents=True, exist_ok=True)
 
@@ -126,7 +128,11 @@ def cell(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ("inf" if value > 0 else "-inf" if value < 0 else "nan")
+        return (
+            repr(value)
+            if math.isfinite(value)
+            else ("inf" if value > 0 else "-inf" if value < 0 else "nan")
+        )
     if isinstance(value, str | int):
         return str(value)
     return json.dumps(value, separators=(",", ":"))
@@ -144,6 +150,8 @@ def table(param_keys: Sequence[str], results: Sequence[Mapping[str, Any]]) -> st
     return buf.getvalue()
 
 
-def write_table(path: Path | str, param_keys: Sequence[str], results: Sequence[Mapping[str, Any]]) -> None:
+def write_table(
+    path: Path | str, param_keys: Sequence[str], results: Sequence[Mapping[str, Any]]
+) -> None:
     """Write ``results.csv`` atomically."""
     atomic_write_bytes(path, table(param_keys, results).encode())

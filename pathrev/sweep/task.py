@@ -69,8 +69,15 @@ def figures_from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
 
 #: The figures of an exploration's ``summary.json`` that go into the table (under ``explore.``).
 EXPLORE_FIGURES: tuple[str, ...] = (
-    "runs", "nodes", "safe", "irreversible_frontier", "collision_runs", "collisions",
-    "local_holds", "back_path_holds", "max_depth",
+    "runs",
+    "nodes",
+    "safe",
+    "irreversible_frontier",
+    "collision_runs",
+    "collisions",
+    "local_holds",
+    "back_path_holds",
+    "max_depth",
 )
 
 
@@ -117,12 +124,23 @@ def _run_explore(scenario, task: Task, out: Path) -> dict[str, Any]:
     planned = plan(spec, runs)
     environment = Reseeded(lambda s: _simbox(scenario, s), task.seed)
     try:
-        header = session.make_header(seed=task.seed, runs=runs, scenario=scenario,
-                                     options={"territorial": spec.territorial, "environment": "simbox"})
+        header = session.make_header(
+            seed=task.seed,
+            runs=runs,
+            scenario=scenario,
+            options={"territorial": spec.territorial, "environment": "simbox"},
+        )
         log, header, events = session.open_session(out, header, resume=False)
         with log:
-            explorer = Explorer(environment, spec, seed=task.seed, territorial=spec.territorial,
-                                tree=session.replay(events), record=log.append, observers=[])
+            explorer = Explorer(
+                environment,
+                spec,
+                seed=task.seed,
+                territorial=spec.territorial,
+                tree=session.replay(events),
+                record=log.append,
+                observers=[],
+            )
             explorer.explore(planned, 0)
             log.append({"type": "end", "runs": len(planned)})
     finally:

@@ -15,8 +15,20 @@ LOCAL_1D = str(ROOT / "scenarios" / "local-1d.toml")
 
 
 def _sweep(out, *extra, grid=("eps_rev=50,100",), seeds="0-1", steps="40"):
-    argv = ["sweep", "--scenario", LOCAL_1D, "--seeds", seeds, "--steps", steps, "--out", str(out),
-            "--workers", "2", "--no-progress"]
+    argv = [
+        "sweep",
+        "--scenario",
+        LOCAL_1D,
+        "--seeds",
+        seeds,
+        "--steps",
+        steps,
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+    ]
     for g in grid:
         argv += ["--grid", g]
     return cli.main([*argv, *extra])
@@ -26,7 +38,12 @@ def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
     """A 2 x 2 sweep: four rows, the recording, and the best thresholds per predictor printed."""
     assert _sweep(tmp_path) == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
-    assert [(r["local.eps_rev"], r["seed"]) for r in rows] == [("50", "0"), ("50", "1"), ("100", "0"), ("100", "1")]
+    assert [(r["local.eps_rev"], r["seed"]) for r in rows] == [
+        ("50", "0"),
+        ("50", "1"),
+        ("100", "0"),
+        ("100", "1"),
+    ]
     assert all(0 <= float(r["IRR.success_rate"]) <= 1 for r in rows)
     assert (tmp_path / "sweep.rrd").exists()
     out = capsys.readouterr().out
@@ -55,10 +72,20 @@ def _closed_port() -> int:
         ({"grid": ("local.eps_rv=1,2",)}, (), "unknown key 'local.eps_rv'"),
         ({"grid": ("eps_rev=200:100:10",)}, (), "is empty"),
         ({"seeds": "4-2"}, (), "--seeds '4-2': empty range"),
-        ({}, ("--engine", "ray", "--address", f"127.0.0.1:{_closed_port()}"), "cannot reach a Ray cluster"),
+        (
+            {},
+            ("--engine", "ray", "--address", f"127.0.0.1:{_closed_port()}"),
+            "cannot reach a Ray cluster",
+        ),
         ({}, ("--address", "127.0.0.1:6379"), "--address is for the Ray engine"),
     ],
-    ids=["unknown-key", "empty-range", "empty-seed-range", "unreachable-ray", "address-without-ray"],
+    ids=[
+        "unknown-key",
+        "empty-range",
+        "empty-seed-range",
+        "unreachable-ray",
+        "address-without-ray",
+    ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, kwargs, extra, message):
     """Bad input: exit 2, one stderr line naming the problem, and nothing written to --out."""
@@ -78,5 +105,69 @@ def test_resume_with_another_grid_is_exit_2(tmp_path, capsys):
 
 def test_missing_scenario_is_exit_2(tmp_path, capsys):
     """A scenario file that does not exist is named in the error."""
-    assert cli.main(["sweep", "--scenario", str(tmp_path / "nope.toml"), "--seeds", "0", "--out", str(tmp_path / "o")]) == 2
+    assert (
+        cli.main(
+            [
+                "sweep",
+                "--scenario",
+                str(tmp_path / "nope.toml"),
+                "--seeds",
+                "0",
+                "--out",
+                str(tmp_path / "o"),
+            ]
+        )
+        == 2
+    )
     assert "nope.toml" in capsys.readouterr().err
+
+
+def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
+    """Killed (SIGKILL, workers too) once some runs are saved, the same command completes the
+    sweep and writes the table of an uninterrupted one; no half-written run file is left."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    argv = [
+        sys.executable,
+        "-m",
+        "pathrev",
+        "sweep",
+        "--scenario",
+        LOCAL_1D,
+        "--grid",
+        "eps_rev=25,100",
+        "--seeds",
+        "0-3",
+        "--steps",
+        "200",
+        "--workers",
+        "2",
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(
+        [*argv, "--out", str(tmp_path / "cut")],
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    runs = tmp_path / "cut" / "runs"
+    deadline = time.monotonic() + 60
+    while (
+        time.monotonic() < deadline and proc.poll() is None and len(list(runs.glob("*.json"))) < 2
+    ):
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    saved = list(runs.glob("*.json"))
+    assert 0 < len(saved) < 8, "the kill came too late to cut the sweep"
+    assert not [p for p in runs.iterdir() if p.name.startswith(".")]  # no torn temporary file
+    assert not (tmp_path / "cut" / "results.csv").exists()
+    subprocess.run([*argv, "--out", str(tmp_path / "cut")], check=True, capture_output=True)
+    subprocess.run([*argv, "--out", str(tmp_path / "whole")], check=True, capture_output=True)
+    assert (tmp_path / "cut" / "results.csv").read_bytes() == (
+        tmp_path / "whole" / "results.csv"
+    ).read_bytes()

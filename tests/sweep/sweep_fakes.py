@@ -6,28 +6,29 @@ They live in their own module so that worker processes (spawned, or Ray's) can i
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 from pathrev.errors import UsageError
 
-#: A seed whose run raises (set in the environment before the engine starts its workers).
-FAIL_SEED = "PATHREV_TEST_FAIL_SEED"
-#: A folder where each call leaves a file named after its task's key.
-CALLS = "PATHREV_TEST_CALLS"
 
+def figures(task, fail_seed: int | None = None, calls: str | None = None) -> dict:
+    """Figures that depend on the task's parameters and seed only (a stand-in for a run).
 
-def figures(task) -> dict:
-    """Figures that depend on the task's parameters and seed only (a stand-in for a run)."""
+    Bind the options with ``functools.partial`` (it pickles): ``fail_seed`` makes that seed's
+    run raise; ``calls`` is a folder where each call leaves a file named after its task's key.
+    """
     text = repr((task.overrides, task.seed, task.steps))
     h = int(hashlib.sha256(text.encode()).hexdigest()[:8], 16)
-    fail = os.environ.get(FAIL_SEED)
-    if fail is not None and int(fail) == task.seed:
+    if fail_seed is not None and fail_seed == task.seed:
         raise UsageError(f"seed {task.seed} fails on purpose")
-    calls = os.environ.get(CALLS)
     if calls:
         (Path(calls) / task.key).touch()
-    return {"steps": task.steps, "collisions": h % 7, "T.success_rate": (h % 1000) / 1000, "U.success_rate": 0.5}
+    return {
+        "steps": task.steps,
+        "collisions": h % 7,
+        "T.success_rate": (h % 1000) / 1000,
+        "U.success_rate": 0.5,
+    }
 
 
 def square(x: int) -> int:

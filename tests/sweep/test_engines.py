@@ -11,7 +11,14 @@ import sweep_fakes
 
 from pathrev.errors import PathrevError, UsageError
 from pathrev.sweep import engines
-from pathrev.sweep.engines import EngineError, LocalEngine, RayEngine, check_reachable, make_engine, parse_address
+from pathrev.sweep.engines import (
+    EngineError,
+    LocalEngine,
+    RayEngine,
+    check_reachable,
+    make_engine,
+    parse_address,
+)
 
 
 @pytest.fixture(scope="module")
@@ -19,8 +26,13 @@ def ray_session():
     """One local Ray for this module's tests (on loopback), stopped at the end."""
     ray = engines.import_ray(loopback=True)
     ray.cloudpickle.register_pickle_by_value(sweep_fakes)
-    ray.init(_node_ip_address="127.0.0.1", include_dashboard=False, num_cpus=2, log_to_driver=False,
-             configure_logging=False)
+    ray.init(
+        _node_ip_address="127.0.0.1",
+        include_dashboard=False,
+        num_cpus=2,
+        log_to_driver=False,
+        configure_logging=False,
+    )
     yield ray
     ray.shutdown()
 
@@ -33,7 +45,9 @@ def _engines(ray_session=None):
 def test_pool_equals_a_loop(workers):
     """The pool yields each task's result exactly once, under the task's index."""
     tasks = list(range(5))
-    assert sorted(LocalEngine(workers).map(sweep_fakes.square, tasks)) == [(i, i * i) for i in tasks]
+    assert sorted(LocalEngine(workers).map(sweep_fakes.square, tasks)) == [
+        (i, i * i) for i in tasks
+    ]
 
 
 def test_ray_equals_the_pool(ray_session):
@@ -52,7 +66,11 @@ def test_ray_caps_tasks_in_flight(ray_session):
 @pytest.mark.parametrize("kind", ["local", "ray"])
 def test_a_pathrev_error_in_a_run_comes_back_as_itself(kind, request):
     """A PathrevError raised in a worker is re-raised in the caller, not wrapped."""
-    engine = LocalEngine(2) if kind == "local" else (request.getfixturevalue("ray_session"), RayEngine(workers=2))[1]
+    engine = (
+        LocalEngine(2)
+        if kind == "local"
+        else (request.getfixturevalue("ray_session"), RayEngine(workers=2))[1]
+    )
     with pytest.raises(UsageError, match="negative: -1") as info:
         list(engine.map(sweep_fakes.square, [1, -1, 2]))
     assert type(info.value) is UsageError
@@ -98,7 +116,11 @@ def test_reachable_address_passes_the_check():
         check_reachable(f"127.0.0.1:{s.getsockname()[1]}")
 
 
-@pytest.mark.parametrize("address", ["head", "head:port", "ray://", ":6379"], ids=["no-port", "word-port", "no-host", "empty-host"])
+@pytest.mark.parametrize(
+    "address",
+    ["head", "head:port", "ray://", ":6379"],
+    ids=["no-port", "word-port", "no-host", "empty-host"],
+)
 def test_malformed_address(address):
     """An address that is not HOST:PORT, ray://HOST:PORT or auto is refused at once."""
     with pytest.raises(EngineError, match="--address"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -39,7 +40,15 @@ def test_short_forms_name_the_local_table(short):
         ("local.percentile=0:100:50,75", (0, 50, 100, 75)),
         ("local.alpha=0.1:0.3:0.1", (0.1, 0.2, 0.3)),
     ],
-    ids=["numbers-inf", "words", "booleans", "lists", "quoted-and-bare", "range-plus-value", "float-range"],
+    ids=[
+        "numbers-inf",
+        "words",
+        "booleans",
+        "lists",
+        "quoted-and-bare",
+        "range-plus-value",
+        "float-range",
+    ],
 )
 def test_values_parse_as_toml_or_words(text, values):
     """Values are TOML values, bare words, bracketed lists or START:STOP:STEP ranges."""
@@ -59,8 +68,17 @@ def test_values_parse_as_toml_or_words(text, values):
         ("eps_rv=1", "unknown key 'eps_rv'"),
         ("=1", "expected KEY=V1,V2"),
     ],
-    ids=["no-equals", "no-values", "empty-item", "duplicate", "empty-range", "zero-step", "bad-bound",
-         "unknown-short-key", "no-key"],
+    ids=[
+        "no-equals",
+        "no-values",
+        "empty-item",
+        "duplicate",
+        "empty-range",
+        "zero-step",
+        "bad-bound",
+        "unknown-short-key",
+        "no-key",
+    ],
 )
 def test_bad_grid_is_a_usage_error(text, message):
     """A malformed --grid is a UsageError whose one line says what is wrong."""
@@ -85,7 +103,11 @@ def test_seeds(text, seeds):
     assert parse_seeds(text) == seeds
 
 
-@pytest.mark.parametrize("text", ["5-3", "x", "-1", "1-2,2", ""], ids=["empty-range", "word", "negative", "duplicate", "blank"])
+@pytest.mark.parametrize(
+    "text",
+    ["5-3", "x", "-1", "1-2,2", ""],
+    ids=["empty-range", "word", "negative", "duplicate", "blank"],
+)
 def test_bad_seeds(text):
     """Bad --seeds, including an empty range, is a UsageError."""
     with pytest.raises(UsageError, match="--seeds"):
@@ -106,11 +128,15 @@ def test_expansion_is_the_full_product_in_order(value_lists, seeds):
     combos = [p.params for p in points[:: len(seeds)]]
     assert all(p.params == combos[i // len(seeds)] for i, p in enumerate(points))
     indices = [tuple(a.values.index(v) for a, (_, v) in zip(axes, c)) for c in combos]
-    assert all(a < b for a, b in zip(indices, indices[1:]))  # lexicographic: first key slowest
+    assert all(a < b for a, b in itertools.pairwise(indices))  # lexicographic: first key slowest
 
 
-@given(st.lists(st.tuples(st.sampled_from(["local.eps_rev", "local.join"]), st.integers()), max_size=2),
-       st.integers(0, 10**6))
+@given(
+    st.lists(
+        st.tuples(st.sampled_from(["local.eps_rev", "local.join"]), st.integers()), max_size=2
+    ),
+    st.integers(0, 10**6),
+)
 def test_run_key_is_a_function_of_parameters_and_seed(params, seed):
     """The run key is the same for equal inputs and names the seed."""
     params = tuple(params)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
 import pytest
@@ -32,8 +33,14 @@ def test_plan_lists_every_run_in_order(scenario):
     p = _plan(scenario)
     assert len(p.points) == 8 and p.kinds == ("local",)
     tasks = p.tasks()
-    assert tasks[0].overrides == (("local.eps_rev", 50), ("local.join", "median")) and tasks[0].seed == 0
-    assert tasks[-1].overrides == (("local.eps_rev", 100), ("local.join", "mean")) and tasks[-1].seed == 1
+    assert (
+        tasks[0].overrides == (("local.eps_rev", 50), ("local.join", "median"))
+        and tasks[0].seed == 0
+    )
+    assert (
+        tasks[-1].overrides == (("local.eps_rev", 100), ("local.join", "mean"))
+        and tasks[-1].seed == 1
+    )
     assert tasks[0].scenario == scenario.raw  # the parsed TOML travels, not a path
 
 
@@ -71,33 +78,48 @@ def test_sweep_writes_table_and_recording(tmp_path, scenario):
     p = _plan(scenario)
     results = run_sweep(p, LocalEngine(2), tmp_path, progress=False, fn=sweep_fakes.figures)
     lines = (tmp_path / "results.csv").read_text().splitlines()
-    assert lines[0] == "local.eps_rev,local.join,seed,steps,collisions,T.success_rate,U.success_rate"
+    assert (
+        lines[0] == "local.eps_rev,local.join,seed,steps,collisions,T.success_rate,U.success_rate"
+    )
     assert [line.split(",")[:3] for line in lines[1:]] == [
         [str(e), j, str(s)] for e in (50, 100) for j in ("median", "mean") for s in (0, 1)
     ]
     assert [r["figures"] for r in results] == [sweep_fakes.figures(t) for t in p.tasks()]
     assert (tmp_path / "sweep.rrd").stat().st_size > 0
-    assert json.loads((tmp_path / "sweep.json").read_text())["grid"][1] == ["local.join", ["median", "mean"]]
+    assert json.loads((tmp_path / "sweep.json").read_text())["grid"][1] == [
+        "local.join",
+        ["median", "mean"],
+    ]
 
 
-def test_interrupted_sweep_resumes_and_equals_an_uninterrupted_one(tmp_path, scenario, monkeypatch):
+def test_interrupted_sweep_resumes_and_equals_an_uninterrupted_one(tmp_path, scenario):
     """A run that fails stops the sweep; the same sweep resumed runs only what is missing."""
     p = _plan(scenario, seeds="0-2")
-    monkeypatch.setenv(sweep_fakes.FAIL_SEED, "2")
     with pytest.raises(UsageError, match="fails on purpose"):
-        run_sweep(p, LocalEngine(1), tmp_path / "cut", progress=False, fn=sweep_fakes.figures)
+        run_sweep(
+            p,
+            LocalEngine(1),
+            tmp_path / "cut",
+            progress=False,
+            fn=partial(sweep_fakes.figures, fail_seed=2),
+        )
     assert not (tmp_path / "cut" / "results.csv").exists()  # no table until every run is done
     before = {q.stem for q in (tmp_path / "cut" / "runs").glob("*.json")}
     assert 0 < len(before) < len(p.points)
-    monkeypatch.delenv(sweep_fakes.FAIL_SEED)
     calls = tmp_path / "calls"
     calls.mkdir()
-    monkeypatch.setenv(sweep_fakes.CALLS, str(calls))
-    run_sweep(p, LocalEngine(2), tmp_path / "cut", progress=False, fn=sweep_fakes.figures)
+    run_sweep(
+        p,
+        LocalEngine(2),
+        tmp_path / "cut",
+        progress=False,
+        fn=partial(sweep_fakes.figures, calls=str(calls)),
+    )
     assert {c.name for c in calls.iterdir()} == {q.key for q in p.points} - before
-    monkeypatch.delenv(sweep_fakes.CALLS)
     run_sweep(p, LocalEngine(2), tmp_path / "whole", progress=False, fn=sweep_fakes.figures)
-    assert (tmp_path / "cut" / "results.csv").read_bytes() == (tmp_path / "whole" / "results.csv").read_bytes()
+    assert (tmp_path / "cut" / "results.csv").read_bytes() == (
+        tmp_path / "whole" / "results.csv"
+    ).read_bytes()
 
 
 def test_resume_with_other_parameters_is_refused(tmp_path, scenario):
@@ -105,13 +127,27 @@ def test_resume_with_other_parameters_is_refused(tmp_path, scenario):
     run_sweep(_plan(scenario), LocalEngine(1), tmp_path, progress=False, fn=sweep_fakes.figures)
     table = (tmp_path / "results.csv").read_bytes()
     with pytest.raises(PathrevError, match="grid differs"):
-        run_sweep(_plan(scenario, ["eps_rev=50,200"]), LocalEngine(1), tmp_path, progress=False,
-                  fn=sweep_fakes.figures)
+        run_sweep(
+            _plan(scenario, ["eps_rev=50,200"]),
+            LocalEngine(1),
+            tmp_path,
+            progress=False,
+            fn=sweep_fakes.figures,
+        )
     assert (tmp_path / "results.csv").read_bytes() == table
 
 
 def test_best_picks_the_highest_mean_over_seeds():
     """best() averages each combination over its seeds and returns the top one."""
-    rows = [{"params": {"e": e}, "seed": s, "figures": {"T.success_rate": r}}
-            for e, s, r in [(1, 0, 1.0), (1, 1, 0.0), (2, 0, 0.6), (2, 1, 0.6), (3, 0, 0.55), (3, 1, 0.7)]]
+    rows = [
+        {"params": {"e": e}, "seed": s, "figures": {"T.success_rate": r}}
+        for e, s, r in [
+            (1, 0, 1.0),
+            (1, 1, 0.0),
+            (2, 0, 0.6),
+            (2, 1, 0.6),
+            (3, 0, 0.55),
+            (3, 1, 0.7),
+        ]
+    ]
     assert best(rows, "T.success_rate") == ({"e": 3}, 0.625, 2)

@@ -11,14 +11,28 @@ import pytest
 from pathrev.errors import PathrevError
 from pathrev.sweep.results import SweepMismatch, SweepStore, columns, table, write_table
 
-PARAMS = {"scenario": {"name": "x", "sha256": "0" * 64}, "grid": [["local.eps_rev", [50, math.inf]]],
-          "seeds": [0, 1], "steps": 10, "runs": None, "kinds": ["local"]}
+PARAMS = {
+    "scenario": {"name": "x", "sha256": "0" * 64},
+    "grid": [["local.eps_rev", [50, math.inf]]],
+    "seeds": [0, 1],
+    "steps": 10,
+    "runs": None,
+    "kinds": ["local"],
+}
 
 
 def _rows():
     return [
-        {"params": {"local.eps_rev": 50}, "seed": 0, "figures": {"IRR.success_rate": 0.1, "collisions": 3}},
-        {"params": {"local.eps_rev": math.inf}, "seed": 0, "figures": {"collisions": 2, "IRR.success_rate": 1 / 3}},
+        {
+            "params": {"local.eps_rev": 50},
+            "seed": 0,
+            "figures": {"IRR.success_rate": 0.1, "collisions": 3},
+        },
+        {
+            "params": {"local.eps_rev": math.inf},
+            "seed": 0,
+            "figures": {"collisions": 2, "IRR.success_rate": 1 / 3},
+        },
     ]
 
 
@@ -33,8 +47,12 @@ def test_reopening_with_the_same_parameters_is_fine(tmp_path):
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("grid", [["local.eps_rev", [50, 100]]]), ("seeds", [0, 1, 2]), ("steps", 20),
-     ("scenario", {"name": "x", "sha256": "1" * 64})],
+    [
+        ("grid", [["local.eps_rev", [50, 100]]]),
+        ("seeds", [0, 1, 2]),
+        ("steps", 20),
+        ("scenario", {"name": "x", "sha256": "1" * 64}),
+    ],
     ids=["grid", "seeds", "steps", "scenario-changed"],
 )
 def test_a_different_sweep_in_the_folder_is_an_error(tmp_path, field, value):
@@ -64,7 +82,12 @@ def test_save_leaves_no_temporary_files(tmp_path):
 
 def test_columns_put_parameters_seed_then_leading_figures():
     """Columns: grid keys, seed, steps/collisions first, then figures in first-seen order."""
-    assert columns(["local.eps_rev"], _rows()) == ["local.eps_rev", "seed", "collisions", "IRR.success_rate"]
+    assert columns(["local.eps_rev"], _rows()) == [
+        "local.eps_rev",
+        "seed",
+        "collisions",
+        "IRR.success_rate",
+    ]
 
 
 def test_table_round_trips_values_exactly():
