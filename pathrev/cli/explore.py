@@ -168,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
     planned = plan(spec, runs)
     start = ses.completed_runs(events) if events else 0
 
+    arena = maps.Arena.from_world(scenario.world)
     connect = args.connect
     if args.viewer:
         connect = spawn_viewer(maps.viewer_binary())
@@ -190,12 +191,12 @@ def run(args: argparse.Namespace) -> int:
         stream = open_stream(
             out / RRD,
             recording_id=header.get("recording_id"),
-            blueprint=maps.blueprint(),
+            blueprint=maps.blueprint(arena),
             connect=connect,
         )
         sink = maps.MapSink(
             stream.rec,
-            maps.Arena.from_world(scenario.world),
+            arena,
             every=maps.snapshot_every(len(planned)),
         )
         if log is None:

@@ -79,19 +79,33 @@ def _xy(p: Sequence[float]) -> list[float]:
     return [float(p[0]), -float(p[1])]
 
 
-def blueprint():
-    """The layout: the two maps side by side over the metrics; the runs and the tree on the right."""
+def blueprint(arena: Arena | None = None):
+    """The layout: the two maps side by side over the metrics; the runs and the tree on the right.
+
+    With an ``arena`` both maps frame its walls (20 mm of margin), so they share one scale.
+    """
     import rerun.blueprint as rrb
 
+    bounds = None
+    if arena is not None and arena.walls:
+        xs = [x for poly in arena.walls for x, _ in poly]
+        ys = [-y for poly in arena.walls for _, y in poly]
+        bounds = rrb.VisualBounds2D(
+            x_range=[min(xs) - 20, max(xs) + 20], y_range=[min(ys) - 20, max(ys) + 20]
+        )
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Horizontal(
                     rrb.Spatial2DView(
-                        origin="/map/reversible", name="globally reversible (back path holds)"
+                        origin="/map/reversible",
+                        name="globally reversible (back path holds)",
+                        visual_bounds=bounds,
                     ),
                     rrb.Spatial2DView(
-                        origin="/map/irreversible", name="globally irreversible (back path fails)"
+                        origin="/map/irreversible",
+                        name="globally irreversible (back path fails)",
+                        visual_bounds=bounds,
                     ),
                 ),
                 rrb.Tabs(
@@ -363,22 +377,19 @@ def render(
     events: Iterable[dict],
     path: str | Path,
     *,
-    viewer: bool = False,
     connect: str | None = None,
 ) -> Path:
-    """Write the maps of a recorded exploration to ``path`` (a ``session.rrd``)."""
+    """Write the maps of a recorded exploration to ``path`` (a ``session.rrd``); ``connect``
+    also streams them to a running viewer."""
     from pathrev.viz.stream import open_stream
 
     events = list(events)
     runs = sum(1 for e in events if e.get("type") == "run_end")
+    arena = arena_of(header)
     with open_stream(
-        path,
-        recording_id=header.get("recording_id"),
-        blueprint=blueprint(),
-        viewer=viewer,
-        connect=connect,
+        path, recording_id=header.get("recording_id"), blueprint=blueprint(arena), connect=connect
     ) as stream:
-        sink = MapSink(stream.rec, arena_of(header), every=snapshot_every(runs))
+        sink = MapSink(stream.rec, arena, every=snapshot_every(runs))
         for e in events:
             sink(e)
         sink.close()
