@@ -426,7 +426,7 @@ def screenshot(
     png: str | Path,
     *,
     size: str = "1280x800",
-    settle: float = 7.0,
+    settle: float = 12.0,
     timeout: float = 60.0,
 ) -> Path:
     """Open ``rrd`` in a headless native viewer and save what it shows to ``png``.
