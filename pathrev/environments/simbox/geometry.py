@@ -184,7 +184,7 @@ def ray_segment(ox: float, oy: float, ux: float, uy: float, seg: Segment) -> flo
     if t < 0.0:
         return INF
     s = (wx * uy - wy * ux) / den
-    if s < 0.0 or s > 1.0:
+    if s < -1e-9 or s > 1.0 + 1e-9:  # a hair of tolerance: a ray through a corner hits it
         return INF
     return t
 

@@ -276,8 +276,8 @@ class SensorArray:
                 # Both ends beyond the same outermost ray: the segment is outside the cone.
                 ax_, ay_ = px - ox, py - oy
                 bx_, by_ = ax_ + qx, ay_ + qy
-                if (lx * ay_ - ly * ax_ > 0.0 and lx * by_ - ly * bx_ > 0.0) or (
-                    rx * ay_ - ry * ax_ < 0.0 and rx * by_ - ry * bx_ < 0.0
+                if (lx * ay_ - ly * ax_ > 1e-9 and lx * by_ - ly * bx_ > 1e-9) or (
+                    rx * ay_ - ry * ax_ < -1e-9 and rx * by_ - ry * bx_ < -1e-9
                 ):
                     continue
                 # The ray most square to the line meets it first; if it meets the segment
@@ -293,7 +293,7 @@ class SensorArray:
                 if t >= b or t > reach_tol:
                     continue
                 s = (t * bx - ax_) * qx + (t * by - ay_) * qy
-                if s >= 0.0 and s * inv <= 1.0:
+                if -1e-9 <= s * inv <= 1.0 + 1e-9:  # a hair of tolerance for exact corners
                     best[i] = t
                     continue
                 for ux, uy in dirs:
@@ -304,7 +304,7 @@ class SensorArray:
                     if t >= b:
                         continue
                     s = ((t * ux - ax_) * qx + (t * uy - ay_) * qy) * inv
-                    if 0.0 <= s <= 1.0:
+                    if -1e-9 <= s <= 1.0 + 1e-9:
                         b = t
                 best[i] = b
         for cx, cy, r in circles:

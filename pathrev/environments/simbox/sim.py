@@ -7,6 +7,15 @@ apart: odometry integrates the *encoders*, which report the commanded travel unl
 wheels stalled, while the true travel of each wheel is the command scaled by per-action
 noise (slip on the floor), so long sequences drift (DESIGN finding 6).
 
+A move is followed as chords of its arc, each swept in closed form against the walls and
+objects near the robot (a grid of the walls tells which are near, so a move in open space
+costs one look-up). On contact the world's collision model decides: ``stop`` (the wheels
+stall, the encoders report the travel made, a slide of at most ``slide_mm`` along the
+surface), ``slip`` (the encoders report the whole command, the body stays at the contact)
+or ``push`` (a movable object slides along, searched in sub-steps). The sensors cast the
+rays of their cones at the walls near the robot, culled by a second grid and by the
+directions each sensor can see; in open space a reading costs nothing but its noise.
+
 >>> from pathrev.theory.actions import action
 >>> box = SimBox(WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0)), seed=1)
 >>> out = box.act(action("a5"))
@@ -72,6 +81,22 @@ def _normals() -> tuple[float, ...]:
     )
 
 
+@lru_cache(maxsize=16)
+def _indices(segments, radius: float, sensor_range: float, arena) -> tuple:
+    """The sensing and motion grids of a world's walls, built once per world (they are
+    immutable and cost tens of milliseconds)."""
+    cell = max(10.0, math.sqrt(geometry.polygon_area(arena) / 4000.0))
+    sense = geometry.StaticIndex(segments, reach=radius + sensor_range, cell=cell)
+    move = geometry.StaticIndex(segments, reach=radius + _MOVE_REACH, cell=cell)
+    return sense, move
+
+
+@lru_cache(maxsize=16)
+def _sensor_array(half_angle_deg: float, rays: int, radius: float, reach: float) -> SensorArray:
+    """The sensors' cones and culling tables, built once per sensor model (immutable)."""
+    return SensorArray(cone(half_angle_deg, rays), radius, reach, half_angle_deg)
+
+
 def _mix(seed: int, step: int, salt: int) -> int:
     """A 64-bit hash of ``(seed, step, salt)`` (splitmix64 finaliser)."""
     z = (
@@ -103,16 +128,10 @@ class SimBox(Environment):
         self._range = s.range_mm
         # Two grids over the walls: what the sensors can see from a cell, and what a move of
         # up to _MOVE_REACH mm can touch (longer moves look at every wall).
-        cell = max(10.0, math.sqrt(geometry.polygon_area(world.arena) / 4000.0))
-        self._sense_index = geometry.StaticIndex(
-            self._segments, reach=self._radius + self._range, cell=cell
+        self._sense_index, self._index = _indices(
+            self._segments, self._radius, self._range, world.arena
         )
-        self._index = geometry.StaticIndex(
-            self._segments, reach=self._radius + _MOVE_REACH, cell=cell
-        )
-        self._sensors = SensorArray(
-            cone(s.half_angle_deg, s.rays), self._radius, self._range, s.half_angle_deg
-        )
+        self._sensors = _sensor_array(s.half_angle_deg, s.rays, self._radius, self._range)
         self._response = Response(s.calibration)
         self._baselines = tuple(float(b) for b in s.baselines)
         self._noise = float(s.noise)
