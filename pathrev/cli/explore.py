@@ -169,17 +169,17 @@ def run(args: argparse.Namespace) -> int:
     start = ses.completed_runs(events) if events else 0
 
     arena = maps.Arena.from_world(scenario.world)
-    connect = args.connect
-    if args.viewer:
-        connect = spawn_viewer(maps.viewer_binary())
     created = not out.exists()
-    if args.port:
-        env = open_environment(args, scenario, seed_value)
-    else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
-        env = Reseeded(simulator(scenario.world), seed_value)
-    stream = None
+    env = stream = None
     rebuild = False
     try:
+        connect = args.connect
+        if args.viewer:
+            connect = spawn_viewer(maps.viewer_binary())
+        if args.port:
+            env = open_environment(args, scenario, seed_value)
+        else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
+            env = Reseeded(simulator(scenario.world), seed_value)
         if log is None:
             options = {
                 "territorial": territorial,
@@ -243,7 +243,8 @@ def run(args: argparse.Namespace) -> int:
             )
             rebuild = True
     finally:
-        env.close()
+        if env is not None:
+            env.close()
         if stream is not None:
             stream.abandon()
         if log is not None:

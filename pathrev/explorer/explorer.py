@@ -6,9 +6,11 @@ One run:
    placement noise; on a port the operator places it, or the reverse path is trusted). The
    HOME state ``s_home`` is read.
 2. A sequence is chosen by walking the tree from HOME: at each node, with probability
-   ``p_novel`` an action not yet tried there (the run then ends at that new node), otherwise a
-   known child, chosen uniformly. A walk that reaches ``max_depth`` re-tests the node it is on.
-   Predefined runs test given sequences instead.
+   ``p_novel`` an action not yet tried there, drawn by the action ``weights`` (the run then
+   ends at that new node), otherwise a known child, drawn in proportion to its subtree's size
+   (``follow = "subtree"``) or by the weights. A node with no known child takes a novel action;
+   a walk that reaches ``max_depth`` re-tests the node it is on. Predefined runs test given
+   sequences instead (territorial mode does not change them).
 3. The sequence ``a_0 .. a_n`` is executed; the state ``s_before`` is read before ``a_n``.
 4. Local test of ``a_n``: its counter-action ``-a_n`` is executed and the state compared with
    ``s_before``: ``d_local = d_rev(s_before, s_after) <= eps_local``.
@@ -25,8 +27,8 @@ events alone (:func:`pathrev.explorer.session.replay`).
 
 Randomness: the choices of run ``r`` come from ``numpy.random.default_rng([seed, r])``, and
 an environment that has ``reseed(run)`` (the simulator wrapped in :class:`Reseeded`) is
-reseeded from ``(seed, r)`` before each run, so run ``r`` depends only on the seed, ``r`` and the tree built by runs
-``0 .. r-1``: a resumed session equals an uninterrupted one.
+reseeded from ``(seed, r)`` before each run, so run ``r`` depends only on the seed, ``r`` and
+the tree built by runs ``0 .. r-1``: a resumed session equals an uninterrupted one.
 
 Territorial mode ("stay in a safe area", thesis §6): the walk never enters or extends a node
 known to be irreversible (``recursive`` or ``back_path`` false). Where the thesis is silent,
