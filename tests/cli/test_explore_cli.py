@@ -202,3 +202,16 @@ def test_viewer_that_cannot_start_is_one_line_exit_2(tmp_path, monkeypatch, caps
     err = capsys.readouterr().err
     assert "cannot open the viewer" in err and "DISPLAY" in err and err.count("\n") == 1
     assert not (tmp_path / "v").exists()
+
+
+def test_missing_port_exits_2_and_records_nothing(tmp_path, capsys):
+    """--port naming no device: one line, exit 2, no recording folder."""
+    assert (
+        explore(
+            "--port", str(tmp_path / "no-such-tty"), "--runs", "2", "--out", str(tmp_path / "p")
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert "no-such-tty" in err and err.count("\n") == 1
+    assert not (tmp_path / "p").exists()
