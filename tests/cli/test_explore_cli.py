@@ -40,11 +40,14 @@ def test_default_explore_writes_the_recording(tmp_path, monkeypatch, capsys):
     """With no scenario it explores the embedded box into recordings/<time-stamp>/ and says
     where the recording is, how to open it, and what it found."""
     monkeypatch.chdir(tmp_path)
-    assert explore("--runs", "12") == 0
+    assert cli.main(["explore", "--runs", "12"]) == 0
     (folder,) = (tmp_path / "recordings").iterdir()
     for name in ("events.jsonl", "tree.json", "summary.json", "session.rrd"):
         assert (folder / name).stat().st_size > 0, name
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
+    assert "run" in captured.err  # the progress bar goes to stderr, not stdout
+    assert len(out.splitlines()) == 3
     assert f"rerun {Path('recordings') / folder.name / 'session.rrd'}" in out
     assert "12 runs" in out and "nodes" in out and "safe" in out and "irreversible frontier" in out
     header, events = read_events(folder)
