@@ -67,22 +67,13 @@ def run_seed(seed: int, run: int) -> int:
 def simulator(world) -> Callable[[int], Environment]:
     """A maker of simulated boxes of ``world``, one per seed, for :class:`Reseeded`.
 
-    Building a :class:`~pathrev.environments.simbox.SimBox` prepares the world's geometry
-    index, which costs far more than a run; the boxes made here are shallow copies of one
-    prepared box with their own ``seed``. From its first :meth:`~SimBox.home` on (every run
-    starts there) a copy behaves as ``SimBox(world, seed)``: its counters of steps and homes
-    are a fresh box's, and HOME resets its pose and objects. A test checks the equivalence.
+    ``make(seed)`` is ``SimBox(world, seed)``; the simulator prepares its geometry once per
+    world, so a box per run costs little beside the run itself.
     """
-    import copy
-
     from pathrev.environments.simbox import SimBox
 
-    template = SimBox(world, seed=0)
-
     def make(seed: int) -> Environment:
-        box = copy.copy(template)
-        box.seed = int(seed)
-        return box
+        return SimBox(world, seed=int(seed))
 
     return make
 

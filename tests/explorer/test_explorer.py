@@ -366,7 +366,7 @@ def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
 
 
 @pytest.mark.parametrize("seed", [0, 7, 123456789], ids=["seed-0", "seed-7", "seed-large"])
-def test_simulator_copies_behave_as_fresh_boxes(box, seed):
+def test_simulator_makes_the_box_of_each_seed(box, seed):
     """A box from simulator(world) acts and reads exactly as SimBox(world, seed), from HOME on."""
 
     make = simulator(box.world)
