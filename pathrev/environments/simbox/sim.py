@@ -35,9 +35,10 @@ Decisions where the thesis and the KHEPERA notes are silent:
   jams as failures, §5.1.2). ``info["jammed"]`` tells the two apart.
 - A reboot happens as the action starts: the move is lost (the robot stays, the encoders
   report 0), odometry and counters restart at zero, ``info["rebooted"]`` is true.
-- Each action's random numbers come from ``(seed, step)`` and each reading's from
-  ``(seed, step, reads since that step)``, looked up in one fixed table of standard normals,
-  so a run re-driven with the same calls is identical and costs no generator per call.
+- Each action's random numbers and those of the readings that follow it come from
+  ``(seed, step)`` (and the count of readings since the action): a hash of ``(seed, step)``
+  places them in one fixed table of standard normals. A run re-driven with the same calls
+  is identical, and no generator is built per call.
 """
 
 from __future__ import annotations
@@ -147,6 +148,7 @@ class SimBox(Environment):
         self._objects: tuple[Movable, ...] = world.movables
         self._steps = 0
         self._reads = 0
+        self._base = _mix(self.seed, 0, 0) & _TABLE_MASK
         self._homes = 0
         self.home()
 
@@ -205,7 +207,7 @@ class SimBox(Environment):
         """The 8 proximity readings at the true pose (ints 0..1023, higher = nearer)."""
         x, y = self._x, self._y
         clear, segs = self._sense_index.lookup(x, y)
-        base = _mix(self.seed, self._steps, 1 + self._reads) & _TABLE_MASK
+        base = (self._base + 2 + 8 * self._reads) & _TABLE_MASK
         self._reads += 1
         noise = self._noise
         z = self._table[base : base + 8]
@@ -246,7 +248,8 @@ class SimBox(Environment):
         rebooted = step in self._reboots
         contact = None
         collided = False
-        idx = _mix(self.seed, step, 0) & _TABLE_MASK
+        idx = self._base
+        self._base = _mix(self.seed, step + 1, 0) & _TABLE_MASK
         table = self._table
         if rebooted:
             al = ar = 0
