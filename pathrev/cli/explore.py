@@ -78,50 +78,6 @@ def default_out(root: Path | str = "recordings") -> Path:
     return out
 
 
-def spawn_viewer(binary, wait: float = 10.0) -> str:
-    """Start the native Rerun viewer on a free loopback port; returns the address to stream to.
-
-    The viewer is started here rather than by Rerun's ``spawn`` so that it listens on
-    127.0.0.1 only. It keeps running after the session (close its window to stop it).
-    """
-    import socket
-    import subprocess
-
-    from pathrev.errors import PathrevError
-
-    if binary is None:
-        raise PathrevError(
-            "cannot open the viewer: the Rerun viewer is not installed (pip install rerun-sdk)"
-        )
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    proc = subprocess.Popen(
-        [str(binary), "--bind", "127.0.0.1", "--port", str(port)],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    deadline = time.monotonic() + wait
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            lines = [
-                ln for ln in proc.stderr.read().decode(errors="replace").splitlines() if ln.strip()
-            ]
-            why = lines[-1].strip() if lines else f"exit status {proc.returncode}"
-            if len(why) > 160:  # a long error names its source file first: keep its cause
-                why = why.rsplit(": ", 1)[-1][-160:]
-            raise PathrevError(f"cannot open the viewer: {why}")
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                proc.stderr.close()
-                return f"rerun+http://127.0.0.1:{port}/proxy"
-        time.sleep(0.1)
-    proc.terminate()
-    raise PathrevError("cannot open the viewer: it did not start listening in time")
-
-
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
@@ -132,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
     from pathrev.viz import maps
-    from pathrev.viz.stream import open_stream
+    from pathrev.viz.stream import open_stream, spawn_viewer
 
     if args.resume:
         if not args.out:

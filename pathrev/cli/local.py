@@ -178,6 +178,11 @@ def run(args: argparse.Namespace) -> int:
             )
         recorded = []
 
+    connect = args.connect
+    if args.viewer and not connect:  # before anything is written: a viewer that fails leaves no folder
+        from pathrev.viz.stream import spawn_viewer, viewer_binary
+
+        connect = spawn_viewer(viewer_binary())
     environment = open_environment(args, scenario, int(header["seed"]))
     try:
         if args.resume and args.port:
@@ -195,8 +200,7 @@ def run(args: argparse.Namespace) -> int:
         stream = open_stream(
             out / RRD,
             blueprint=blueprint(header["predictors"]),
-            viewer=args.viewer,
-            connect=args.connect,
+            connect=connect,
         )
         progress = Progress(int(header["steps"]))
         try:
@@ -205,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
                 stream.rec,
                 header["predictors"],
                 window=int(header.get("window", 100)),
-                batch=64 if (args.viewer or args.connect) else 1024,
+                batch=64 if connect else 1024,
             )
             with log:
                 local.execute(header, environment, log, [sink, progress], recorded=recorded)

@@ -33,6 +33,7 @@ from typing import Any
 
 from pathrev.environments.robot import RADIUS_MM
 from pathrev.explorer.session import TreeReplay
+from pathrev.viz.stream import viewer_binary  # noqa: F401  (re-exported: the screenshot uses it)
 
 BLUE = (40, 110, 230)
 RED = (220, 40, 40)
@@ -403,22 +404,6 @@ def snapshot_every(runs: int, snapshots: int = 200) -> int:
     (1, 5)
     """
     return max(1, math.ceil(runs / snapshots))
-
-
-def viewer_binary() -> Path | None:
-    """The native Rerun viewer that ships with rerun-sdk (``rerun_cli/rerun``), if installed."""
-    import shutil
-
-    try:
-        import rerun_cli
-
-        exe = Path(rerun_cli.__file__).parent / "rerun"
-        if exe.exists():
-            return exe
-    except ImportError:
-        pass
-    found = shutil.which("rerun")
-    return Path(found) if found else None
 
 
 def screenshot(

@@ -4,14 +4,15 @@ The file is written beside its target and renamed over it when the stream is clo
 ``session.rrd`` is never left half-written. Wall-clock and tick timelines are off, so the same
 events give the same recording. Rerun is imported here, not at CLI start-up.
 
-Live viewing: ``viewer=True`` spawns the native viewer (listening on loopback) and streams to
-it; ``connect="rerun+http://127.0.0.1:9876/proxy"`` streams to a viewer that is already
+Live viewing: ``viewer=True`` starts the native viewer on a free loopback port (Rerun's own
+``spawn`` would listen on every interface) and streams to it; ``connect="rerun+http://127.0.0.1:9876/proxy"`` streams to a viewer that is already
 running. Nothing here serves on other interfaces.
 """
 
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -72,13 +73,67 @@ def open_stream(
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
     sinks: list[Any] = [rr.FileSink(str(tmp))]
-    if viewer:
-        try:
-            rec.spawn(connect=False, default_blueprint=blueprint)
-        except Exception as exc:  # the viewer binary may be missing or fail without a screen
-            raise PathrevError(f"cannot start the Rerun viewer: {exc}") from None
-        connect = connect or DEFAULT_VIEWER
+    if viewer and not connect:
+        connect = spawn_viewer(viewer_binary())
     if connect:
         sinks.append(rr.GrpcSink(connect))
     rec.set_sinks(*sinks, default_blueprint=blueprint)
     return Stream(rec=rec, path=path, tmp=tmp)
+
+
+def viewer_binary() -> Path | None:
+    """The native Rerun viewer that ships with rerun-sdk (``rerun_cli/rerun``), if installed."""
+    import shutil
+
+    try:
+        import rerun_cli
+
+        exe = Path(rerun_cli.__file__).parent / "rerun"
+        if exe.exists():
+            return exe
+    except ImportError:
+        pass
+    found = shutil.which("rerun")
+    return Path(found) if found else None
+
+
+def spawn_viewer(binary, wait: float = 10.0) -> str:
+    """Start the native Rerun viewer on a free loopback port; returns the address to stream to.
+
+    The viewer is started here rather than by Rerun's ``spawn`` so that it listens on
+    127.0.0.1 only. It keeps running after the session (close its window to stop it).
+    """
+    import socket
+    import subprocess
+
+    if binary is None:
+        raise PathrevError(
+            "cannot open the viewer: the Rerun viewer is not installed (pip install rerun-sdk)"
+        )
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen(
+        [str(binary), "--bind", "127.0.0.1", "--port", str(port)],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            lines = [
+                ln for ln in proc.stderr.read().decode(errors="replace").splitlines() if ln.strip()
+            ]
+            why = lines[-1].strip() if lines else f"exit status {proc.returncode}"
+            if len(why) > 160:  # a long error names its source file first: keep its cause
+                why = why.rsplit(": ", 1)[-1][-160:]
+            raise PathrevError(f"cannot open the viewer: {why}")
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                proc.stderr.close()
+                return f"rerun+http://127.0.0.1:{port}/proxy"
+        time.sleep(0.1)
+    proc.terminate()
+    raise PathrevError("cannot open the viewer: it did not start listening in time")

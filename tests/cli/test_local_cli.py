@@ -266,3 +266,18 @@ def test_resume_on_a_port_serves_the_prefix_from_the_recording(tmp_path, virtual
     again = (out / "events.jsonl").read_bytes().split(b"\n")
     assert again[:20] == lines[:20]
     assert json.loads((out / "summary.json").read_text())["steps"] == 30
+
+
+def test_viewer_that_cannot_start_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    """--viewer where no viewer can open: one line, exit 2, no recording folder."""
+    from pathrev.viz import stream
+
+    fake = tmp_path / "rerun"
+    fake.write_text("#!/bin/sh\necho 'Error: no DISPLAY is set.' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(stream, "viewer_binary", lambda: fake)
+    out = tmp_path / "v"
+    assert local("--scenario", S1D, "--steps", "6", "--viewer", "--out", str(out)) == 2
+    err = capsys.readouterr().err
+    assert "cannot open the viewer" in err and err.count("\n") == 1
+    assert not out.exists()
