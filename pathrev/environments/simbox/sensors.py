@@ -171,10 +171,26 @@ class SensorArray:
         self._lim2 = (self.body + self.reach) ** 2
         self._n = len(self.rays)
         # Per sensor: origin, rays, and the outermost rays (right, left) for culling.
+        # Per sensor: origin, rays, the outermost rays (right, left) and the axis' direction.
         self._sensors = tuple(
-            (body * sc, body * ss, tuple(dirs), dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1])
+            (
+                body * sc,
+                body * ss,
+                tuple(dirs),
+                dirs[0][0],
+                dirs[0][1],
+                dirs[-1][0],
+                dirs[-1][1],
+                math.atan2(ss, sc),
+            )
             for sc, ss, dirs in self.rays
         )
+        # The rays are spread evenly over ± the half angle: the one nearest a direction is
+        # found by arithmetic.
+        self._alpha = math.radians(half_angle_deg)
+        last = len(self.rays[0][2]) - 1 if self.rays else 0
+        self._last = last
+        self._inv_step = last / (2 * self._alpha) if last and self._alpha > 1e-9 else 0.0
         # Which sensors' cones (axis ± half angle) meet the arc of directions from bucket a
         # counter-clockwise to bucket b, both included.
         width = 2 * math.pi / _BUCKETS
@@ -224,6 +240,8 @@ class SensorArray:
         two_pi = 2 * math.pi
         body = self.body
         everyone = range(self._n)
+        alpha, inv_step, last = self._alpha, self._inv_step, self._last
+        pi = math.pi
         for ax, ay, ex, ey, inv, k, nx, ny, theta in segments:
             wx, wy = x - ax, y - ay
             c = (
@@ -262,39 +280,38 @@ class SensorArray:
                     bb = int((atan2(py, px) % two_pi) * scale)
                     ba = int((atan2(py + qy, px + qx) % two_pi) * scale)
                 which = cover[ba * _BUCKETS + bb]
+            thn = theta - heading  # the normal's direction in the robot's frame
             for i in which:
-                ox, oy, dirs, rx, ry, lx, ly = sensors[i]
+                ox, oy, dirs, rx, ry, lx, ly, phi = sensors[i]
                 p = c - nx * ox - ny * oy
-                nx_, ny_ = nx, ny
+                nx_, ny_, th = nx, ny, thn
                 if p < 0.0:  # this sensor is beyond the line (only when it crosses the body)
                     if one_sided:
                         continue
-                    p, nx_, ny_ = -p, -nx, -ny
+                    p, nx_, ny_, th = -p, -nx, -ny, thn + pi
                 b = best[i]
                 if p > reach or p >= b:
                     continue
-                # Both ends beyond the same outermost ray: the segment is outside the cone.
+                # The ray most square to the line meets it first; if it meets the segment
+                # too, no other ray can meet the segment nearer.
+                j = int(((th - phi + pi) % two_pi - pi + alpha) * inv_step + 0.5)
+                bx, by = dirs[0 if j < 0 else last if j > last else j]  # noqa: FURB136
+                bu = bx * nx_ + by * ny_
+                if bu <= 1e-12:
+                    continue
+                t = p / bu
+                if t > reach_tol or t >= b:
+                    continue
                 ax_, ay_ = px - ox, py - oy
+                s = (t * bx - ax_) * qx + (t * by - ay_) * qy
+                if -1e-9 <= s * inv <= 1.0 + 1e-9:  # a hair of tolerance for exact corners
+                    best[i] = t
+                    continue
+                # Both ends beyond the same outermost ray: the segment is outside the cone.
                 bx_, by_ = ax_ + qx, ay_ + qy
                 if (lx * ay_ - ly * ax_ > 1e-9 and lx * by_ - ly * bx_ > 1e-9) or (
                     rx * ay_ - ry * ax_ < -1e-9 and rx * by_ - ry * bx_ < -1e-9
                 ):
-                    continue
-                # The ray most square to the line meets it first; if it meets the segment
-                # too, no other ray can meet the segment nearer.
-                bu = bx = by = 0.0
-                for ux, uy in dirs:
-                    un = ux * nx_ + uy * ny_
-                    if un > bu:
-                        bu, bx, by = un, ux, uy
-                if bu <= 1e-12:
-                    continue
-                t = p / bu
-                if t >= b or t > reach_tol:
-                    continue
-                s = (t * bx - ax_) * qx + (t * by - ay_) * qy
-                if -1e-9 <= s * inv <= 1.0 + 1e-9:  # a hair of tolerance for exact corners
-                    best[i] = t
                     continue
                 for ux, uy in dirs:
                     un = ux * nx_ + uy * ny_

@@ -230,11 +230,9 @@ class SimBox(Environment):
                         r = resp(d)
                     b = r if r > b else b  # noqa: FURB136 -- no call on the hot path
                 levels.append(b)
-        top = PROXIMITY_MAX - 0.5
-        out = []
-        for b, zi in zip(levels, z):
-            v = b + noise * zi
-            out.append(0 if v < 0.5 else PROXIMITY_MAX if v >= top else int(v + 0.5))
+        out = [int(b + noise * zi + 0.5) for b, zi in zip(levels, z)]  # rounded (> -1.5)
+        if min(out) < 0 or max(out) > PROXIMITY_MAX:
+            out = [0 if v < 0 else PROXIMITY_MAX if v > PROXIMITY_MAX else v for v in out]  # noqa: FURB136
         return Reading(tuple(out))
 
     # ------------------------------------------------------------------------------- act
