@@ -6,14 +6,19 @@ segments (three square posts). Random 2D actions (a5..a8) drive the robot; each 
 robot in an equivalent box in ir-sim (``pip install ir-sim``; a benchmark-only dependency),
 set up as closely as it allows: a disc of the Khepera's radius, 8 ``lidar2d`` sensors of 5
 beams over the same cone, mounted by offsets at the Khepera's sensor angles, headless, and
-speed and acceleration limits raised so that one action is one step. Both run in this
-process, one after the other, on one core.
+speed and acceleration limits raised so that one action is one step, its collision mode
+``contact`` (an immovable wall stops the robot, the nearest to SimBox's ``stop``). SimBox
+runs its world's sensor model (3 rays a cone by default), ir-sim 5 beams a sensor.
+
+Both run in this process on one core, in interleaved rounds (a busy spell of a shared
+machine then slows both), timed in process CPU time; each figure is the best of the rounds
+(the medians are reported too).
 
 Prints one JSON line last: ``actions_per_s`` and ``ratio_vs_irsim`` (each the lower of the
 two worlds), plus the details. If ir-sim cannot be set up, ``ratio_vs_irsim`` is ``null``
 and ``irsim_error`` says why.
 
-    python benchmarks/simulator.py [--actions N] [--irsim-actions M] [--seed S]
+    python benchmarks/simulator.py [--actions N] [--irsim-actions M] [--rounds R] [--seed S]
 """
 
 from __future__ import annotations
@@ -60,27 +65,16 @@ def _clock() -> float:
     return time.process_time()
 
 
-def time_simbox(world: WorldSpec, seq: list[Action], seed: int, repeats: int = 5) -> dict:
-    """Actions per second of SimBox on ``seq`` (act + read each), the best of ``repeats`` runs."""
-    times = []
-    for _ in range(repeats):
-        env = SimBox(world, seed=seed)
-        act, read = env.act, env.read
-        collisions = 0
-        start = _clock()
-        for a in seq:
-            collisions += act(a).collided
-            read()
-        times.append(_clock() - start)
-    best = min(times)
-    return {
-        "actions": len(seq),
-        "repeats": repeats,
-        "seconds": best,
-        "actions_per_s": len(seq) / best,
-        "median_actions_per_s": len(seq) / sorted(times)[len(times) // 2],
-        "collisions": collisions,
-    }
+def simbox_round(world: WorldSpec, seq: list[Action], seed: int) -> tuple[float, int]:
+    """One timed SimBox run of ``seq`` (act + read each): ``(CPU seconds, collisions)``."""
+    env = SimBox(world, seed=seed)
+    act, read = env.act, env.read
+    collisions = 0
+    start = _clock()
+    for a in seq:
+        collisions += act(a).collided
+        read()
+    return _clock() - start, collisions
 
 
 def irsim_yaml(world: WorldSpec, half_angle_deg: float, beams: int) -> str:
@@ -137,80 +131,106 @@ def irsim_yaml(world: WorldSpec, half_angle_deg: float, beams: int) -> str:
     return json.dumps(doc)  # JSON is YAML
 
 
-def time_irsim(world: WorldSpec, seq: list[Action], half_angle_deg: float, beams: int = 5) -> dict:
-    """Steps per second of ir-sim on ``seq`` (step + read of the 8 lidars each)."""
-    import irsim
-    import numpy as np
+class IrSimRunner:
+    """The equivalent robot in ir-sim, built once; :meth:`round` times one run of actions."""
 
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "box.yaml")
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(irsim_yaml(world, half_angle_deg, beams))
-        env = irsim.make(path, headless=True, log_level="ERROR")
-    robot = env.robot
-    lidars = [s for s in robot.sensors if s.sensor_type == "lidar2d"]
-    if len(lidars) != 8:
-        raise RuntimeError(f"ir-sim built {len(lidars)} lidar2d sensors, expected 8")
-    commands = {}
-    for a in set(seq):
+    def __init__(self, world: WorldSpec, half_angle_deg: float, beams: int = 5) -> None:
+        import irsim
+        import numpy as np
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "box.yaml")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(irsim_yaml(world, half_angle_deg, beams))
+            self.env = irsim.make(path, headless=True, log_level="ERROR")
+        self.robot = self.env.robot
+        self.lidars = [s for s in self.robot.sensors if s.sensor_type == "lidar2d"]
+        if len(self.lidars) != 8:
+            raise RuntimeError(f"ir-sim built {len(self.lidars)} lidar2d sensors, expected 8")
+        self._np = np
+
+    def command(self, a: Action):
+        """The (v, w) that makes one ir-sim step of STEP_TIME the action's move."""
         ds = (a.left + a.right) / 2 * MM_PER_PULSE / 1000
         dth = (a.right - a.left) * MM_PER_PULSE / WHEEL_BASE_MM
-        commands[a] = np.array([[ds / STEP_TIME], [dth / STEP_TIME]])
-    collisions = 0
-    start = _clock()
-    for a in seq:
-        env.step(commands[a])
-        [s.range_data.copy() for s in lidars]
-        collisions += bool(robot.collision)
-    elapsed = _clock() - start
-    pose = env.get_robot_state().ravel().tolist()
-    env.end(0) if hasattr(env, "end") else None
-    return {
-        "actions": len(seq),
-        "seconds": elapsed,
-        "actions_per_s": len(seq) / elapsed,
-        "collisions": collisions,
-        "final_pose_m": [round(v, 4) for v in pose[:3]],
-    }
+        return self._np.array([[ds / STEP_TIME], [dth / STEP_TIME]])
+
+    def round(self, seq: list[Action]) -> tuple[float, int]:
+        """One timed run of ``seq`` (a step, then a read of the 8 lidars, each)."""
+        commands = {a: self.command(a) for a in set(seq)}
+        env, lidars, robot = self.env, self.lidars, self.robot
+        flags = 0
+        start = _clock()
+        for a in seq:
+            env.step(commands[a])
+            [s.range_data.copy() for s in lidars]
+            flags += bool(robot.collision)
+        return _clock() - start, flags
+
+    def pose(self) -> list[float]:
+        return [round(v, 4) for v in self.env.get_robot_state().ravel().tolist()[:3]]
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--actions", type=int, default=20_000, help="actions per SimBox run (best of 5 runs)"
-    )
-    parser.add_argument("--irsim-actions", type=int, default=1_000, help="actions per ir-sim world")
+    parser.add_argument("--actions", type=int, default=10_000, help="actions per SimBox round")
+    parser.add_argument("--irsim-actions", type=int, default=300, help="actions per ir-sim round")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds; the best of each is kept")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     seq = random_actions(args.actions, args.seed)
+    irsim_seq = seq[: args.irsim_actions]
+    runners: dict = {}
+    irsim_error = None
+    try:
+        for name, world in worlds().items():
+            runners[name] = IrSimRunner(world, world.sensors.half_angle_deg)
+    except Exception as exc:  # noqa: BLE001 -- any failure to set ir-sim up is reported, not hidden
+        irsim_error = f"{type(exc).__name__}: {exc}"
+        runners = {}
+    # Rounds interleave the two simulators, so that a busy spell of the machine slows both.
+    times: dict = {name: {"simbox": [], "irsim": []} for name in worlds()}
+    collisions: dict = {}
+    for _ in range(args.rounds):
+        for name, world in worlds().items():
+            seconds, collisions[name] = simbox_round(world, seq, args.seed)
+            times[name]["simbox"].append(seconds)
+            if name in runners:
+                seconds, _flags = runners[name].round(irsim_seq)
+                times[name]["irsim"].append(seconds)
     result: dict = {
         "benchmark": "simulator",
         "actions_kind": "random a5..a8, act + read (8 sensors)",
+        "clock": "process CPU time, best of the rounds",
+        "rounds": args.rounds,
         "worlds": {},
     }
-    irsim_error = None
     for name, world in worlds().items():
-        entry = {"segments": len(world.segments()), "simbox": time_simbox(world, seq, args.seed)}
-        if irsim_error is None:
-            try:
-                entry["irsim"] = time_irsim(
-                    world, seq[: args.irsim_actions], world.sensors.half_angle_deg
-                )
-                entry["ratio_vs_irsim"] = (
-                    entry["simbox"]["actions_per_s"] / entry["irsim"]["actions_per_s"]
-                )
-            except Exception as exc:  # noqa: BLE001 -- any failure to set ir-sim up is reported, not hidden
-                irsim_error = f"{type(exc).__name__}: {exc}"
+        t = times[name]
+        entry = {
+            "segments": len(world.segments()),
+            "simbox": {
+                "actions": len(seq),
+                "actions_per_s": len(seq) / min(t["simbox"]),
+                "median_actions_per_s": len(seq) / sorted(t["simbox"])[len(t["simbox"]) // 2],
+                "collisions": collisions[name],
+            },
+        }
+        if name in runners:
+            entry["irsim"] = {
+                "actions": len(irsim_seq),
+                "actions_per_s": len(irsim_seq) / min(t["irsim"]),
+                "median_actions_per_s": len(irsim_seq) / sorted(t["irsim"])[len(t["irsim"]) // 2],
+                "final_pose_m": runners[name].pose(),
+            }
+            entry["ratio_vs_irsim"] = (
+                entry["simbox"]["actions_per_s"] / entry["irsim"]["actions_per_s"]
+            )
         result["worlds"][name] = entry
-        print(
-            f"{name}: SimBox {entry['simbox']['actions_per_s']:,.0f} actions/s"
-            + (
-                f", ir-sim {entry['irsim']['actions_per_s']:,.0f} actions/s"
-                if "irsim" in entry
-                else ""
-            ),
-            file=sys.stderr,
-        )
+        line = f"{name}: SimBox {entry['simbox']['actions_per_s']:,.0f} actions/s"
+        if "irsim" in entry:
+            line += f", ir-sim {entry['irsim']['actions_per_s']:,.0f} actions/s"
+        print(line, file=sys.stderr)
     ws = result["worlds"].values()
     result["actions_per_s"] = round(min(w["simbox"]["actions_per_s"] for w in ws))
     if irsim_error is None:
