@@ -116,12 +116,19 @@ def test_push_moves_the_object(obj):
     assert box.objects == ((330, 175),)
 
 
-def test_stop_model_does_not_move_objects():
-    """Under the stop model a movable object is as rigid as a wall: the robot stalls, it stays."""
-    obj = Movable("circle", 330, 175, radius=25)
-    box = SimBox(world(movables=(obj,), collision="stop"))
+@pytest.mark.parametrize(
+    "obj",
+    [Movable("circle", 330, 175, radius=25), Movable("box", 330, 175, width=50, height=60)],
+    ids=["circle", "box"],
+)
+@pytest.mark.parametrize("collision", ["stop", "slip"])
+def test_stop_and_slip_do_not_move_objects(obj, collision):
+    """Under stop and slip a movable object is as rigid as a wall: the body stops at it, it stays."""
+    box = SimBox(world(movables=(obj,), collision=collision))
     out = box.act(Action("long", 600, 600))
-    assert out.collided and out.achieved[0] < 600 and box.objects == ((330, 175),)
+    assert out.collided and out.info["contact"] == "object" and box.objects == ((330, 175),)
+    assert box.true_pose.x == pytest.approx(330 - 25 - RADIUS_MM, abs=1e-3)
+    assert (out.achieved[0] < 600) == (collision == "stop")
 
 
 def test_push_against_a_wall_stalls():

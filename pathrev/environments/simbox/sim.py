@@ -399,18 +399,17 @@ class SimBox(Environment):
         if reach > _MOVE_REACH:
             lim = radius + reach + 1e-3
             segs = self._segments
-            near = [("wall", sg) for sg in segs if geometry.segment_distance(sg, x, y) <= lim]
+            walls = [sg for sg in segs if geometry.segment_distance(sg, x, y) <= lim]
         else:
-            near = [("wall", sg) for sg in segs]
+            walls = segs
+        things = []  # movable objects: (index, segment or (x, y, radius + body))
         for i in objs:
             obj = self._objects[i]
             ox, oy = self._obj_pos[i]
             if obj.shape == "circle":
-                near.append((("object", i), (ox, oy, radius + obj.radius)))
+                things.append((i, (ox, oy, radius + obj.radius)))
             else:
-                near.extend(
-                    (("object", i), sg) for sg in geometry.polygon_segments(obj.polygon(ox, oy))
-                )
+                things.extend((i, sg) for sg in geometry.polygon_segments(obj.polygon(ox, oy)))
         end = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
         k = 1 if -_CHORD_TURN <= dth <= _CHORD_TURN else math.ceil(abs(dth) / _CHORD_TURN)
         px, py = x, y
@@ -422,21 +421,23 @@ class SimBox(Environment):
                 else geometry.arc(x, y, h, dl * (j + 1) / k, dr * (j + 1) / k, WHEEL_BASE_MM)
             )
             vx, vy = qx - px, qy - py
-            tmin, what = INF, None
-            for kind, shape in near:
-                if kind == "wall" or len(shape) != 3:
-                    t = sweep_segment(px, py, vx, vy, shape, radius)
-                else:
-                    t = sweep_circle(px, py, vx, vy, *shape)
+            tmin, hit = INF, None
+            for sg in walls:
+                t = sweep_segment(px, py, vx, vy, sg, radius)
                 if t < tmin:
-                    tmin, what = t, (kind, shape)
+                    tmin, hit = t, ("wall", sg)
+            for i, shape in things:
+                if len(shape) == 3:
+                    t = sweep_circle(px, py, vx, vy, *shape)
+                else:
+                    t = sweep_segment(px, py, vx, vy, shape, radius)
+                if t < tmin:
+                    tmin, hit = t, ("object", i)
             if tmin <= 1.0:
                 length = math.hypot(vx, vy)
                 tc = max(0.0, tmin - _BACKOFF / length) if length > 0.0 else 0.0
                 frac = (j + tc) / k
                 cx, cy, ch = px + tc * vx, py + tc * vy, h + frac * dth
-                kind, shape = what
-                hit = ("wall", shape) if kind == "wall" else kind
                 cx, cy = self._slide_along(cx, cy, ch, ds, (1 - frac) * reach, hit, segs, objs)
                 self._x, self._y, self._h = cx, cy, ch
                 return frac, hit[0], self._collision == "slip"
