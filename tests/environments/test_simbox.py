@@ -21,7 +21,7 @@ from pathrev.environments.simbox import (
     WorldSpec,
     geometry,
 )
-from pathrev.environments.simbox.sensors import SensorArray, cone, distances
+from pathrev.environments.simbox.sensors import Response, SensorArray, cone, distances
 from pathrev.scenarios import load
 from pathrev.theory.actions import ACTIONS, ACTIONS_1D, ACTIONS_2D, Action, action
 
@@ -425,3 +425,26 @@ def test_readings_never_repeat_their_noise():
     first = box.read()
     box.home()
     assert box.read() != first and box.read() != first
+
+
+@settings(max_examples=300, deadline=None)
+@given(x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi))
+def test_reading_equals_the_plain_reference(x, y, h):
+    """A reading (grid, culling, response) equals every ray against every wall, mapped by hand."""
+    w = _posts_world()
+    if not w.free(x, y):
+        return
+    box = _POSTS_BOX
+    box._x, box._y, box._h = x, y, h
+    got = box.read().proximity
+    s = w.sensors
+    ref = distances(x, y, h, cone(s.half_angle_deg, s.rays), w.segments())
+    resp = Response(s.calibration)
+    want = tuple(
+        math.floor((max(b, resp(d)) if d <= s.range_mm else b) + 0.5)  # half up
+        for d, b in zip(ref, s.baselines, strict=True)
+    )
+    assert got == want
+
+
+_POSTS_BOX = SimBox(_posts_world())

@@ -279,7 +279,8 @@ class SensorArray:
                 else:
                     bb = int((atan2(py, px) % two_pi) * scale)
                     ba = int((atan2(py + qy, px + qx) % two_pi) * scale)
-                which = cover[ba * _BUCKETS + bb]
+                # (x % 2π can round up to 2π itself: wrap the bucket too)
+                which = cover[(ba % _BUCKETS) * _BUCKETS + bb % _BUCKETS]
             thn = theta - heading  # the normal's direction in the robot's frame
             for i in which:
                 ox, oy, dirs, rx, ry, lx, ly, phi = sensors[i]
