@@ -176,6 +176,24 @@ def read_events(path: Path | str) -> tuple[dict, list[dict]]:
     return header, events
 
 
+def started(path: Path | str) -> bool:
+    """Whether ``path`` holds at least one whole line: a recording was begun there.
+
+    A file with no newline at all is a session header cut by a kill: nothing was recorded.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / EVENTS
+    try:
+        with open(path, "rb") as f:
+            while chunk := f.read(65536):
+                if b"\n" in chunk:
+                    return True
+    except FileNotFoundError:
+        return False
+    return False
+
+
 def drop_torn_tail(path: Path | str) -> bool:
     """Cut a last line that has no newline from the file; ``True`` if one was cut."""
     path = Path(path)

@@ -16,6 +16,7 @@ import argparse
 import importlib
 import pkgutil
 import sys
+import warnings
 from collections.abc import Sequence
 
 from pathrev import __version__
@@ -47,6 +48,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warnings(command: str):
+    """A ``warnings.showwarning`` that prints each pathrev warning once, as one stderr line
+    (``pathrev explore: warning: ... line 7 is cut (an interrupted write); dropped``)."""
+    shown: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = str(message)
+        if text not in shown:
+            shown.add(text)
+            print(f"pathrev {command}: warning: {text}", file=sys.stderr)
+
+    return show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``pathrev`` console script; returns the exit status."""
     parser = build_parser()
@@ -55,7 +70,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 0
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warnings(args.command)
+            return int(args.func(args) or 0)
     except PathrevError as exc:
         print(f"pathrev {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -1,38 +1,130 @@
 """Choosing the environment from the command line: the simulator, or a Khepera on a port.
 
 ``--port DEVICE --baud B`` drive a Khepera II (a real one, or a virtual one served by
-``pathrev khepera-sim``) instead of the simulated box of the scenario.
+``pathrev khepera-sim``) instead of the simulated box of the scenario; ``--timeout``,
+``--retries`` and ``--stall-time`` tune the driver to the line.
+
+What goes wrong on the line (silence, garbled replies, reboots, stalls) is recorded in
+``events.jsonl``: :class:`LineEvents` is the driver's ``on_event`` callback. It turns each
+:class:`~pathrev.environments.khepera.FaultEvent` into a ``"line"`` event::
+
+    {"type": "line", "fault": "reboot", "command": "N", "detail": "banner",
+     "raw": "ROM of minirobot ...", "time": 1765612345.6}
+
+and holds them until the recording is open (the robot is initialised before the log exists),
+then appends them as they happen, in order with the run's own events.
+
+>>> from pathrev.environments.khepera import FaultEvent
+>>> seen = []
+>>> line = LineEvents()
+>>> line(FaultEvent("timeout", "B", "no reply within 0.5 s", time=0.0))
+>>> line.attach(seen.append)
+>>> line(FaultEvent("reboot", "H", "banner", b"ROM of minirobot\\r\\n", time=1.0))
+>>> [(e["fault"], e["command"]) for e in seen], line.counts
+([('timeout', 'B'), ('reboot', 'H')], {'timeout': 1, 'reboot': 1})
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 BAUDS = (9600, 19200, 38400, 57600, 115200)
+#: The ``type`` of a recorded line fault.
+LINE = "line"
+
+
+def _seconds(text: str) -> float:
+    """A duration in seconds > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}")
+    return value
+
+
+def _retries(text: str) -> int:
+    """A whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return value
 
 
 def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = False) -> None:
-    """Add ``--port`` and ``--baud`` (and ``--home`` for the explorer)."""
+    """Add ``--port``, ``--baud``, the driver's tuning (and ``--home`` for the explorer)."""
     group = parser.add_argument_group("robot", "drive a Khepera II instead of the simulator")
     group.add_argument("--port", metavar="DEVICE", help="serial port of a Khepera II (real or virtual)")
     group.add_argument("--baud", type=int, choices=BAUDS, default=9600, metavar="B",
                        help="baud rate of the port: 9600 (default), 19200, 38400, 57600 or 115200")
+    group.add_argument("--timeout", type=_seconds, default=None, metavar="S",
+                       help="seconds to wait for each reply before resending (default 0.5)")
+    group.add_argument("--retries", type=_retries, default=None, metavar="N",
+                       help="resends of a command after silence or a garbled reply (default 6)")
+    group.add_argument("--stall-time", type=_seconds, default=None, metavar="S",
+                       help="seconds of still wheels after which a move short of its target is "
+                            "over (a collision; default 0.2)")
     if home_modes:
         group.add_argument(
             "--home", choices=("prompt", "auto", "virtual"), default=None,
             help="how the robot gets back to HOME on a port: 'prompt' (default) asks the operator "
                  "to place it; 'auto' trusts the reverse path and records the drift; 'virtual' "
                  "places a virtual Khepera at HOME (unattended tests)",
-        )
+        )  # fmt: skip
 
 
-def open_environment(args: argparse.Namespace, scenario, seed: int):
-    """The environment the arguments ask for: a Khepera on ``--port``, else the scenario's SimBox."""
+class LineEvents:
+    """The driver's ``on_event``: line faults as ``"line"`` events, held until :meth:`attach`.
+
+    ``counts`` tallies the faults by kind (``timeout``, ``garbled``, ``reboot``...).
+    """
+
+    def __init__(self) -> None:
+        self.pending: list[dict] = []
+        self.append: Callable[[dict], object] | None = None
+        self.counts: dict[str, int] = {}
+
+    def __call__(self, fault) -> None:
+        event = {"type": LINE, "fault": fault.kind, **fault.as_dict()}
+        del event["kind"]
+        self.counts[fault.kind] = self.counts.get(fault.kind, 0) + 1
+        if self.append is None:
+            self.pending.append(event)
+        else:
+            self.append(event)
+
+    def attach(self, append: Callable[[dict], object]) -> None:
+        """Append the held events with ``append`` (e.g. ``EventLog.append``), and later ones."""
+        self.append = append
+        held, self.pending = self.pending, []
+        for event in held:
+            append(event)
+
+    def detach(self) -> None:
+        """Hold events again (the log is closing)."""
+        self.append = None
+
+
+def open_environment(args: argparse.Namespace, scenario, seed: int, on_event=None):
+    """The environment the arguments ask for: a Khepera on ``--port``, else the scenario's SimBox.
+
+    ``on_event`` receives the driver's fault events (see :class:`LineEvents`).
+    """
     if getattr(args, "port", None):
         from pathrev.environments.khepera import open_khepera
 
         home = getattr(args, "home", None) or "prompt"
-        return open_khepera(args.port, args.baud, home=home)
+        options = {
+            key: value
+            for key in ("timeout", "retries", "stall_time")
+            if (value := getattr(args, key, None)) is not None
+        }
+        return open_khepera(args.port, args.baud, home=home, on_event=on_event, **options)
     from pathrev.environments.simbox import SimBox
 
     return SimBox.from_scenario(scenario, seed)

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from pathrev.cli._args import count, seed
-from pathrev.cli._env import add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment
 
 DESCRIPTION = """\
 Run action sequences from HOME and learn which are reversible (thesis section 4.6.2): each
@@ -78,35 +78,64 @@ def default_out(root: Path | str = "recordings") -> Path:
     return out
 
 
+def _check_same(args: argparse.Namespace, header: dict, load) -> None:
+    """A resumed session keeps its scenario, seed and ``--territorial``: the command may repeat
+    them (the same command with ``--resume``), not change them."""
+    from pathrev.errors import UsageError
+    from pathrev.recording import finite_json
+
+    changed = []
+    if args.seed is not None and args.seed != header.get("seed"):
+        changed.append(f"--seed {args.seed} (recorded {header.get('seed')})")
+    recorded_territorial = bool(header.get("options", {}).get("territorial", False))
+    if args.territorial and not recorded_territorial:
+        changed.append("--territorial (recorded without)")
+    if args.scenario and finite_json(load(args.scenario).raw) != finite_json(header["scenario"]):
+        changed.append(f"--scenario {args.scenario} (not the recorded scenario)")
+    if changed:
+        raise UsageError(
+            "--resume continues the recorded session: its scenario, seed and --territorial "
+            f"cannot be changed ({'; '.join(changed)})"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
     from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
-    from pathrev.recording import RRD, SUMMARY, TREE, atomic_write_json, read_events
+    from pathrev.recording import (
+        EVENTS,
+        RRD,
+        SUMMARY,
+        TREE,
+        atomic_write_json,
+        read_events,
+        started,
+    )
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
     from pathrev.viz import maps
     from pathrev.viz.stream import open_stream, spawn_viewer
 
-    if args.resume:
-        if not args.out:
-            raise UsageError("--resume needs --out DIR: the folder of the session to continue")
-        if args.scenario or args.seed is not None or args.territorial:
-            raise UsageError(
-                "--resume continues the recorded session: its scenario, seed and "
-                "--territorial cannot be changed"
-            )
+    if args.resume and not args.out:
+        raise UsageError("--resume needs --out DIR: the folder of the session to continue")
+    # Killed before its header was whole, a session recorded nothing: the same command with
+    # --resume starts the session it describes (a cut header line is all there is to drop).
+    afresh = bool(
+        args.resume
+        and not started(Path(args.out) / EVENTS)
+        and (args.scenario or args.seed is not None)
+    )
+    if args.resume and not afresh:
         out = Path(args.out)
+        header, _ = ses.read_session(out)
+        scenario = from_dict(
+            header["scenario"], header.get("scenario_source", str(out / EVENTS))
+        )
+        _check_same(args, header, load)
         log, header, events = ses.open_session(out, None, resume=True)
-        try:
-            scenario = from_dict(
-                header["scenario"], header.get("scenario_source", str(out / "events.jsonl"))
-            )
-        except Exception:
-            log.close()
-            raise
         seed_value = int(header["seed"])
         territorial = bool(header.get("options", {}).get("territorial", False))
         runs = args.runs if args.runs is not None else int(header["runs"])
@@ -117,7 +146,9 @@ def run(args: argparse.Namespace) -> int:
         territorial = spec0.territorial if args.territorial is None else True
         runs = args.runs if args.runs is not None else spec0.runs
         out = Path(args.out) if args.out else default_out()
-        if (out / "events.jsonl").exists():
+        if afresh:
+            (out / EVENTS).unlink(missing_ok=True)
+        elif (out / EVENTS).exists():
             raise UsageError(f"{out}: a recording is already there (use --resume or another --out)")
         log = events = header = None
     spec = scenario.explore or ExploreSpec()
@@ -128,12 +159,13 @@ def run(args: argparse.Namespace) -> int:
     created = not out.exists()
     env = stream = None
     rebuild = False
+    line = LineEvents()
     try:
         connect = args.connect
         if args.viewer:
             connect = spawn_viewer(maps.viewer_binary())
         if args.port:
-            env = open_environment(args, scenario, seed_value)
+            env = open_environment(args, scenario, seed_value, on_event=line)
         else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
             env = Reseeded(simulator(scenario.world), seed_value)
         if log is None:
@@ -159,6 +191,7 @@ def run(args: argparse.Namespace) -> int:
             log, header, events = ses.open_session(out, header, resume=False)
         elif start < len(planned):
             log.append({"type": "resume", "run": start, "runs": runs})
+        line.attach(log.append)
         for e in events:
             sink(e)
         explorer = Explorer(
@@ -199,6 +232,7 @@ def run(args: argparse.Namespace) -> int:
             )
             rebuild = True
     finally:
+        line.detach()
         if env is not None:
             env.close()
         if stream is not None:

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from pathrev.cli._args import count, seed
-from pathrev.cli._env import add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment
 from pathrev.errors import RecordingError, UsageError
 
 DESCRIPTION = """\
@@ -132,16 +132,27 @@ def _print_summary(summary: dict, out: Path, stream=None) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathrev import scenarios
     from pathrev.experiments import local
-    from pathrev.recording import EVENTS, RRD, EventLog
+    from pathrev.recording import EVENTS, RRD, EventLog, finite_json, started
 
     names = _names(args.predictors)
     if args.censor is not None:
         local.check_predictors([args.censor], "--censor")
-    if args.resume:
-        if not args.out:
-            raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
+    if args.resume and not args.out:
+        raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
+    # Killed before its header was whole, a run recorded nothing: the same command with
+    # --resume starts the run it describes (a cut header line is all there is to drop).
+    afresh = bool(args.resume and args.scenario and not started(Path(args.out) / EVENTS))
+    resuming = bool(args.resume and not afresh)
+    if resuming:
         out = Path(args.out)
         header, recorded = local.load_for_resume(out)
+        if args.scenario:
+            given = finite_json(scenarios.load(args.scenario).raw)
+            if given != header.get("scenario"):
+                raise UsageError(
+                    f"--scenario {args.scenario} is not the recording's scenario; "
+                    "a resumed run keeps its own settings"
+                )
         for flag, given, recorded_value in (
             ("--seed", args.seed, header.get("seed")),
             ("--predictors", list(names) if names else None, header.get("predictors")),
@@ -172,7 +183,9 @@ def run(args: argparse.Namespace) -> int:
         header = local.make_header(config, environment_name)
         local.spec_of(header)  # the recorded table must read back
         out = Path(args.out) if args.out else _default_out()
-        if (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
+        if afresh:
+            (out / EVENTS).unlink(missing_ok=True)
+        elif (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
             raise RecordingError(
                 f"{out / EVENTS}: a recording is already there (use --resume or another --out)"
             )
@@ -183,9 +196,10 @@ def run(args: argparse.Namespace) -> int:
         from pathrev.viz.stream import spawn_viewer, viewer_binary
 
         connect = spawn_viewer(viewer_binary())
-    environment = open_environment(args, scenario, int(header["seed"]))
+    line = LineEvents()
+    environment = open_environment(args, scenario, int(header["seed"]), on_event=line)
     try:
-        if args.resume and args.port:
+        if resuming and args.port:
             from pathrev.environments.replay import ReplayEnvironment
 
             environment = ReplayEnvironment(recorded, then=environment)
@@ -193,10 +207,11 @@ def run(args: argparse.Namespace) -> int:
         from pathrev.viz.stream import open_stream
 
         out.mkdir(parents=True, exist_ok=True)
-        if args.resume:
+        if resuming:
             log, _, recorded = EventLog.resume(out / EVENTS)
         else:
             log = EventLog.create(out / EVENTS, header)
+        line.attach(log.append)
         stream = open_stream(
             out / RRD,
             blueprint=blueprint(header["predictors"]),
@@ -212,7 +227,10 @@ def run(args: argparse.Namespace) -> int:
                 batch=64 if connect else 1024,
             )
             with log:
-                local.execute(header, environment, log, [sink, progress], recorded=recorded)
+                try:
+                    local.execute(header, environment, log, [sink, progress], recorded=recorded)
+                finally:
+                    line.detach()  # the robot's closing words are not recorded
             sink.close()
         except BaseException:
             progress.close()

@@ -50,6 +50,9 @@ from pathrev.scenarios.local import LocalSpec
 from pathrev.scenarios.local import parse as parse_local
 from pathrev.theory.actions import actions as named_actions
 
+#: The type of an event that records a fault on a robot's serial line (not a run's message).
+LINE = "line"
+
 
 @dataclass(frozen=True)
 class LocalConfig:
@@ -185,13 +188,15 @@ def summarize_dir(
 class EventWriter:
     """Appends each message to ``events.jsonl``; while resuming, checks the re-made prefix.
 
-    ``recorded`` holds the events already in the file: the first ``len(recorded)`` messages
-    are compared with them instead of written.
+    ``recorded`` holds the events already in the file: the first messages are compared with
+    them instead of written. Recorded ``"line"`` events (faults on a robot's serial line,
+    written beside the run's messages by the command line's driver callback) are no message
+    of the run and are skipped in the comparison.
     """
 
     def __init__(self, log: EventLog, recorded: Sequence[dict] = ()) -> None:
         self.log = log
-        self.recorded = list(recorded)
+        self.recorded = [e for e in recorded if e.get("type") != LINE]
         self.seen = 0
 
     def on_event(self, event: dict) -> None:

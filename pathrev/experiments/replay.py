@@ -161,6 +161,16 @@ def summarize(
         "refused": sum(1 for e in events if e.get("type") == "refused"),
         "forced": sum(1 for e in events if e.get("type") == "forced"),
         "faults": faults,
+        "line_faults": _line_faults(events),
         "predictors": predictors,
         "during_jams": success_where(events, names, jammed),
     }
+
+
+def _line_faults(events: Sequence[dict]) -> dict[str, int]:
+    """Faults of a robot's serial line by kind (``"line"`` events, recorded on a port)."""
+    out: dict[str, int] = {}
+    for e in events:
+        if e.get("type") == "line":
+            out[e["fault"]] = out.get(e["fault"], 0) + 1
+    return out

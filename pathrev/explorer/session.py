@@ -10,7 +10,8 @@ and its events, per run ``r`` (see :mod:`pathrev.explorer.explorer`): one ``run`
 and its sequence), one ``action`` per executed action (``phase`` ``forward`` or ``reverse``,
 wheel travel, collision, odometry ``pose`` and ``true_pose``), two ``test`` events (``local``
 and ``back_path``: distance, threshold, verdict, the two states compared) and one ``run_end``
-carrying the node's ``observation``. ``resume`` marks where an interrupted session was
+carrying the node's ``observation``. On a robot's port, ``line`` events record the faults of
+the serial line (silence, garbled replies, reboots) as they happen. ``resume`` marks where an interrupted session was
 continued; ``end`` closes a finished one.
 
 The tree is rebuilt from the ``run_end`` events alone (:func:`replay`): each observation is
@@ -106,6 +107,20 @@ def write_tree(directory: Path | str, events: Iterable[dict] | None = None) -> S
     return tree
 
 
+def read_session(directory: Path | str) -> tuple[dict, list[dict]]:
+    """The header and events of the exploration in ``directory``, read only (nothing changes).
+
+    No recording, or one that is not an exploration, is a :class:`RecordingError`.
+    """
+    path = Path(directory) / EVENTS
+    if not path.exists() or path.stat().st_size == 0:
+        raise RecordingError(f"{directory}: nothing to resume (no {EVENTS} here)")
+    header, events = read_events(path)
+    if header.get("kind") != KIND:
+        raise RecordingError(f"{path}: a {header.get('kind')!r} recording, not an exploration")
+    return header, events
+
+
 def open_session(
     directory: Path | str, header: dict | None, *, resume: bool
 ) -> tuple[EventLog, dict, list[dict]]:
@@ -146,4 +161,18 @@ def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
         "local_holds": sum(1 for o in tested if o.get("local")),
         "back_path_holds": sum(1 for o in tested if o.get("back_path")),
         "max_depth": max((len(e["sequence"]) for e in done), default=0),
+        "line_faults": line_faults(events),
     }
+
+
+def line_faults(events: Iterable[dict]) -> dict[str, int]:
+    """How many faults of each kind a robot's serial line had (``"line"`` events).
+
+    >>> line_faults([{"type": "line", "fault": "reboot"}, {"type": "run"}])
+    {'reboot': 1}
+    """
+    out: dict[str, int] = {}
+    for e in events:
+        if e.get("type") == "line":
+            out[e["fault"]] = out.get(e["fault"], 0) + 1
+    return out

@@ -39,8 +39,10 @@ from pathrev.errors import PortError, ProtocolError, RobotRebooted
 
 #: Seconds to wait for a reply line before resending the command.
 DEFAULT_TIMEOUT = 0.5
-#: How many times a command is resent after silence or a garbled reply.
-DEFAULT_RETRIES = 3
+#: How many times a command is resent after silence or a garbled reply. On a poor line (1%
+#: of replies lost, 1 byte in 1000 garbled: about 4% of tries fail) 3 resends still lose
+#: one command in 300,000, about one per long run; 6 lose one in 2.5e9.
+DEFAULT_RETRIES = 6
 #: Granularity of the blocking reads, seconds (the deadline is checked between reads).
 READ_SLICE = 0.02
 #: Longest line the driver accepts; longer is junk.

@@ -159,6 +159,7 @@ class Khepera(Environment):
                 self._set_counters((COUNTER_ORIGIN, COUNTER_ORIGIN))
                 return
             except RobotRebooted:
+                self.reboots += 1
                 if attempt == self.reboot_retries:
                     raise
 
@@ -178,9 +179,14 @@ class Khepera(Environment):
         return counters
 
     def _recover(self) -> None:
-        """Re-initialise after a reboot: settings again, counters back to the last known."""
+        """Re-initialise after a reboot: settings again, counters back to the last known.
+
+        ``reboots`` counts every reboot noticed, one more for each that cuts the recovery.
+        """
         self.reboots += 1
         for attempt in range(self.reboot_retries + 1):
+            if attempt:
+                self.reboots += 1
             try:
                 self.driver.flush(quiet=min(self.driver.timeout, 0.05))
                 self.driver.restore()
@@ -306,6 +312,11 @@ class Khepera(Environment):
             self.driver.report("drift", "home", f"odometry at HOME was {self._pose.as_list()}")
         for attempt in range(self.reboot_retries + 1):
             try:
+                if attempt == 0:
+                    # A reboot since the last command shows here (zeroed counters): were the
+                    # counters set anew unread, a reboot that lost its banner would go unseen
+                    # and its defaults (the speed profile) stay.
+                    self._read_counters()
                 if mode == "virtual":
                     self._virtual_home()
                 self._set_counters((COUNTER_ORIGIN, COUNTER_ORIGIN))

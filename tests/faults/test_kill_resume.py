@@ -1,0 +1,118 @@
+"""A kill -9 at any moment of ``pathrev explore`` or ``pathrev local``, then the same command
+with ``--resume``: the session ends as the uninterrupted one of the same seed.
+
+Real subprocesses, killed with SIGKILL when their ``events.jsonl`` reaches a given number of
+lines (or after a given time, before anything is written), not truncated files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+S1D = str(ROOT / "scenarios" / "local-1d.toml")
+
+EXPLORE = ["explore", "--no-progress", "--runs", "120", "--seed", "5"]
+LOCAL = ["local", "--scenario", S1D, "--steps", "1500", "--seed", "2", "--predictors", "IRR,REW2"]
+
+#: Kill points: ``("time", seconds)`` after the start, or ``("lines", fraction)`` of the
+#: uninterrupted run's lines written (``1.0``: every event written, the derived files not yet).
+POINTS = {
+    "at-start": [("time", 0.05)],
+    "header": [("lines", 0.0)],
+    "a-tenth": [("lines", 0.1)],
+    "half": [("lines", 0.5)],
+    "nine-tenths": [("lines", 0.9)],
+    "all-events": [("lines", 1.0)],
+    "twice": [("lines", 0.3), ("lines", 0.7)],
+}
+
+
+def pathrev(*args: str, **kw) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "pathrev", *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        **kw,
+    )
+
+
+def finish(proc: subprocess.Popen, timeout: float = 120) -> tuple[int, str]:
+    _, err = proc.communicate(timeout=timeout)
+    return proc.returncode, err.decode()
+
+
+def lines(path: Path) -> int:
+    try:
+        return path.read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
+def kill_at(args: list[str], out: Path, point: tuple[str, float], total: int) -> int:
+    """Start ``pathrev args``, SIGKILL it at ``point``; returns its exit status (-9 if killed)."""
+    proc = pathrev(*args)
+    kind, where = point
+    deadline = time.monotonic() + 120
+    if kind == "time":
+        time.sleep(where)
+    else:
+        # The header is line 1; "lines" counts the events after it.
+        target = 1 + int(where * (total - 1))
+        while lines(out / "events.jsonl") < target and proc.poll() is None:
+            assert time.monotonic() < deadline, "the run never got there"
+            time.sleep(0.002)
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
+    finish(proc)
+    return proc.returncode
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory):
+    """Uninterrupted runs of both commands: their folders and their events' line counts."""
+    root = tmp_path_factory.mktemp("whole")
+    runs = {}
+    for name, args in (("explore", EXPLORE), ("local", LOCAL)):
+        out = root / name
+        code, err = finish(pathrev(*args, "--out", str(out)))
+        assert code == 0, err
+        runs[name] = (out, lines(out / "events.jsonl"))
+    return runs
+
+
+def _json(path: Path):
+    return json.loads(path.read_text())
+
+
+@pytest.mark.parametrize("point", list(POINTS), ids=list(POINTS))
+@pytest.mark.parametrize("command", ["explore", "local"])
+def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, point):
+    """SIGKILL at this point, then the same command with --resume: tree.json (explore),
+    summary.json and (local, which re-drives the same steps) events.jsonl equal the
+    uninterrupted run's, and no temporary file is left behind."""
+    reference, total = whole[command]
+    out = tmp_path / "run"
+    args = [*(EXPLORE if command == "explore" else LOCAL), "--out", str(out)]
+    for kill in POINTS[point]:
+        status = kill_at(args if kill is POINTS[point][0] else [*args, "--resume"], out, kill, total)
+        if point != "all-events":  # there the run may finish before the kill lands
+            assert status == -signal.SIGKILL
+    code, err = finish(pathrev(*args, "--resume"))
+    assert code == 0, err
+    assert "Traceback" not in err
+    assert _json(out / "summary.json") == _json(reference / "summary.json")
+    if command == "explore":
+        assert _json(out / "tree.json") == _json(reference / "tree.json")
+    else:
+        assert (out / "events.jsonl").read_bytes() == (reference / "events.jsonl").read_bytes()
+    assert (out / "session.rrd").stat().st_size > 0
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
