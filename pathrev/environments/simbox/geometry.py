@@ -263,12 +263,21 @@ def segment_hits_box(seg: Segment, xmin: float, ymin: float, xmax: float, ymax: 
     return True
 
 
+def _left_distance(seg: Segment, x: float, y: float) -> float:
+    """Signed distance from the segment's line to ``(x, y)``, positive on its left."""
+    ax, ay, ex, ey, _, k = seg[:6]
+    return (ex * (y - ay) - ey * (x - ax)) * k
+
+
 class StaticIndex:
     """A uniform grid over the static segments: per cell, a lower bound of the clearance and the
     segments that can matter within ``reach`` of any point of the cell.
 
     Culling far segments this way is what makes the simulator fast: in the middle of the box a
-    cell holds no segment at all, and a move or a reading there costs almost nothing.
+    cell holds no segment at all, and a move or a reading there costs almost nothing. With
+    ``behind``, the segments are one-sided edges (free side on the left) and a cell drops those
+    it lies wholly more than ``behind`` to the right of: back faces for anything within
+    ``behind`` of its points.
 
     >>> idx = StaticIndex(polygon_segments(((0, 0), (500, 0), (500, 350), (0, 350))), reach=150)
     >>> clear, near = idx.lookup(250, 175)
@@ -278,7 +287,13 @@ class StaticIndex:
     2
     """
 
-    def __init__(self, segments: Sequence[Segment], reach: float, cell: float = 20.0) -> None:
+    def __init__(
+        self,
+        segments: Sequence[Segment],
+        reach: float,
+        cell: float = 20.0,
+        behind: float | None = None,
+    ) -> None:
         self.segments = tuple(segments)
         self.reach = float(reach)
         self.cell = float(cell)
@@ -296,7 +311,12 @@ class StaticIndex:
                 cx = self.x0 + (i + 0.5) * cell
                 ds = [segment_distance(s, cx, cy) for s in self.segments]
                 clear = min(ds) - half if ds else INF
-                near = tuple(s for s, d in zip(self.segments, ds, strict=True) if d <= reach + half)
+                near = tuple(
+                    s
+                    for s, d in zip(self.segments, ds, strict=True)
+                    if d <= reach + half
+                    and (behind is None or _left_distance(s, cx, cy) >= -(behind + half))
+                )
                 cells.append((clear, near))
         self._cells = cells
         self._outside = (-INF, self.segments)

@@ -87,7 +87,7 @@ def _indices(segments, radius: float, sensor_range: float, arena) -> tuple:
     """The sensing and motion grids of a world's walls, built once per world (they are
     immutable and cost tens of milliseconds)."""
     cell = max(10.0, math.sqrt(geometry.polygon_area(arena) / 4000.0))
-    sense = geometry.StaticIndex(segments, reach=radius + sensor_range, cell=cell)
+    sense = geometry.StaticIndex(segments, reach=radius + sensor_range, cell=cell, behind=radius)
     move = geometry.StaticIndex(segments, reach=radius + _MOVE_REACH, cell=cell)
     return sense, move
 
@@ -214,14 +214,15 @@ class SimBox(Environment):
         if self._obj_segs:
             segs = segs + self._obj_segs
         if clear - self._radius > self._range and not self._obj_circles and not self._obj_segs:
-            levels = self._baselines  # nothing within reach of any sensor
+            # Nothing within reach of any sensor: the baselines, rounded half up (> -1.5).
+            out = [int(b + noise * zi + 0.5) for b, zi in zip(self._baselines, z)]
         else:
             dist = self._sensors.distances(x, y, self._h, segs, self._obj_circles, True)
             rng_ = self._range + 1e-9
             resp = self._response
             lut_a, lut_b, linear = resp.lut_a, resp.lut_b, resp.linear
-            levels = []
-            for d, b in zip(dist, self._baselines):
+            out = []
+            for d, b, zi in zip(dist, self._baselines, z):
                 if d <= rng_:
                     if linear:  # the response inlined: one bin of a per-millimetre table
                         i = int(d)
@@ -229,8 +230,7 @@ class SimBox(Environment):
                     else:
                         r = resp(d)
                     b = r if r > b else b  # noqa: FURB136 -- no call on the hot path
-                levels.append(b)
-        out = [int(b + noise * zi + 0.5) for b, zi in zip(levels, z)]  # rounded (> -1.5)
+                out.append(int(b + noise * zi + 0.5))
         if min(out) < 0 or max(out) > PROXIMITY_MAX:
             out = [0 if v < 0 else PROXIMITY_MAX if v > PROXIMITY_MAX else v for v in out]  # noqa: FURB136
         return Reading(tuple(out))
