@@ -170,20 +170,13 @@ class SensorArray:
         self.reach = float(reach)
         self._lim2 = (self.body + self.reach) ** 2
         self._n = len(self.rays)
-        # Per sensor: origin, rays, and the outermost rays (right, left) for culling.
-        # Per sensor: origin, rays, the outermost rays (right, left) and the axis' direction.
+        # Per sensor: origin, rays and the axis' direction; apart, the outermost rays (right,
+        # left), needed less often.
         self._sensors = tuple(
-            (
-                body * sc,
-                body * ss,
-                tuple(dirs),
-                dirs[0][0],
-                dirs[0][1],
-                dirs[-1][0],
-                dirs[-1][1],
-                math.atan2(ss, sc),
-            )
-            for sc, ss, dirs in self.rays
+            (body * sc, body * ss, tuple(dirs), math.atan2(ss, sc)) for sc, ss, dirs in self.rays
+        )
+        self._edges = tuple(
+            (dirs[0][0], dirs[0][1], dirs[-1][0], dirs[-1][1]) for _, _, dirs in self.rays
         )
         # The rays are spread evenly over ± the half angle: the one nearest a direction is
         # found by arithmetic.
@@ -234,6 +227,7 @@ class SensorArray:
         ch, sh = math.cos(heading), math.sin(heading)
         best = [INF] * self._n
         sensors = self._sensors
+        edges = self._edges
         cover = self._cover
         scale = self._scale
         atan2 = math.atan2
@@ -283,7 +277,7 @@ class SensorArray:
                 which = cover[(ba % _BUCKETS) * _BUCKETS + bb % _BUCKETS]
             thn = theta - heading  # the normal's direction in the robot's frame
             for i in which:
-                ox, oy, dirs, rx, ry, lx, ly, phi = sensors[i]
+                ox, oy, dirs, phi = sensors[i]
                 p = c - nx * ox - ny * oy
                 nx_, ny_, th = nx, ny, thn
                 if p < 0.0:  # this sensor is beyond the line (only when it crosses the body)
@@ -310,6 +304,7 @@ class SensorArray:
                     continue
                 # Both ends beyond the same outermost ray: the segment is outside the cone.
                 bx_, by_ = ax_ + qx, ay_ + qy
+                rx, ry, lx, ly = edges[i]
                 if (lx * ay_ - ly * ax_ > 1e-9 and lx * by_ - ly * bx_ > 1e-9) or (
                     rx * ay_ - ry * ax_ < -1e-9 and rx * by_ - ry * bx_ < -1e-9
                 ):
