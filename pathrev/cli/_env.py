@@ -124,6 +124,8 @@ def open_environment(args: argparse.Namespace, scenario, seed: int, on_event=Non
             for key in ("timeout", "retries", "stall_time")
             if (value := getattr(args, key, None)) is not None
         }
+        if "stall_time" in options:  # poll a few times within the stall time
+            options["poll_interval"] = min(0.01, options["stall_time"] / 4)
         return open_khepera(args.port, args.baud, home=home, on_event=on_event, **options)
     from pathrev.environments.simbox import SimBox
 

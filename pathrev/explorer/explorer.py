@@ -21,7 +21,9 @@ One run:
    the ground truth where the environment knows it) goes to the node; the tree updates the
    verdicts of the node and its subtree.
 
-Everything that happens is handed, as a plain JSON-able event, to ``record`` (the event log)
+An action a reboot cut carries ``rebooted`` and ``travel_known`` (see
+:meth:`pathrev.environments.khepera.Khepera.act`). Everything that happens is handed, as a
+plain JSON-able event, to ``record`` (the event log)
 and then to every observer (the Rerun sink); the tree can be rebuilt from the ``run_end``
 events alone (:func:`pathrev.explorer.session.replay`).
 
@@ -330,20 +332,25 @@ class Explorer:
         )
 
     def _action(self, r: int, phase: str, k: int, act: Action, out) -> None:
-        self.emit(
-            {
-                "type": "action",
-                "run": r,
-                "phase": phase,
-                "k": k,
-                "action": act.name,
-                "commanded": list(out.commanded),
-                "achieved": list(out.achieved),
-                "collided": bool(out.collided),
-                "pose": _pose(out.pose),
-                "true_pose": _pose(out.true_pose),
-            }
-        )
+        event = {
+            "type": "action",
+            "run": r,
+            "phase": phase,
+            "k": k,
+            "action": act.name,
+            "commanded": list(out.commanded),
+            "achieved": list(out.achieved),
+            "collided": bool(out.collided),
+            "pose": _pose(out.pose),
+            "true_pose": _pose(out.true_pose),
+        }
+        info = out.info or {}
+        if info.get("rebooted"):
+            # A reboot cut this step: the robot made the move again (travel known), or the
+            # travel it made before the reboot is unknown (the step failed).
+            event["rebooted"] = True
+            event["travel_known"] = bool(info.get("travel_known", True))
+        self.emit(event)
 
     def _test(
         self,

@@ -310,9 +310,15 @@ class Khepera(Environment):
         elif mode == "auto":
             self.drift.append(self._pose)
             self.driver.report("drift", "home", f"odometry at HOME was {self._pose.as_list()}")
+        rebooted = False
         for attempt in range(self.reboot_retries + 1):
             try:
-                if attempt == 0:
+                if rebooted:
+                    self.driver.flush(quiet=min(self.driver.timeout, 0.05))
+                    self.driver.restore()
+                    self.driver.report("restored", "home", "settings sent again at HOME")
+                    rebooted = False
+                elif attempt == 0:
                     # A reboot since the last command shows here (zeroed counters): were the
                     # counters set anew unread, a reboot that lost its banner would go unseen
                     # and its defaults (the speed profile) stay.
@@ -323,8 +329,7 @@ class Khepera(Environment):
                 break
             except RobotRebooted:
                 self.reboots += 1
-                self.driver.flush(quiet=min(self.driver.timeout, 0.05))
-                self.driver.restore()
+                rebooted = True
                 if attempt == self.reboot_retries:
                     raise
         self._pose = Pose(0.0, 0.0, 0.0)

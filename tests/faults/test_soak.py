@@ -1,0 +1,85 @@
+"""Fault soak: ``pathrev local`` (5000 steps) and ``pathrev explore`` (260 runs, over 5000
+actions) through the driver and a virtual Khepera that reboots every 100-2000 commands,
+garbles 1 reply byte in 1000 and drops 1% of the replies, complete with every step recorded
+once and every reboot noticed, logged and recovered from.
+
+The runs are those of ``benchmarks/soak.py`` (which prints the same counts); no line-rate
+emulation, a 50 ms reply timeout.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _soak_module():
+    spec = importlib.util.spec_from_file_location("pathrev_soak", ROOT / "benchmarks" / "soak.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def soak():
+    return _soak_module()
+
+
+@pytest.mark.parametrize(
+    "command, size",
+    [("local", {"steps": 5000}), ("explore", {"runs": 260})],
+    ids=["local-5000-steps", "explore-260-runs"],
+)
+def test_soak_survives_reboots_noise_and_drops(soak, tmp_path, capsys, command, size):
+    """The run completes (exit 0); no step is lost, recorded twice or out of place; every
+    injected reboot is a 'reboot' line event followed by a 'restored' one; every dropped reply
+    is a noticed silence; garbled replies are noticed; a step a reboot cut is marked retried
+    or failed; summary.json counts the same line faults."""
+    out = tmp_path / "soak"
+    c = soak.soak(command, out, seed=3, **size)
+    capsys.readouterr()
+    print(json.dumps(c))  # the counts, for -s
+    injected, line = c["injected"], c["line"]
+    assert c["status"] == 0
+    if command == "local":
+        assert c["steps"] == 5000
+    else:
+        assert c["runs"] == 260 and c["steps"] >= 5000
+    assert c["duplicates"] == c["missing"] == c["unexpected"] == 0
+    assert injected["reboots"] >= 5 and injected["dropped"] > 0 and injected["corrupted"] > 0
+    assert line["reboot"] == injected["reboots"]
+    assert line["restored"] == line["reboot"]
+    # The reply to the closing stop command is not recorded: it may be the one drop unseen.
+    assert line["timeout"] >= injected["dropped"] - 1
+    assert 0 < line["garbled"] <= injected["corrupted"]
+    cut = c["rebooted_steps"]
+    assert cut["retried"] + cut["failed"] <= injected["reboots"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["line_faults"] == line
+
+
+def test_counts_see_a_lost_and_a_doubled_step(soak, tmp_path):
+    """The soak's checker is not blind: a recording with a step dropped and another written
+    twice shows one missing and one duplicate."""
+    from pathrev import cli
+
+    out = tmp_path / "r"
+    scenario = str(ROOT / "scenarios" / "local-1d.toml")
+    assert cli.main(["local", "--scenario", scenario, "--steps", "30", "--predictors", "RND",
+                     "--out", str(out)]) == 0  # fmt: skip
+    lines = (out / "events.jsonl").read_text().splitlines()
+    events = [json.loads(x) for x in lines[1:]]
+    steps = [k for k, e in enumerate(events) if e["type"] == "action"]
+    lose, double = steps[5], steps[9]
+    kept = [e for k, e in enumerate(events) if k != lose]
+    kept.insert(kept.index(events[double]), dict(events[double]))
+    for i, e in enumerate(kept):
+        e["i"] = i
+    (out / "events.jsonl").write_text("\n".join([lines[0], *map(json.dumps, kept)]) + "\n")
+    c = soak.counts(out)
+    assert (c["missing"], c["duplicates"], c["steps"]) == (1, 1, 30)
