@@ -55,12 +55,15 @@ def renderer(kind: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathrev.errors import RecordingError
     from pathrev.recording import RRD, read_events
 
     directory = Path(args.dir)
     header, events = read_events(directory)
     render = renderer(header.get("kind"))
     target = Path(args.out) if args.out else directory / RRD
+    if target.is_dir():
+        raise RecordingError(f"{target} is a folder, not a recording file: nothing is written")
     render(header, events, target)
     print(f"wrote {target} ({len(events)} events); open it with: rerun {target}")
     if args.screenshot:
