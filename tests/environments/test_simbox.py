@@ -8,7 +8,7 @@ import random
 from dataclasses import replace
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from pathrev.environments.base import Pose
@@ -389,6 +389,9 @@ def test_swept_moves_equal_substeps(x, y, h, pulses, collision):
     rays=st.integers(1, 5),
     half=st.floats(0, 40),
 )
+@example(x=54.0, y=145.0, h=0.0, rays=2, half=11.0)  # a post's edge line crosses the body
+@example(x=150.0, y=56.0, h=-math.pi, rays=1, half=0.0)  # a ray through a post's corner
+@example(x=189.0, y=189.0, h=math.pi, rays=1, half=0.0)
 def test_one_sided_culling_equals_the_plain_loop(x, y, h, rays, half):
     """Skipping the back faces of closed polygons never changes what a sensor sees."""
     w = _posts_world()
@@ -429,6 +432,8 @@ def test_readings_never_repeat_their_noise():
 
 @settings(max_examples=300, deadline=None)
 @given(x=st.floats(36, 464), y=st.floats(36, 314), h=st.floats(-math.pi, math.pi))
+@example(x=225.0, y=70.0, h=1.6879367083397061e-236)  # a direction that rounds up to 2π
+@example(x=150.0, y=36.0, h=0.0)  # a reading exactly half-way between two integers
 def test_reading_equals_the_plain_reference(x, y, h):
     """A reading (grid, culling, response) equals every ray against every wall, mapped by hand."""
     w = _posts_world()

@@ -233,7 +233,6 @@ class SensorArray:
         atan2 = math.atan2
         two_pi = 2 * math.pi
         body = self.body
-        everyone = range(self._n)
         alpha, inv_step, last = self._alpha, self._inv_step, self._last
         pi = math.pi
         for ax, ay, ex, ey, inv, k, nx, ny, theta in segments:
@@ -241,7 +240,6 @@ class SensorArray:
             c = (
                 ex * wy - ey * wx
             ) * k  # distance to the line, positive when the robot is left of a→b
-            straddle = -body < c < body  # the line crosses the body: sensors on both sides
             c_sign = c > 0.0
             if c <= -body:
                 if one_sided:
@@ -261,20 +259,17 @@ class SensorArray:
             px, py = -wx * ch - wy * sh, wx * sh - wy * ch
             qx, qy = ex * ch + ey * sh, ey * ch - ex * sh
             nx, ny = nx * ch + ny * sh, ny * ch - nx * sh
-            if straddle:
-                which = everyone
+            # The sensors whose cones can reach the segment's directions from the centre (a
+            # point a sensor sees lies within its half angle of it, seen from the centre too),
+            # looked up by the buckets of the two ends' directions, counter-clockwise.
+            if c_sign:
+                ba = int((atan2(py, px) % two_pi) * scale)
+                bb = int((atan2(py + qy, px + qx) % two_pi) * scale)
             else:
-                # The sensors whose cones can reach the segment's directions from the centre
-                # (a point a sensor sees lies within its half angle of it, seen from the centre
-                # too), looked up by the buckets of the two ends' directions.
-                if c_sign:
-                    ba = int((atan2(py, px) % two_pi) * scale)
-                    bb = int((atan2(py + qy, px + qx) % two_pi) * scale)
-                else:
-                    bb = int((atan2(py, px) % two_pi) * scale)
-                    ba = int((atan2(py + qy, px + qx) % two_pi) * scale)
-                # (x % 2π can round up to 2π itself: wrap the bucket too)
-                which = cover[(ba % _BUCKETS) * _BUCKETS + bb % _BUCKETS]
+                bb = int((atan2(py, px) % two_pi) * scale)
+                ba = int((atan2(py + qy, px + qx) % two_pi) * scale)
+            # (x % 2π can round up to 2π itself: wrap the bucket too)
+            which = cover[(ba % _BUCKETS) * _BUCKETS + bb % _BUCKETS]
             thn = theta - heading  # the normal's direction in the robot's frame
             for i in which:
                 ox, oy, dirs, phi = sensors[i]
