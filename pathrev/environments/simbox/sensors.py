@@ -146,11 +146,13 @@ class SensorArray:
     within ``reach`` of the sensor (farther ones may be reported as ``inf``). It works in the
     robot's frame, where the sensors' origins and rays are constants: only the few segments
     near the robot are rotated. It culls, cheapest test first: a segment farther than
-    ``body + reach`` from the centre; a sensor whose cone faces away from the segment's line
-    (looked up by the direction of the line's normal); a line farther than ``reach``; a
-    segment wholly beyond one of the cone's outermost rays; and a ray stops at the best
-    distance found so far. The loops are written out by hand: this is the simulator's hot
-    path.
+    ``body + reach`` from the centre (or, ``one_sided``, a back face); a sensor whose cone
+    misses the directions of the segment seen from the centre (looked up in a table by the
+    directions of its ends); a line farther than ``reach`` from the sensor. Then the ray most
+    square to the line (found by arithmetic) is tried: if it meets the segment no other ray
+    meets it nearer. Only if it misses, and the segment is not wholly beyond one of the
+    cone's outermost rays, are all the rays cast. The loops are written out by hand: this is
+    the simulator's hot path.
 
     >>> from pathrev.environments.simbox.geometry import make_segment
     >>> s = SensorArray(cone(20, 3))
