@@ -197,7 +197,7 @@ class SimBox(Environment):
         else:
             x, y = hx, hy
         self._x, self._y = x, y
-        self._h = math.radians(hdeg) + rng.uniform(-h_noise, h_noise)
+        self._h = geometry.wrap(math.radians(hdeg) + rng.uniform(-h_noise, h_noise))
         self._ox = self._oy = self._oh = 0.0
         # Readings keep counting since the last action, so a reading after HOME never
         # repeats the noise of one before it.
