@@ -31,9 +31,22 @@ def _command_modules() -> list[str]:
     return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line: what is wrong, and where to look.
+
+    >>> Parser(prog="pathrev x").error("argument --steps: expected a whole number >= 1, got '-5'")
+    Traceback (most recent call last):
+    SystemExit: 2
+    """
+
+    def error(self, message: str):
+        print(f"{self.prog}: error: {message} (see '{self.prog} --help')", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser, with every subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="pathrev",
         description=(
             "Learn which actions a robot can undo, and use it to behave safely. "

@@ -114,7 +114,7 @@ def read_session(directory: Path | str) -> tuple[dict, list[dict]]:
     """
     path = Path(directory) / EVENTS
     if not path.exists() or path.stat().st_size == 0:
-        raise RecordingError(f"{directory}: nothing to resume (no {EVENTS} here)")
+        raise RecordingError(f"{directory}: nothing to resume ({EVENTS} is missing or empty)")
     header, events = read_events(path)
     if header.get("kind") != KIND:
         raise RecordingError(f"{path}: a {header.get('kind')!r} recording, not an exploration")
@@ -132,7 +132,7 @@ def open_session(
     path = Path(directory) / EVENTS
     if resume:
         if not path.exists() or path.stat().st_size == 0:
-            raise RecordingError(f"{directory}: nothing to resume (no {EVENTS} here)")
+            raise RecordingError(f"{directory}: nothing to resume ({EVENTS} is missing or empty)")
         log, header, events = EventLog.resume(path)
         if header.get("kind") != KIND:
             log.close()

@@ -1,0 +1,264 @@
+"""Bad input, through the commands: broken scenario files, bad command-line values, unusable
+recordings, and any reply on the serial line. Each is one clear stderr line and exit 2 (a
+reply: a ProtocolError, nothing else), and nothing is created or changed on disk."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pathrev import cli
+from pathrev.environments.khepera import protocol
+from pathrev.environments.khepera.driver import Driver
+from pathrev.environments.khepera.robot import Khepera
+from pathrev.errors import ProtocolError
+
+ROOT = Path(__file__).resolve().parents[2]
+S1D = str(ROOT / "scenarios" / "local-1d.toml")
+
+BASE = """name = "bad-input"
+
+[world]
+arena = [[0, 0], [500, 0], [500, 350], [0, 350]]
+obstacles = [[[300, 0], [305, 0], [305, 350], [300, 350]]]
+home = [40, 310, 0]
+
+[[world.movables]]
+shape = "box"
+center = [400, 100]
+size = [60, 40]
+
+[local]
+actions = "1d"
+steps = 30
+
+[explore]
+runs = 3
+"""
+ARENA = "arena = [[0, 0], [500, 0], [500, 350], [0, 350]]"
+HOME = "home = [40, 310, 0]"
+
+#: A defect of the scenario file: (text replaced, by what, what the message must name).
+SCENARIOS = {
+    "syntax-error": ("[local]", "[local", "not valid TOML"),
+    "not-utf8": ("bad-input", "bad-input\udcff", "x.toml"),
+    "unknown-key": (HOME, HOME + '\ncolour = "red"', "unknown key 'world.colour'"),
+    "wrong-type": ("steps = 30", 'steps = "thirty"', "key 'local.steps'"),
+    "wrong-type-home": (HOME, 'home = "corner"', "key 'world.home'"),
+    "negative-size": ("size = [60, 40]", "size = [-60, 40]", "key 'world.movables[0].size'"),
+    "open-polygon": (ARENA, "arena = [[0, 0], [500, 0]]", "key 'world.arena'"),
+    "crossing-polygon": (ARENA, "arena = [[0, 0], [500, 350], [500, 0], [0, 350]]", "crosses itself"),
+    "home-inside-a-wall": (HOME, "home = [302, 175, 0]", "inside obstacles[0]"),
+    "home-against-a-wall": (HOME, "home = [20, 310, 0]", "key 'world.home'"),
+    "empty-local-actions": ('actions = "1d"', "actions = []", "key 'local.actions'"),
+    "empty-explore-actions": ("runs = 3", "runs = 3\nactions = []", "key 'explore.actions'"),
+    "no-weight-left": ("runs = 3", "runs = 3\nweights = [0, 0, 0, 0]", "key 'explore.weights'"),
+}
+
+
+def snapshot(folder: Path) -> dict[str, bytes | None]:
+    return {
+        str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+        for p in sorted(folder.rglob("*"))
+    }
+
+
+def one_line_exit_2(capsys, argv: list[str]) -> str:
+    """Run the command; assert exit 2 with exactly one stderr line and no traceback."""
+    capsys.readouterr()
+    try:
+        status = cli.main(argv)
+    except SystemExit as exc:  # argparse's usage errors
+        status = exc.code
+    captured = capsys.readouterr()
+    assert status == 2, captured
+    assert captured.err.count("\n") == 1 and "Traceback" not in captured.err, captured.err
+    return captured.err
+
+
+@pytest.mark.parametrize("defect", list(SCENARIOS), ids=list(SCENARIOS))
+@pytest.mark.parametrize("command", ["local", "explore"])
+def test_broken_scenario_file(tmp_path, monkeypatch, capsys, command, defect):
+    """A broken scenario: one line naming the file and what is wrong, exit 2, no folder."""
+    old, new, says = SCENARIOS[defect]
+    path = tmp_path / "x.toml"
+    text = BASE.replace(old, new)
+    assert text != BASE
+    path.write_bytes(text.encode("utf-8", "surrogateescape"))
+    monkeypatch.chdir(tmp_path)
+    before = snapshot(tmp_path)
+    extra = ["--no-progress"] if command == "explore" else []
+    err = one_line_exit_2(capsys, [command, *extra, "--scenario", str(path), "--out", "out"])
+    assert "x.toml" in err and says in err
+    assert snapshot(tmp_path) == before
+
+
+#: Bad command-line values: (argv, what the message must name). "OUT" is a fresh folder.
+VALUES = {
+    "negative-steps": (["local", "--scenario", S1D, "--steps", "-5"], "--steps"),
+    "zero-runs": (["explore", "--runs", "0"], "--runs"),
+    "negative-runs": (["explore", "--runs", "-3"], "--runs"),
+    "negative-seed": (["explore", "--seed", "-1"], "--seed"),
+    "seed-not-a-number": (["local", "--scenario", S1D, "--seed", "x"], "--seed"),
+    "unknown-home-mode": (["explore", "--home", "teleport"], "'teleport'"),
+    "unknown-baud": (["local", "--scenario", S1D, "--baud", "1234"], "--baud"),
+    "zero-timeout": (["explore", "--timeout", "0"], "--timeout"),
+    "nan-stall-time": (["explore", "--stall-time", "nan"], "--stall-time"),
+    "negative-retries": (["local", "--scenario", S1D, "--retries", "-1"], "--retries"),
+    "unknown-command": (["teleport"], "'teleport'"),
+    "unknown-scenario-file": (["explore", "--scenario", "no-such.toml"], "no-such.toml"),
+    "unknown-predictor-in-replay": (["replay", "DIR", "--predictors", "NOPE"], "'NOPE'"),
+    "unknown-replay-key": (["replay", "DIR", "--set", "loudness=3"], "loudness"),
+    "resume-with-another-scenario": (["local", "--resume", "--scenario", "BOX"], "--scenario"),
+}
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """A short local recording (for the commands that read one)."""
+    out = tmp_path_factory.mktemp("bad-input") / "run"
+    assert cli.main(["local", "--scenario", S1D, "--steps", "12", "--predictors", "RND",
+                     "--out", str(out)]) == 0  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize("case", list(VALUES), ids=list(VALUES))
+def test_bad_command_line_value(tmp_path, monkeypatch, capsys, local_run, case):
+    """A negative count, an unknown name: one line naming the option or value, exit 2, no
+    output folder, the recording it names unchanged."""
+    argv, says = VALUES[case]
+    run = tmp_path / "run"
+    shutil.copytree(local_run, run)
+    box = str(ROOT / "scenarios" / "box.toml")
+    argv = [{"DIR": str(run), "BOX": box}.get(a, a) for a in argv]
+    if argv[0] in ("local", "explore") and "--out" not in argv:
+        argv += ["--out", str(run if "--resume" in argv else tmp_path / "out")]
+    monkeypatch.chdir(tmp_path)
+    before = snapshot(tmp_path)
+    err = one_line_exit_2(capsys, argv)
+    assert says in err
+    assert snapshot(tmp_path) == before
+
+
+RECORDINGS = {
+    "empty": b"",
+    "foreign-json": b'{"name": "not pathrev", "rows": [1, 2, 3]}\n',
+    "json-list": b"[1, 2, 3]\n",
+    "wrong-version": b'{"type": "session", "version": 99, "kind": "local"}\n',
+    "binary": b"\x89PNG\r\n\x1a\n\x00\x00",
+}
+READERS = {
+    "explore-resume": ["explore", "--no-progress", "--resume", "--out"],
+    "local-resume": ["local", "--resume", "--out"],
+    "render": ["render"],
+}
+
+
+@pytest.mark.parametrize("content", list(RECORDINGS), ids=list(RECORDINGS))
+@pytest.mark.parametrize("reader", list(READERS), ids=list(READERS))
+def test_unusable_recording(tmp_path, capsys, reader, content):
+    """An empty, foreign, wrong-version or binary events.jsonl: one line naming the file,
+    exit 2, the folder as it was."""
+    (tmp_path / "events.jsonl").write_bytes(RECORDINGS[content])
+    before = snapshot(tmp_path)
+    err = one_line_exit_2(capsys, [*READERS[reader], str(tmp_path)])
+    assert str(tmp_path) in err
+    assert snapshot(tmp_path) == before
+
+
+TREES = {
+    "empty": "",
+    "foreign-json": '{"name": "not a tree"}',
+    "wrong-version": json.dumps({"graph": {"kind": "pathrev-tree", "version": 99}, "nodes": [],
+                                 "edges": []}),  # fmt: skip
+    "wrong-kind": json.dumps({"graph": {"kind": "other"}, "nodes": [], "edges": []}),
+}
+
+
+@pytest.mark.parametrize("content", list(TREES), ids=list(TREES))
+def test_unusable_tree(tmp_path, capsys, content):
+    """An empty, foreign or wrong-version tree.json: one line naming it, exit 2."""
+    (tmp_path / "tree.json").write_text(TREES[content])
+    before = snapshot(tmp_path)
+    err = one_line_exit_2(capsys, ["tree", str(tmp_path)])
+    assert "tree.json" in err
+    assert snapshot(tmp_path) == before
+
+
+# -- the serial line -------------------------------------------------------------------
+class Line:
+    """A serial link that answers every command with the next of the given byte chunks."""
+
+    def __init__(self, replies: list[bytes]) -> None:
+        self.replies = list(replies)
+        self.pending = bytearray()
+        self.port = "fuzz"
+
+    @property
+    def in_waiting(self) -> int:
+        return len(self.pending)
+
+    def write(self, data: bytes) -> int:
+        if data.strip() and self.replies:
+            self.pending += self.replies.pop(0)
+        return len(data)
+
+    def read(self, n: int = 1) -> bytes:
+        if not self.pending:
+            time.sleep(0.0002)
+            return b""
+        out = bytes(self.pending[:n])
+        del self.pending[:n]
+        return out
+
+    def flush(self) -> None:
+        pass
+
+    def reset_input_buffer(self) -> None:
+        self.pending.clear()
+
+    def close(self) -> None:
+        pass
+
+
+LETTERS = sorted(protocol.REPLY_FIELDS)
+# Replies built from protocol pieces and random bytes: near misses as well as junk.
+PIECE = st.one_of(
+    st.binary(max_size=40),
+    st.sampled_from([b"h,", b"k,1,0,0,1,0,0", b"n,1,2,3,4,5,6,7,8", b"b,5,1", b"z,Command not found",
+                     b"ROM of minirobot", b",", b"-", b"99999999999", b"\r", b"\n", b"\r\n",
+                     b"g", b"c", b"j", b"y", b"\xff"]),  # fmt: skip
+)
+REPLY = st.lists(PIECE, max_size=6).map(b"".join)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(LETTERS), st.lists(REPLY, min_size=1, max_size=4))
+def test_fuzzed_replies_to_the_driver_raise_only_protocol_error(letter, replies):
+    """Whatever comes back on the line, Driver.command returns the reply's values (as many
+    as the protocol says) or raises ProtocolError; never another exception."""
+    driver = Driver(Line(replies), timeout=0.002, retries=len(replies))
+    args = (0,) * protocol.ARGUMENTS[letter]
+    try:
+        values = driver.command(letter, *args) if letter != "B" else driver.versions()
+    except ProtocolError:
+        return
+    assert len(values) == protocol.REPLY_FIELDS[letter]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(REPLY, min_size=1, max_size=12))
+def test_fuzzed_replies_to_a_starting_robot_raise_only_protocol_error(replies):
+    """A robot that answers its initialisation with anything: the Khepera starts or raises
+    ProtocolError (RobotRebooted among them); never another exception."""
+    driver = Driver(Line(replies), timeout=0.002, retries=1)
+    try:
+        Khepera(driver, home_mode="auto", stall_time=0.002, poll_interval=0.0005)
+    except ProtocolError:
+        pass
