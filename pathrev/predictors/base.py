@@ -28,7 +28,6 @@ True
 
 from __future__ import annotations
 
-import math
 import zlib
 from dataclasses import dataclass
 from typing import Literal, Protocol, runtime_checkable
@@ -36,6 +35,7 @@ from typing import Literal, Protocol, runtime_checkable
 import numpy as np
 
 from pathrev.theory.actions import Action, action as _action, is_counter
+from pathrev.theory.metrics import as_state as _state
 
 #: The roles of a transition in the Actor's cycle (§4.6.1): ``"action"`` and ``"counter"``
 #: are scored, ``"explore"`` is only observed.
@@ -45,16 +45,6 @@ ROLES: tuple[str, ...] = ("action", "counter", "explore")
 SCORED: frozenset[str] = frozenset({"action", "counter"})
 
 State = tuple[float, ...]
-
-
-def _state(value, name: str) -> State:
-    try:
-        state = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of numbers, got {value!r}") from None
-    if any(math.isnan(v) for v in state):
-        raise ValueError(f"{name} must not contain NaN, got {value!r}")
-    return state
 
 
 def _wheels(value, name: str) -> tuple[int, int]:

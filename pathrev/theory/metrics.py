@@ -31,6 +31,24 @@ from typing import Protocol, runtime_checkable
 State = Sequence[float]
 
 
+def as_state(value: Sequence[float], name: str = "state") -> tuple[float, ...]:
+    """``value`` as a tuple of floats; a non-number or NaN is a ``ValueError`` naming ``name``.
+
+    >>> as_state([1, 2.5])
+    (1.0, 2.5)
+    >>> as_state([1, float("nan")], "s0")
+    Traceback (most recent call last):
+    ValueError: s0 must not contain NaN, got [1, nan]
+    """
+    try:
+        state = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of numbers, got {value!r}") from None
+    if any(math.isnan(v) for v in state):
+        raise ValueError(f"{name} must not contain NaN, got {value!r}")
+    return state
+
+
 @runtime_checkable
 class Distance(Protocol):
     """A (hemi)metric: ``d(x, y) >= 0``; ``d(x, x) = 0``; the triangle inequality holds."""

@@ -45,19 +45,10 @@ from dataclasses import dataclass
 
 from .actions import Action, Composite, counter, trivial_reverse
 from .metrics import Distance, Euclidean, continuous_verdict, threshold, within
+from .metrics import as_state as _state
 
 #: A state: a tuple of numbers (for the robot, its logical sensors).
 State = tuple[float, ...]
-
-
-def _state(value: Sequence[float], name: str) -> State:
-    try:
-        state = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of numbers, got {value!r}") from None
-    if any(math.isnan(v) for v in state):
-        raise ValueError(f"{name} must not contain NaN, got {value!r}")
-    return state
 
 
 def _is_composite(a: object) -> bool:
