@@ -92,7 +92,9 @@ def counts(out: Path) -> dict:
         keys = Counter(e["step"] for e in actions)
         expected = set(range(int(header["steps"])))
         retried = sum(1 for e in actions if e["info"].get("rebooted") and e["info"]["travel_known"])
-        failed = sum(1 for e in actions if e["info"].get("rebooted") and not e["info"]["travel_known"])
+        failed = sum(
+            1 for e in actions if e["info"].get("rebooted") and not e["info"]["travel_known"]
+        )
         runs = None
     else:
         ends = {e["run"]: e for e in events if e["type"] == "run_end"}

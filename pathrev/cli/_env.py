@@ -59,16 +59,39 @@ def _retries(text: str) -> int:
 def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = False) -> None:
     """Add ``--port``, ``--baud``, the driver's tuning (and ``--home`` for the explorer)."""
     group = parser.add_argument_group("robot", "drive a Khepera II instead of the simulator")
-    group.add_argument("--port", metavar="DEVICE", help="serial port of a Khepera II (real or virtual)")
-    group.add_argument("--baud", type=int, choices=BAUDS, default=9600, metavar="B",
-                       help="baud rate of the port: 9600 (default), 19200, 38400, 57600 or 115200")
-    group.add_argument("--timeout", type=_seconds, default=None, metavar="S",
-                       help="seconds to wait for each reply before resending (default 0.5)")
-    group.add_argument("--retries", type=_retries, default=None, metavar="N",
-                       help="resends of a command after silence or a garbled reply (default 6)")
-    group.add_argument("--stall-time", type=_seconds, default=None, metavar="S",
-                       help="seconds of still wheels after which a move short of its target is "
-                            "over (a collision; default 0.2)")
+    group.add_argument(
+        "--port", metavar="DEVICE", help="serial port of a Khepera II (real or virtual)"
+    )
+    group.add_argument(
+        "--baud",
+        type=int,
+        choices=BAUDS,
+        default=9600,
+        metavar="B",
+        help="baud rate of the port: 9600 (default), 19200, 38400, 57600 or 115200",
+    )
+    group.add_argument(
+        "--timeout",
+        type=_seconds,
+        default=None,
+        metavar="S",
+        help="seconds to wait for each reply before resending (default 0.5)",
+    )
+    group.add_argument(
+        "--retries",
+        type=_retries,
+        default=None,
+        metavar="N",
+        help="resends of a command after silence or a garbled reply (default 6)",
+    )
+    group.add_argument(
+        "--stall-time",
+        type=_seconds,
+        default=None,
+        metavar="S",
+        help="seconds of still wheels after which a move short of its target is "
+        "over (a collision; default 0.2)",
+    )
     if home_modes:
         group.add_argument(
             "--home", choices=("prompt", "auto", "virtual"), default=None,

@@ -131,9 +131,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not afresh:
         out = Path(args.out)
         header, _ = ses.read_session(out)
-        scenario = from_dict(
-            header["scenario"], header.get("scenario_source", str(out / EVENTS))
-        )
+        scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / EVENTS)))
         _check_same(args, header, load)
         log, header, events = ses.open_session(out, None, resume=True)
         seed_value = int(header["seed"])

@@ -53,7 +53,11 @@ SCENARIOS = {
     "wrong-type-home": (HOME, 'home = "corner"', "key 'world.home'"),
     "negative-size": ("size = [60, 40]", "size = [-60, 40]", "key 'world.movables[0].size'"),
     "open-polygon": (ARENA, "arena = [[0, 0], [500, 0]]", "key 'world.arena'"),
-    "crossing-polygon": (ARENA, "arena = [[0, 0], [500, 350], [500, 0], [0, 350]]", "crosses itself"),
+    "crossing-polygon": (
+        ARENA,
+        "arena = [[0, 0], [500, 350], [500, 0], [0, 350]]",
+        "crosses itself",
+    ),
     "home-inside-a-wall": (HOME, "home = [302, 175, 0]", "inside obstacles[0]"),
     "home-against-a-wall": (HOME, "home = [20, 310, 0]", "key 'world.home'"),
     "empty-local-actions": ('actions = "1d"', "actions = []", "key 'local.actions'"),
@@ -175,8 +179,9 @@ def test_unusable_recording(tmp_path, capsys, reader, content):
 TREES = {
     "empty": "",
     "foreign-json": '{"name": "not a tree"}',
-    "wrong-version": json.dumps({"graph": {"kind": "pathrev-tree", "version": 99}, "nodes": [],
-                                 "edges": []}),  # fmt: skip
+    "wrong-version": json.dumps(
+        {"graph": {"kind": "pathrev-tree", "version": 99}, "nodes": [], "edges": []}
+    ),
     "wrong-kind": json.dumps({"graph": {"kind": "other"}, "nodes": [], "edges": []}),
 }
 
@@ -231,9 +236,27 @@ LETTERS = sorted(protocol.REPLY_FIELDS)
 # Replies built from protocol pieces and random bytes: near misses as well as junk.
 PIECE = st.one_of(
     st.binary(max_size=40),
-    st.sampled_from([b"h,", b"k,1,0,0,1,0,0", b"n,1,2,3,4,5,6,7,8", b"b,5,1", b"z,Command not found",
-                     b"ROM of minirobot", b",", b"-", b"99999999999", b"\r", b"\n", b"\r\n",
-                     b"g", b"c", b"j", b"y", b"\xff"]),  # fmt: skip
+    st.sampled_from(
+        [
+            b"h,",
+            b"k,1,0,0,1,0,0",
+            b"n,1,2,3,4,5,6,7,8",
+            b"b,5,1",
+            b"z,Command not found",
+            b"ROM of minirobot",
+            b",",
+            b"-",
+            b"99999999999",
+            b"\r",
+            b"\n",
+            b"\r\n",
+            b"g",
+            b"c",
+            b"j",
+            b"y",
+            b"\xff",
+        ]
+    ),
 )
 REPLY = st.lists(PIECE, max_size=6).map(b"".join)
 

@@ -103,7 +103,9 @@ def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, poin
     out = tmp_path / "run"
     args = [*(EXPLORE if command == "explore" else LOCAL), "--out", str(out)]
     for kill in POINTS[point]:
-        status = kill_at(args if kill is POINTS[point][0] else [*args, "--resume"], out, kill, total)
+        status = kill_at(
+            args if kill is POINTS[point][0] else [*args, "--resume"], out, kill, total
+        )
         if point != "all-events":  # there the run may finish before the kill lands
             assert status == -signal.SIGKILL
     code, err = finish(pathrev(*args, "--resume"))
@@ -116,3 +118,64 @@ def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, poin
         assert (out / "events.jsonl").read_bytes() == (reference / "events.jsonl").read_bytes()
     assert (out / "session.rrd").stat().st_size > 0
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
+
+
+@pytest.fixture
+def faulty_robot():
+    """A ``pathrev khepera-sim`` of the 1D world that reboots, garbles and drops replies."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pathrev", "khepera-sim", "--scenario", S1D, "--seed", "4",
+         "--reboot-every", "40:120", "--corrupt", "0.001", "--drop", "0.01"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        yield proc.stdout.readline().strip()
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=10)
+
+
+ON_A_PORT = {
+    "local": ["local", "--scenario", S1D, "--steps", "400", "--predictors", "IRR"],
+    "explore": ["explore", "--no-progress", "--scenario", S1D, "--runs", "25", "--home", "virtual"],
+}
+
+
+@pytest.mark.parametrize("command", ["local", "explore"])
+def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
+    faulty_robot, tmp_path, command
+):
+    """On a robot's port with line faults, SIGKILL halfway, then the same command with
+    --resume: the recorded prefix (with its 'line' fault events) is kept byte for byte and
+    the session completes with every step once (local: steps 0..N-1; explore: each run's
+    last attempt whole, a run the kill cut done again from its start)."""
+    from pathrev.recording import read_events
+
+    out = tmp_path / "run"
+    args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.05",
+            "--stall-time", "0.005", "--out", str(out)]  # fmt: skip
+    proc = pathrev(*args)
+    while lines(out / "events.jsonl") < 300 and proc.poll() is None:
+        time.sleep(0.002)
+    assert proc.poll() is None, "finished before the kill"
+    os.kill(proc.pid, signal.SIGKILL)
+    finish(proc)
+    prefix = (out / "events.jsonl").read_bytes()
+    prefix = prefix[: prefix.rfind(b"\n") + 1]
+    code, err = finish(pathrev(*args, "--resume"))
+    assert code == 0, err
+    assert (out / "events.jsonl").read_bytes().startswith(prefix)
+    _, events = read_events(out)
+    assert any(e["type"] == "line" for e in events)  # the faults were recorded
+    actions = [e for e in events if e["type"] == "action"]
+    if command == "local":
+        assert [e["step"] for e in actions] == list(range(400))
+        return
+    last_start = {e["run"]: e["i"] for e in events if e["type"] == "run"}
+    ends = {e["run"]: e for e in events if e["type"] == "run_end"}
+    assert sorted(ends) == list(range(25))
+    for r, end in ends.items():
+        made = [(e["phase"], e["k"]) for e in actions if e["run"] == r and e["i"] > last_start[r]]
+        n = len(end["sequence"])
+        assert made == [("forward", k) for k in range(n)] + [("reverse", k) for k in range(n)]
+    assert json.loads((out / "summary.json").read_text())["runs"] == 25

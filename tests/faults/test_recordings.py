@@ -63,8 +63,10 @@ def test_cut_last_line_is_dropped_on_resume_with_a_one_line_warning(
     assert cli.main([*RESUME[kind], str(out)]) == 0
     warnings = [ln for ln in capsys.readouterr().err.splitlines() if "warning" in ln]
     assert warnings == [
-        f"pathrev {kind}: warning: {out / 'events.jsonl'}: line {cut_at + 1} is cut "
-        "(an interrupted write); dropped"
+        (
+            f"pathrev {kind}: warning: {out / 'events.jsonl'}: line {cut_at + 1} is cut "
+            "(an interrupted write); dropped"
+        )
     ]
     summary = json.loads((out / "summary.json").read_text())
     assert summary == json.loads((recorded[kind] / "summary.json").read_text())
@@ -118,8 +120,11 @@ def test_broken_session_rrd_is_rebuilt_by_render(recorded, tmp_path, kind, damag
         rrd.mkdir()
     else:
         rrd.write_bytes(
-            {"garbage": b"\x00not a recording" * 50, "cut-in-half": data[: len(data) // 2],
-             "empty": b""}[damage]  # fmt: skip
+            {
+                "garbage": b"\x00not a recording" * 50,
+                "cut-in-half": data[: len(data) // 2],
+                "empty": b"",
+            }[damage]
         )
     if damage == "a-folder":
         # A folder in its place is not overwritten: one line, exit 2, the folder kept.

@@ -4,6 +4,7 @@ robot's port is driven by one session at a time."""
 from __future__ import annotations
 
 import ast
+import itertools
 import json
 import os
 import signal
@@ -24,7 +25,16 @@ PACKAGE = Path(pathrev.__file__).resolve().parent
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 #: Modules that turn bytes into code or objects.
-UNSAFE_MODULES = {"pickle", "cPickle", "_pickle", "dill", "cloudpickle", "marshal", "shelve", "jsonpickle"}
+UNSAFE_MODULES = {
+    "pickle",
+    "cPickle",
+    "_pickle",
+    "dill",
+    "cloudpickle",
+    "marshal",
+    "shelve",
+    "jsonpickle",
+}
 #: Calls that run text as code, or text through a shell.
 UNSAFE_CALLS = {"eval", "exec", "execfile", "__import__"}
 UNSAFE_ATTRIBUTES = {("yaml", "load"), ("yaml", "unsafe_load"), ("yaml", "full_load"),
@@ -39,7 +49,9 @@ def unsafe(source: str) -> list[str]:
     found = []
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import | ast.ImportFrom):
-            names = [a.name for a in node.names] + ([node.module] if isinstance(node, ast.ImportFrom) and node.module else [])
+            names = [a.name for a in node.names] + (
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
+            )
             found += [f"import {n}" for n in names if n.split(".")[0] in UNSAFE_MODULES]
         elif isinstance(node, ast.Call):
             f = node.func
@@ -60,11 +72,13 @@ def unsafe(source: str) -> list[str]:
                         if kw.arg == "allow_pickle":
                             found.append("numpy.load(allow_pickle=...)")
             for kw in node.keywords:
-                if kw.arg == "shell" and not (isinstance(kw.value, ast.Constant) and kw.value.value is False):
+                if kw.arg == "shell" and not (
+                    isinstance(kw.value, ast.Constant) and kw.value.value is False
+                ):
                     found.append("shell=True")
         elif isinstance(node, ast.List):
             items = [e.value if isinstance(e, ast.Constant) else None for e in node.elts]
-            for flag, value in zip(items, items[1:], strict=False):
+            for flag, value in itertools.pairwise(items):
                 if flag in ("--bind", "--host") and value != LOOPBACK:
                     found.append(f"{flag} {value}")
         elif isinstance(node, ast.Constant) and node.value in ("0.0.0.0", "::"):
@@ -97,8 +111,21 @@ def test_package_source_unpickles_evaluates_and_serves_nothing_unsafe():
         "rr.serve_grpc()",
         "np.load('a.npy', allow_pickle=True)",
     ],
-    ids=["pickle-load", "from-pickle", "marshal", "eval", "exec", "yaml-load", "shell",
-         "os-system", "bind-any", "bind-empty", "bind-flag", "rerun-serve", "numpy-pickle"],  # fmt: skip
+    ids=[
+        "pickle-load",
+        "from-pickle",
+        "marshal",
+        "eval",
+        "exec",
+        "yaml-load",
+        "shell",
+        "os-system",
+        "bind-any",
+        "bind-empty",
+        "bind-flag",
+        "rerun-serve",
+        "numpy-pickle",
+    ],
 )
 def test_the_checker_sees_each_unsafe_form(snippet):
     """The source check is not blind: each unsafe form is found."""
@@ -155,13 +182,16 @@ def test_a_second_driver_on_a_held_port_is_refused(virtual_khepera):
 def test_a_second_session_in_another_process_is_refused(virtual_khepera, tmp_path, capsys):
     """Another process holds the robot's port: 'pathrev local --port' is one line naming the
     port as in use, exit 2, and no recording folder."""
+    hold = (
+        "import sys\nfrom pathrev.environments.khepera import open_port\n"
+        "p = open_port(sys.argv[1])\nprint('held', flush=True)\nsys.stdin.read()"
+    )
     holder = subprocess.Popen(
-        [sys.executable, "-c",
-         "import sys\nfrom pathrev.environments.khepera import open_port\n"
-         "p = open_port(sys.argv[1])\nprint('held', flush=True)\nsys.stdin.read()",
-         virtual_khepera.path],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        [sys.executable, "-c", hold, virtual_khepera.path],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "held"
         out = tmp_path / "run"
