@@ -140,6 +140,21 @@ def parse_address(address: str) -> tuple[str, int] | None:
     return host.strip("[]"), int(port)
 
 
+def is_loopback(address: str | None) -> bool:
+    """Whether a Ray address is on this machine's loopback (``None``: the local Ray we start).
+
+    >>> is_loopback(None), is_loopback("127.0.0.1:6379"), is_loopback("localhost:6379"), is_loopback("10.0.0.5:6379")
+    (True, True, True, False)
+    """
+    if address is None:
+        return True
+    target = parse_address(address)
+    if target is None:
+        return False
+    host = target[0]
+    return host == "localhost" or host == "::1" or host.startswith("127.")
+
+
 def check_reachable(address: str, timeout: float = 5.0) -> None:
     """Fail fast, with one line, when nothing listens at a Ray address (Ray itself retries for minutes)."""
     target = parse_address(address)
@@ -158,7 +173,8 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
 def import_ray(loopback: bool = False):
     """Import Ray with usage reporting off; a clear error when it is not installed.
 
-    ``loopback``: a Ray started here is to stay on 127.0.0.1. Ray turns a loopback node
+    ``loopback``: Ray is on 127.0.0.1 (the local one started here, or a cluster at a
+    loopback address). Ray turns a loopback node
     address into the machine's outward one unless ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER`` is
     off (a switch it reads on every platform, at import); its services then all listen on
     loopback.
@@ -190,7 +206,7 @@ class RayEngine:
 
     def check(self) -> None:
         """Ray must be importable, and a cluster at ``address`` must answer."""
-        import_ray(loopback=self.address is None)
+        import_ray(loopback=is_loopback(self.address))
         if self.address is not None:
             check_reachable(self.address)
 
@@ -218,7 +234,7 @@ class RayEngine:
         """Submit the tasks to Ray and yield results as they finish."""
         if not tasks:
             return
-        ray = import_ray(loopback=self.address is None)
+        ray = import_ray(loopback=is_loopback(self.address))
         started = self._start(ray)
         pending: dict[Any, int] = {}
         try:
