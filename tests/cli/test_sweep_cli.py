@@ -171,3 +171,36 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     assert (tmp_path / "cut" / "results.csv").read_bytes() == (
         tmp_path / "whole" / "results.csv"
     ).read_bytes()
+
+
+def test_explorer_scenario_sweep(tmp_path, capsys):
+    """An explorer scenario sweeps the explorer: one row per run with its exploration figures."""
+    argv = [
+        "sweep",
+        "--scenario",
+        str(ROOT / "scenarios" / "box.toml"),
+        "--grid",
+        "explore.eps_local=100,200",
+        "--seeds",
+        "0",
+        "--runs",
+        "3",
+        "--workers",
+        "2",
+        "--no-progress",
+        "--out",
+        str(tmp_path),
+    ]
+    assert cli.main(argv) == 0
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [r["explore.eps_local"] for r in rows] == ["100", "200"]
+    assert all(r["explore.runs"] == "3" for r in rows)
+
+
+def test_keep_runs_keeps_recordings_and_only_them(tmp_path):
+    """--keep-runs leaves each run's recording under runs/<key>/, without a session.rrd."""
+    assert _sweep(tmp_path, "--keep-runs", grid=("eps_rev=50",), seeds="0-1") == 0
+    kept = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir())
+    assert len(kept) == 2
+    assert all((tmp_path / "runs" / k / "local" / "events.jsonl").exists() for k in kept)
+    assert not list((tmp_path / "runs").rglob("*.rrd"))
