@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+from pathrev.theory.actions import ACTIONS
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -83,3 +85,39 @@ def test_counts_see_a_lost_and_a_doubled_step(soak, tmp_path):
     (out / "events.jsonl").write_text("\n".join([lines[0], *map(json.dumps, kept)]) + "\n")
     c = soak.counts(out)
     assert (c["missing"], c["duplicates"], c["steps"]) == (1, 1, 30)
+
+
+@pytest.mark.parametrize("at", ["Y", "G", "N", "H"], ids=lambda c: f"reboot-at-{c}")
+def test_a_reboot_whose_banner_is_garbled_is_still_noticed(at):
+    """A reboot whose banner lost its 'ROM of minirobot' to line noise, even at a command
+    after which the counters are set anew (HOME's Y and G), is noticed by the banner's
+    second line, logged and recovered from: the profile is restored."""
+    from pathrev.environments.khepera import open_khepera
+    from pathrev.environments.virtual import VirtualKhepera
+
+    with VirtualKhepera(seed=0) as vk:
+        k = open_khepera(vk.path, home="virtual", timeout=0.05, stall_time=0.005)
+        try:
+            reboot = vk._reboot
+            vk._reboot = lambda: reboot().replace(b"minirobot", b"min\xffrobot")
+            handle = vk._handle
+
+            def reboot_at(line):
+                if line[:1] == at.encode() and vk.stats["reboots"] == 0:
+                    vk._next_reboot = vk.stats["commands"] + 1
+                return handle(line)
+
+            vk._handle = reboot_at
+            if at in "YG":
+                k.home()
+            elif at == "N":
+                k.read()
+            else:
+                k.act(ACTIONS["a1"])
+            k.read()
+            assert vk.stats["reboots"] == 1 and k.reboots == 1
+            assert [e.kind for e in k.events].count("reboot") == 1
+            assert "restored" in [e.kind for e in k.events]
+            assert vk.settings["J"] == (20, 64, 20, 64)
+        finally:
+            k.close()

@@ -202,6 +202,9 @@ class Driver:
         if quiet > 0:
             while (line := self.readline(time.monotonic() + quiet)) is not None:
                 lines.append(line)
+        waiting = self.link.in_waiting  # what arrived is looked at, not thrown away unseen
+        if waiting:
+            self._buf += self.link.read(waiting)
         if self._buf:
             lines.append(bytes(self._buf))
         self._buf.clear()
@@ -245,7 +248,15 @@ class Driver:
         last: ProtocolError | None = None
         for attempt in range(self.retries + 1):
             if attempt:
-                self.flush()
+                discarded = self.flush()
+                banner = [line for line in discarded if protocol.is_banner(line)]
+                if banner:  # the robot rebooted while the last try's reply was being read
+                    rest = self.flush(quiet=min(self.timeout, 0.05))
+                    self.report("reboot", command, "banner", b"".join(banner + rest))
+                    raise RobotRebooted(
+                        f"the robot rebooted (banner instead of the reply to {command})",
+                        raw=banner[0],
+                    )
                 if before_retry is not None:
                     before_retry()
             self.send(data)

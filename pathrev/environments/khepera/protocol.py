@@ -67,6 +67,9 @@ REPLY_FIELDS: dict[str, int] = {
 
 #: What identifies the reset banner.
 BANNER_MARK = b"ROM of minirobot"
+#: What identifies either line of it: a banner whose first line the line garbled is still
+#: known by its second (see :func:`is_banner`).
+BANNER_MARKS = (BANNER_MARK, b"Serial Communication Protocol")
 #: The banner the virtual robot prints on reset (two lines).
 BANNER = (
     b"ROM of minirobot KHEPERA II (pathrev virtual) Rev. 5.01\r\nSerial Communication Protocol\r\n"
@@ -107,12 +110,14 @@ def encode(command: str, *args: int) -> bytes:
 
 
 def is_banner(line: bytes) -> bool:
-    """Whether ``line`` is (part of) the robot's reset banner.
+    """Whether ``line`` is (part of) the robot's reset banner: either of its two lines.
 
     >>> is_banner(b"ROM of minirobot KHEPERA, Rev. 5.01\\r\\n"), is_banner(b"n,1\\r\\n")
     (True, False)
+    >>> is_banner(b"Serial Communication Protocol\\r\\n")
+    True
     """
-    return BANNER_MARK in line
+    return any(mark in line for mark in BANNER_MARKS)
 
 
 def _fields(line: bytes, command: str) -> list[bytes]:
