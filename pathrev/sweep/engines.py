@@ -216,18 +216,20 @@ class RayEngine:
             check_reachable(self.address)
         if ray.is_initialized():  # already connected in this process (a caller's own ray.init)
             return False
-        common = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
         if self.address is not None:
             try:
-                ray.init(address=self.address, **common)
+                # Ray Client (ray://) hands non-default options to the server; give it none.
+                options = {} if "://" in self.address else {"log_to_driver": False}
+                ray.init(address=self.address, **options)
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise EngineError(
                     f"--address {self.address!r}: cannot connect to Ray ({str(exc).splitlines()[0]})"
                 ) from None
             return True
-        ray.init(
-            _node_ip_address="127.0.0.1", num_cpus=self.workers or os.cpu_count() or 1, **common
-        )
+        common = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+        # address="local": a new Ray of our own, never a leftover cluster that Ray's temp folder names
+        cpus = self.workers or os.cpu_count() or 1
+        ray.init(address="local", _node_ip_address="127.0.0.1", num_cpus=cpus, **common)
         return True
 
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
