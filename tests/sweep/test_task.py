@@ -73,3 +73,15 @@ def test_summaries_of_the_wrong_kind_are_refused():
         figures_from_summary({"kind": "explore"})
     with pytest.raises(RecordingError):
         figures_from_explore({"kind": "local", "predictors": {}})
+
+
+def test_a_scenario_with_both_tables_runs_both():
+    """A scenario with [local] and [explore] runs both; the explorer's figures are prefixed."""
+    from pathrev.scenarios import from_dict
+
+    box = load(ROOT / "scenarios" / "box.toml")
+    both = from_dict({**box.raw, "local": {"steps": 30, "predictors": ["IRR", "RND"]}}, "both.toml")
+    task = plan(both, [], "0", runs=2).tasks()[0]
+    assert task.kinds == ("local", "explore")
+    figures = run_one(task)
+    assert figures["steps"] == 30 and "IRR.success_rate" in figures and figures["explore.runs"] == 2
