@@ -99,7 +99,7 @@ def _fmt(params: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     from pathrev.scenarios import load
     from pathrev.sweep.engines import make_engine
-    from pathrev.sweep.plan import best, plan, run_sweep
+    from pathrev.sweep.plan import best, group_means, plan, run_sweep
     from pathrev.sweep.results import CSV, RRD, SweepStore
 
     engine = make_engine(args.engine, address=args.address, workers=args.workers)
@@ -120,9 +120,14 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(results)} runs: {out / CSV}, {out / RRD}")
     rates = [f for f in (results[0]["figures"] if results else {}) if f.endswith(".success_rate")]
     for figure in rates:
+        means = group_means(results, figure)
         top = best(results, figure)
-        if top is not None:
-            params, mean, n = top
+        if top is None:
+            continue
+        params, mean, n = top
+        if len(means) > 1 and all(m == mean for _, m, _ in means):
+            print(f"{figure} = {mean:.4f} for every combination (it does not depend on the grid)")
+        else:
             print(
                 f"best {figure} = {mean:.4f} (mean of {n} run{'s' if n != 1 else ''}): {_fmt(params)}"
             )

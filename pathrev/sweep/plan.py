@@ -187,6 +187,23 @@ def run_sweep(
     return results
 
 
+def group_means(
+    results: Sequence[Mapping[str, Any]], figure: str
+) -> list[tuple[dict[str, Any], float, int]]:
+    """Each grid combination's mean of ``figure`` over its seeds: ``(params, mean, runs)``, in grid order.
+
+    >>> rows = [{"params": {"e": e}, "seed": s, "figures": {"x": v}} for e, s, v in [(1, 0, 2), (1, 1, 4), (2, 0, 5)]]
+    >>> group_means(rows, "x")
+    [({'e': 1}, 3.0, 2), ({'e': 2}, 5.0, 1)]
+    """
+    groups: dict[str, tuple[dict, list[float]]] = {}
+    for r in results:
+        v = r["figures"].get(figure)
+        if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
+            groups.setdefault(dumps(r["params"]), (dict(r["params"]), []))[1].append(float(v))
+    return [(params, round(math.fsum(vs) / len(vs), 12), len(vs)) for params, vs in groups.values()]
+
+
 def best(
     results: Sequence[Mapping[str, Any]], figure: str
 ) -> tuple[dict[str, Any], float, int] | None:
@@ -199,14 +216,8 @@ def best(
     >>> best(rows, "IRR.success_rate")
     ({'eps_rev': 100}, 0.9, 2)
     """
-    groups: dict[str, tuple[dict, list[float]]] = {}
-    for r in results:
-        v = r["figures"].get(figure)
-        if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
-            groups.setdefault(dumps(r["params"]), (dict(r["params"]), []))[1].append(float(v))
     top = None
-    for params, values in groups.values():
-        mean = round(math.fsum(values) / len(values), 12)
+    for params, mean, n in group_means(results, figure):
         if top is None or mean > top[1]:
-            top = (params, mean, len(values))
+            top = (params, mean, n)
     return top

@@ -35,7 +35,8 @@ def _sweep(out, *extra, grid=("eps_rev=50,100",), seeds="0-1", steps="40"):
 
 
 def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
-    """A 2 x 2 sweep: four rows, the recording, and the best thresholds per predictor printed."""
+    """A 2 x 2 sweep: four rows, the recording, the best thresholds per predictor printed, and
+    a predictor the grid does not affect said to be so."""
     assert _sweep(tmp_path) == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     assert [(r["local.eps_rev"], r["seed"]) for r in rows] == [
@@ -48,6 +49,7 @@ def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
     assert (tmp_path / "sweep.rrd").exists()
     out = capsys.readouterr().out
     assert "4 runs" in out and "best IRR.success_rate" in out
+    assert "RND.success_rate" in out and "for every combination" in out  # RND ignores eps_rev
 
 
 def test_same_command_resumes_without_rerunning(tmp_path):
