@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
             continue
         params, mean, n = top
         if len(means) > 1 and all(m == mean for _, m, _ in means):
-            print(f"{figure} = {mean:.4f} for every combination (it does not depend on the grid)")
+            print(f"{figure} = {mean:.4f} for every combination of the grid")
         else:
             print(
                 f"best {figure} = {mean:.4f} (mean of {n} run{'s' if n != 1 else ''}): {_fmt(params)}"

@@ -35,16 +35,12 @@ def _sweep(out, *extra, grid=("eps_rev=50,100",), seeds="0-1", steps="40"):
 
 
 def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
-    """A 2 x 2 sweep: four rows, the recording, the best thresholds per predictor printed, and
+    """Two thresholds x two seeds: four rows, the recording, the best threshold per predictor, and
     a predictor the grid does not affect said to be so."""
-    assert _sweep(tmp_path) == 0
+    assert _sweep(tmp_path, grid=("eps_rev=0,inf",), steps="100") == 0
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
-    assert [(r["local.eps_rev"], r["seed"]) for r in rows] == [
-        ("50", "0"),
-        ("50", "1"),
-        ("100", "0"),
-        ("100", "1"),
-    ]
+    pairs = [(r["local.eps_rev"], r["seed"]) for r in rows]
+    assert pairs == [("0", "0"), ("0", "1"), ("inf", "0"), ("inf", "1")]
     assert all(0 <= float(r["IRR.success_rate"]) <= 1 for r in rows)
     assert (tmp_path / "sweep.rrd").exists()
     out = capsys.readouterr().out
