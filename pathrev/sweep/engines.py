@@ -10,6 +10,8 @@ Two engines, one protocol (:class:`Engine`):
   the sweep (on loopback, no dashboard, usage reporting off) and stopped after it. Ray is
   the optional extra ``pathrev[cluster]``.
 
+``fn`` and the tasks must pickle: ``fn`` a module-level function of an importable module
+(not one defined in a script run as ``__main__``), ``functools.partial`` of one included.
 Results come back in completion order; the caller puts them in order, so the table does
 not depend on the engine. A run that raises stops the sweep: the error is re-raised in the
 caller (a :class:`~pathrev.errors.PathrevError` as itself, not wrapped), runs not started
