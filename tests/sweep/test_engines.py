@@ -24,6 +24,7 @@ from pathrev.sweep.engines import (
 @pytest.fixture(scope="module")
 def ray_session():
     """One local Ray for this module's tests (on loopback), stopped at the end."""
+    pytest.importorskip("ray")
     ray = engines.import_ray(loopback=True)
     ray.cloudpickle.register_pickle_by_value(sweep_fakes)
     ray.init(
