@@ -79,7 +79,8 @@ def counts(out: Path) -> dict:
     """What ``out/events.jsonl`` shows: line faults by kind, and how steps were recorded.
 
     ``steps``: action events; ``duplicates`` / ``missing``: step numbers recorded twice / never
-    (local: 0..N-1; explore: each run's forward and reverse positions); ``rebooted_steps``:
+    (local: 0..N-1; explore: each run's forward and reverse positions); ``garbled_by_noise``:
+    garbled replies that hold a junk byte; ``rebooted_steps``:
     steps a reboot cut, ``retried`` (the move was made again, travel known) or ``failed``
     (recorded with its travel unknown).
     """
@@ -87,6 +88,13 @@ def counts(out: Path) -> dict:
 
     header, events = read_events(out)
     line = Counter(e["fault"] for e in events if e["type"] == "line")
+    # Garbled by the line's noise: the raw reply holds a byte the protocol never sends (the
+    # rest are replies that came late on a loaded machine and met the next command).
+    noise = sum(
+        1
+        for e in events
+        if e["type"] == "line" and e["fault"] == "garbled" and "\\x" in (e["raw"] or "")
+    )
     actions = [e for e in events if e["type"] == "action"]
     if header["kind"] == "local":
         keys = Counter(e["step"] for e in actions)
@@ -116,6 +124,7 @@ def counts(out: Path) -> dict:
         "unexpected": len(set(keys) - expected),
         "rebooted_steps": {"retried": retried, "failed": failed},
         "line": dict(sorted(line.items())),
+        "garbled_by_noise": noise,
     }
 
 

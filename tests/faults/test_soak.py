@@ -58,7 +58,7 @@ def test_soak_survives_reboots_noise_and_drops(soak, tmp_path, capsys, command, 
     assert line["restored"] == line["reboot"]
     # The reply to the closing stop command is not recorded: it may be the one drop unseen.
     assert line["timeout"] >= injected["dropped"] - 1
-    assert 0 < line["garbled"] <= injected["corrupted"]
+    assert 0 < c["garbled_by_noise"] <= injected["corrupted"]
     cut = c["rebooted_steps"]
     assert cut["retried"] + cut["failed"] <= injected["reboots"]
     summary = json.loads((out / "summary.json").read_text())
