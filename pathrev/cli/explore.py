@@ -4,6 +4,12 @@ With no arguments it explores the embedded default box on the simulator and reco
 session in ``recordings/<time-stamp>/``: ``events.jsonl`` (the record), ``tree.json``,
 ``summary.json`` and ``session.rrd`` (derived). ``--resume --out DIR`` continues an
 interrupted session from its events; ``--viewer``/``--connect`` stream the maps live.
+
+After a kill at any moment, the same command with ``--resume`` added continues where the log
+ends (it may repeat the recorded ``--scenario``, ``--seed``, ``--territorial``, not change
+them), and the final ``tree.json`` and ``summary.json`` equal an uninterrupted session's; a
+session killed before its header was written recorded nothing and starts afresh. On a port,
+the faults of the serial line are recorded as ``line`` events (:mod:`pathrev.cli._env`).
 """
 
 from __future__ import annotations

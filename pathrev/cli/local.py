@@ -3,7 +3,11 @@
 The folder holds ``events.jsonl`` (the record, appended and flushed per event),
 ``summary.json`` (derived from it by replaying the recorded transitions through fresh
 predictors) and ``session.rrd`` (the Rerun view). ``--resume`` continues an interrupted run
-from its ``events.jsonl``; the result equals an uninterrupted run.
+from its ``events.jsonl``; the result equals an uninterrupted run. After a kill at any
+moment the same command with ``--resume`` added does it (``--scenario``, ``--seed``... may
+repeat the recorded values, not change them); a run killed before its header was written
+recorded nothing and starts afresh. On a port, the faults of the serial line are recorded as
+``line`` events (:mod:`pathrev.cli._env`).
 """
 
 from __future__ import annotations
