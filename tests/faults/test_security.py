@@ -138,9 +138,10 @@ def test_a_spawned_viewer_listens_on_loopback_only(tmp_path):
     from pathrev.viz.stream import spawn_viewer
 
     seen = tmp_path / "argv.json"
+    viewer = tmp_path / "viewer.py"
     fake = tmp_path / "rerun"
-    fake.write_text(textwrap.dedent(f"""\
-        #!{sys.executable}
+    fake.write_text(f'#!/bin/sh\nexec "{sys.executable}" "{viewer}" "$@"\n')
+    viewer.write_text(textwrap.dedent(f"""\
         import json, os, socket, sys, time
         argv = sys.argv[1:]
         json.dump({{"argv": argv, "pid": os.getpid()}}, open({str(seen)!r}, "w"))
