@@ -105,21 +105,44 @@ def _check_same(args: argparse.Namespace, header: dict, load) -> None:
         )
 
 
+class _Live:
+    """The session seen live, as one observer: the progress bar, the maps' sink and its stream.
+
+    The session closes it when the runs are over: the bar goes, and the stream publishes
+    ``session.rrd``; if the live stream failed, ``failed`` says the file is to be rebuilt
+    from the events.
+    """
+
+    def __init__(self, bar, sink, stream) -> None:
+        self.bar, self.sink, self.stream = bar, sink, stream
+        self.published = self.failed = False
+
+    def __call__(self, event: dict) -> None:
+        self.sink(event)
+
+    def close(self) -> None:
+        from pathrev.recording import RRD
+
+        self.bar.close()
+        self.sink.close()
+        try:
+            self.stream.close()
+            self.published = True
+        except RuntimeError as exc:  # a live viewer went away: the file is rebuilt
+            print(
+                f"pathrev explore: the live stream failed ({exc}); rebuilding {RRD}",
+                file=sys.stderr,
+            )
+            self.failed = True
+
+
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
-    from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
-    from pathrev.recording import (
-        EVENTS,
-        RRD,
-        SUMMARY,
-        TREE,
-        atomic_write_json,
-        read_events,
-        started,
-    )
+    from pathrev.explorer.explorer import Reseeded, plan, simulator
+    from pathrev.recording import EVENTS, RRD, SUMMARY, TREE, read_events, started
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
     from pathrev.viz import maps
@@ -134,12 +157,12 @@ def run(args: argparse.Namespace) -> int:
         and not started(Path(args.out) / EVENTS)
         and (args.scenario or args.seed is not None)
     )
-    if args.resume and not afresh:
+    resuming = bool(args.resume and not afresh)
+    if resuming:
         out = Path(args.out)
-        header, _ = ses.read_session(out)
+        header, events = ses.read_session(out)
         scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / EVENTS)))
         _check_same(args, header, load)
-        log, header, events = ses.open_session(out, None, resume=True)
         seed_value = int(header["seed"])
         territorial = bool(header.get("options", {}).get("territorial", False))
         runs = args.runs if args.runs is not None else int(header["runs"])
@@ -154,16 +177,15 @@ def run(args: argparse.Namespace) -> int:
             (out / EVENTS).unlink(missing_ok=True)
         elif (out / EVENTS).exists():
             raise UsageError(f"{out}: a recording is already there (use --resume or another --out)")
-        log = events = header = None
-    spec = scenario.explore or ExploreSpec()
-    planned = plan(spec, runs)
-    start = ses.completed_runs(events) if events else 0
+        header, events = None, []
+    planned = plan(scenario.explore or ExploreSpec(), runs)
+    start = ses.completed_runs(events)
 
     arena = maps.Arena.from_world(scenario.world)
     created = not out.exists()
-    env = stream = None
-    rebuild = False
+    env = stream = live = bar = None
     line = LineEvents()
+    interrupted = False
     try:
         connect = args.connect
         if args.viewer:
@@ -172,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
             env = open_environment(args, scenario, seed_value, on_event=line)
         else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
             env = Reseeded(simulator(scenario.world), seed_value)
-        if log is None:
+        if not resuming:
             options = {
                 "territorial": territorial,
                 "environment": "khepera" if args.port else "simbox",
@@ -191,22 +213,6 @@ def run(args: argparse.Namespace) -> int:
             arena,
             every=maps.snapshot_every(len(planned)),
         )
-        if log is None:
-            log, header, events = ses.open_session(out, header, resume=False)
-        elif start < len(planned):
-            log.append({"type": "resume", "run": start, "runs": runs})
-        line.attach(log.append)
-        for e in events:
-            sink(e)
-        explorer = Explorer(
-            env,
-            spec,
-            seed=seed_value,
-            territorial=territorial,
-            tree=ses.replay(events),
-            record=log.append,
-            observers=[sink],
-        )
         bar = tqdm(
             total=len(planned),
             initial=start,
@@ -216,42 +222,36 @@ def run(args: argparse.Namespace) -> int:
             disable=args.no_progress,
             leave=False,
         )
-        interrupted = False
+        live = _Live(bar, sink, stream)
         try:
-            explorer.explore(planned, start, progress=bar.update)
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            bar.close()
-        if not interrupted and start < len(planned):
-            log.append({"type": "end", "runs": len(planned)})
-        sink.close()
-        try:
-            stream.close()
-            stream = None
-        except RuntimeError as exc:  # a live viewer went away: the file is rebuilt below
-            print(
-                f"pathrev explore: the live stream failed ({exc}); rebuilding {RRD}",
-                file=sys.stderr,
+            summary = ses.run(
+                scenario,
+                out=out,
+                seed=seed_value,
+                runs=runs,
+                territorial=territorial,
+                environment=env,
+                header=None if resuming else header,
+                resume=resuming,
+                observers=[live],
+                progress=bar.update,
+                sources=[line],
             )
-            rebuild = True
+        except ses.Interrupted as stop:
+            interrupted = True
+            summary = stop.summary
     finally:
-        line.detach()
+        if bar is not None:
+            bar.close()
         if env is not None:
             env.close()
-        if stream is not None:
+        if stream is not None and not (live is not None and live.published):
             stream.abandon()
-        if log is not None:
-            log.close()
         if created and out.is_dir() and not any(out.iterdir()):
             out.rmdir()  # failed before anything was recorded: leave nothing behind
 
-    header, events = read_events(out)
-    tree = ses.write_tree(out, events)
-    if rebuild:
-        maps.render(header, events, out / RRD)
-    summary = ses.summarize(header, events, tree)
-    atomic_write_json(out / SUMMARY, summary)
+    if live.failed:
+        maps.render(*read_events(out), out / RRD)
     if interrupted:
         print(
             f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",

@@ -18,18 +18,23 @@ The tree is rebuilt from the ``run_end`` events alone (:func:`replay`): each obs
 replayed, in order, into a fresh :class:`~pathrev.explorer.tree.SequenceTree`. A run that was
 cut by a kill has no ``run_end``; it is run again on resume from the same random numbers, so
 the rebuilt tree equals the one of an uninterrupted session.
+
+:func:`run` is a whole session: it creates (or resumes) the recording, explores the planned
+runs, closes it with ``end`` and derives ``tree.json`` and ``summary.json``; ``pathrev
+explore`` and the sweeps both call it.
 """
 
 from __future__ import annotations
 
 import uuid
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 from pathrev.errors import RecordingError
 from pathrev.explorer import queries
 from pathrev.explorer.tree import SequenceTree
-from pathrev.recording import EVENTS, TREE, EventLog, read_events
+from pathrev.recording import EVENTS, SUMMARY, TREE, EventLog, atomic_write_json, read_events
 
 KIND = "explore"
 
@@ -176,3 +181,157 @@ def line_faults(events: Iterable[dict]) -> dict[str, int]:
         if e.get("type") == "line":
             out[e["fault"]] = out.get(e["fault"], 0) + 1
     return out
+
+
+class Interrupted(KeyboardInterrupt):
+    """A Ctrl-C stopped the runs of :func:`run`; ``summary`` describes the runs done."""
+
+    def __init__(self, summary: dict) -> None:
+        super().__init__()
+        self.summary = summary
+
+
+def run(
+    scenario=None,
+    *,
+    out: Path | str,
+    seed: int | None = None,
+    runs: int | None = None,
+    territorial: bool | None = None,
+    environment=None,
+    header: dict | None = None,
+    resume: bool = False,
+    observers: Iterable[Callable[[dict], object]] = (),
+    progress: Callable[[], object] | None = None,
+    sources: Iterable[Any] = (),
+) -> dict:
+    """Explore ``scenario`` into the folder ``out``; returns the session's summary.
+
+    A new session (``resume`` false) writes its ``header`` to a new ``events.jsonl``
+    (default: :func:`make_header` of ``seed`` (default 0), ``runs`` and the options
+    ``territorial`` and ``environment: "simbox"``; a given header must have the same seed and
+    runs). ``resume`` continues the recording in ``out``: its seed and ``territorial`` are the
+    recorded ones (given ones must agree), so is the scenario unless one is given, and a
+    ``resume`` event marks the run it continues from if runs are left. ``runs`` (default: the
+    header's, or the scenario's ``[explore]`` runs) random runs follow the predefined ones
+    (:func:`~pathrev.explorer.explorer.plan`). Unless a Ctrl-C stopped it, a new session, or a
+    resumed one that had runs left, ends with an ``end`` event; then ``tree.json`` and
+    ``summary.json`` are derived from ``events.jsonl``.
+
+    ``environment`` (default: the scenario's simulator made afresh for each run,
+    :class:`~pathrev.explorer.explorer.Reseeded`, closed here) is the caller's to close.
+    ``observers`` see the recorded events of a resumed session, then every event the
+    explorer records; once the runs are over (finished or stopped by Ctrl-C), before the
+    recording closes, the ``close()`` of each observer that has one is called (not after an
+    error). ``progress()`` is called after each run. ``sources`` record events of their own
+    beside the runs' (e.g. a robot's line faults): each is ``attach(append)``-ed once the
+    recording is open and ``detach()``-ed before it closes.
+
+    A Ctrl-C during the runs leaves the session resumable (no ``end`` event), still derives
+    the two files for the runs done, and raises :class:`Interrupted` carrying the summary.
+
+    >>> import tempfile
+    >>> from pathrev.scenarios import load
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     summary = run(load(None), out=tmp, seed=3, runs=2)
+    ...     sorted(p.name for p in Path(tmp).iterdir())
+    ['events.jsonl', 'summary.json', 'tree.json']
+    >>> summary["runs"], summary["seed"]
+    (2, 3)
+    """
+    from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+    from pathrev.scenarios import from_dict
+    from pathrev.scenarios.explore import ExploreSpec
+
+    out = Path(out)
+    observers = list(observers)
+    sources = list(sources)
+    own = environment is None
+    log = None
+    attached: list[Any] = []
+    try:
+        if resume:
+            log, header, events = open_session(out, None, resume=True)
+            if seed is not None and int(seed) != int(header["seed"]):
+                raise ValueError(f"seed {seed}: the resumed session is seeded {header['seed']}")
+            seed = int(header["seed"])
+            recorded = bool(header.get("options", {}).get("territorial", False))
+            if territorial is not None and bool(territorial) != recorded:
+                raise ValueError(
+                    f"territorial {territorial}: the resumed session was recorded with {recorded}"
+                )
+            territorial = recorded
+            runs = int(header["runs"]) if runs is None else int(runs)
+            if scenario is None:
+                scenario = from_dict(
+                    header["scenario"], header.get("scenario_source", str(out / EVENTS))
+                )
+        else:
+            if scenario is None:
+                raise ValueError("a new session needs its scenario")
+            spec0 = scenario.explore or ExploreSpec()
+            seed = 0 if seed is None else int(seed)
+            territorial = spec0.territorial if territorial is None else bool(territorial)
+            runs = spec0.runs if runs is None else int(runs)
+            if header is None:
+                header = make_header(
+                    seed=seed,
+                    runs=runs,
+                    scenario=scenario,
+                    options={"territorial": territorial, "environment": "simbox"},
+                )
+            elif (int(header["seed"]), int(header["runs"])) != (seed, runs):
+                raise ValueError(
+                    f"header of seed {header['seed']} and {header['runs']} runs, "
+                    f"for a session of seed {seed} and {runs} runs"
+                )
+            events = []
+        spec = scenario.explore or ExploreSpec()
+        planned = plan(spec, runs)
+        start = completed_runs(events)
+        if own:
+            environment = Reseeded(simulator(scenario.world), seed)
+        if log is None:
+            log, header, events = open_session(out, header, resume=False)
+        elif start < len(planned):
+            log.append({"type": "resume", "run": start, "runs": runs})
+        for source in sources:
+            source.attach(log.append)
+            attached.append(source)
+        for e in events:
+            for obs in observers:
+                obs(e)
+        explorer = Explorer(
+            environment,
+            spec,
+            seed=seed,
+            territorial=territorial,
+            tree=replay(events),
+            record=log.append,
+            observers=observers,
+        )
+        interrupted = False
+        try:
+            explorer.explore(planned, start, progress=progress)
+        except KeyboardInterrupt:
+            interrupted = True
+        if not interrupted and (start < len(planned) or not resume):
+            log.append({"type": "end", "runs": len(planned)})
+        for obs in observers:
+            close = getattr(obs, "close", None)
+            if close is not None:
+                close()
+    finally:
+        for source in attached:
+            source.detach()
+        if log is not None:
+            log.close()
+        if own and environment is not None:
+            environment.close()
+    header, events = read_events(out)
+    tree = write_tree(out, events)
+    summary = summarize(header, events, tree)
+    atomic_write_json(out / SUMMARY, summary)
+    if interrupted:
+        raise Interrupted(summary)
+    return summary

@@ -25,7 +25,6 @@ from pathlib import Path
 from typing import Any
 
 from pathrev.errors import RecordingError
-from pathrev.recording import SUMMARY
 
 #: The experiments a sweep can run, in the order a run does them.
 KINDS: tuple[str, ...] = ("local", "explore")
@@ -115,41 +114,8 @@ def _run_local(scenario, task: Task, out: Path) -> dict[str, Any]:
 def _run_explore(scenario, task: Task, out: Path) -> dict[str, Any]:
     """An exploration session on the simulator, as ``pathrev explore`` runs it (no Rerun view)."""
     from pathrev.explorer import session
-    from pathrev.explorer.explorer import Explorer, Reseeded, plan
-    from pathrev.recording import atomic_write_json, read_events
-    from pathrev.scenarios.explore import ExploreSpec
 
-    spec = scenario.explore or ExploreSpec()
-    runs = task.runs if task.runs is not None else spec.runs
-    planned = plan(spec, runs)
-    environment = Reseeded(lambda s: _simbox(scenario, s), task.seed)
-    try:
-        header = session.make_header(
-            seed=task.seed,
-            runs=runs,
-            scenario=scenario,
-            options={"territorial": spec.territorial, "environment": "simbox"},
-        )
-        log, header, events = session.open_session(out, header, resume=False)
-        with log:
-            explorer = Explorer(
-                environment,
-                spec,
-                seed=task.seed,
-                territorial=spec.territorial,
-                tree=session.replay(events),
-                record=log.append,
-                observers=[],
-            )
-            explorer.explore(planned, 0)
-            log.append({"type": "end", "runs": len(planned)})
-    finally:
-        environment.close()
-    header, events = read_events(out)
-    tree = session.write_tree(out, events)
-    summary = session.summarize(header, events, tree)
-    atomic_write_json(out / SUMMARY, summary)
-    return figures_from_explore(summary)
+    return figures_from_explore(session.run(scenario, out=out, seed=task.seed, runs=task.runs))
 
 
 _RUNNERS = {"local": _run_local, "explore": _run_explore}
