@@ -205,7 +205,7 @@ class VirtualKhepera:
                 arrived = time.monotonic()
                 buf += data
                 while True:
-                    cut = _first_break(buf)
+                    cut = protocol.first_break(buf)
                     if cut < 0:
                         if len(buf) > MAX_COMMAND:
                             buf.clear()
@@ -368,12 +368,3 @@ class VirtualKhepera:
     def _reset_counters(self) -> None:
         self.counters = [0, 0]
         self.targets = [0, 0]
-
-
-def _first_break(buf: bytearray) -> int:
-    lf, cr = buf.find(b"\n"), buf.find(b"\r")
-    if lf < 0:
-        return cr
-    if cr < 0:
-        return lf
-    return min(lf, cr)

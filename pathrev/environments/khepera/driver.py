@@ -172,7 +172,7 @@ class Driver:
         """
         while True:
             while True:
-                cut = _first_break(self._buf)
+                cut = protocol.first_break(self._buf)
                 if cut < 0:
                     break
                 end = cut + 1
@@ -308,12 +308,3 @@ class Driver:
             self.link.close()
         except (OSError, serial.SerialException):
             pass
-
-
-def _first_break(buf: bytearray) -> int:
-    lf, cr = buf.find(b"\n"), buf.find(b"\r")
-    if lf < 0:
-        return cr
-    if cr < 0:
-        return lf
-    return min(lf, cr)

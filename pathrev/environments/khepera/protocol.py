@@ -109,6 +109,23 @@ def encode(command: str, *args: int) -> bytes:
     return ",".join([command, *map(str, args)]).encode("ascii") + b"\n"
 
 
+def first_break(buf: bytes | bytearray) -> int:
+    """Index of the first line end (CR or LF) in ``buf``, or ``-1`` if there is none.
+
+    Both ends are accepted: clients end commands with either, and the robot ends replies
+    with ``\\r\\n``.
+
+    >>> first_break(b"n,1,2\\r\\n"), first_break(b"H\\n"), first_break(b"partial")
+    (5, 1, -1)
+    """
+    lf, cr = buf.find(b"\n"), buf.find(b"\r")
+    if lf < 0:
+        return cr
+    if cr < 0:
+        return lf
+    return min(lf, cr)
+
+
 def is_banner(line: bytes) -> bool:
     """Whether ``line`` is (part of) the robot's reset banner: either of its two lines.
 
