@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathrev.environments.base import Environment
+from pathrev.explorer.strategies import Choice, irreversible
 from pathrev.explorer.tree import SequenceTree
 from pathrev.theory.actions import Action, action, counter
 from pathrev.theory.metrics import Distance, within
@@ -124,6 +125,11 @@ class Reseeded(Environment):
         self.inner.close()
 
 
+def _move(out) -> list:
+    """An outcome as a lesson records it: ``[commanded, achieved, collided]``."""
+    return [list(out.commanded), list(out.achieved), bool(out.collided)]
+
+
 def _pose(p) -> list[float] | None:
     return None if p is None else [float(v) for v in p.as_list()]
 
@@ -150,9 +156,51 @@ def plan(spec, runs: int | None = None) -> list[Planned]:
     return out + [Planned("random")] * runs
 
 
-def irreversible(attrs: dict) -> bool:
-    """Whether a node is known irreversible: ``recursive`` or ``back_path`` is false."""
-    return attrs.get("recursive") is False or attrs.get("back_path") is False
+class Learner:
+    """The explorer's local predictor, taught by every local test and scored by it.
+
+    Each local test is an experienced reversibility ``(s_before, a, s_1, -a, s_after)``: the
+    predictor observes it as two transitions (the action, then its counter-action), the way
+    the local experiments feed it (:mod:`pathrev.experiments.actor`). Before a novel action is
+    tried, :meth:`predict` asks the predictor about it from the state the robot is in; the
+    run's local test then scores that verdict (``True``: reversible). Everything it learns and
+    predicts is carried by the ``run_end`` events, so :meth:`replay` rebuilds it exactly
+    (the same calls in the same order) when a session resumes.
+    """
+
+    def __init__(self, name: str, params, seed: int) -> None:
+        from pathrev.predictors import build
+
+        self.name = name
+        self.predictor = build(name, params, seed)
+
+    def predict(self, state, name: str) -> bool | None:
+        return self.predictor.predict(tuple(state), name)
+
+    def learn(self, lesson: dict) -> None:
+        """Observe one local test, as recorded in a ``run_end`` event's ``lesson``."""
+        from pathrev.predictors.base import Transition
+
+        for role, before, act, after, (commanded, achieved, collided) in (
+            ("action", lesson["before"], lesson["action"], lesson["middle"], lesson["moves"][0]),
+            (
+                "counter",
+                lesson["middle"],
+                counter(action(lesson["action"])).name,
+                lesson["after"],
+                lesson["moves"][1],
+            ),
+        ):
+            self.predictor.observe(
+                Transition(role, before, act, after, commanded, achieved, collided)
+            )
+
+    def replay(self, event: dict) -> None:
+        """Make again the predictions and the learning one recorded run made."""
+        for p in event.get("predictions") or ():
+            self.predict(p["state"], p["action"])
+        if event.get("lesson"):
+            self.learn(event["lesson"])
 
 
 class Explorer:
@@ -160,7 +208,12 @@ class Explorer:
 
     ``spec`` is an :class:`~pathrev.scenarios.explore.ExploreSpec`; ``record`` receives each
     event first and returns it as written (e.g. ``EventLog.append``, which numbers it);
-    ``observers`` then see the written event.
+    ``observers`` then see the written event. ``strategy`` (default ``spec.strategy``) names
+    how runs choose what to try (:mod:`pathrev.explorer.strategies`), ``predictor`` (default
+    ``spec.predictor``) the local predictor every local test teaches, and ``censor`` (default
+    ``spec.censor``) whether novel actions it predicts irreversible are refused. ``events``
+    are the recorded events of a resumed session: the tree, the predictor and the refusals
+    are rebuilt from their ``run_end`` events.
     """
 
     def __init__(
@@ -173,18 +226,40 @@ class Explorer:
         tree: SequenceTree | None = None,
         record: Callable[[Event], Event] | None = None,
         observers: Iterable[Observer] = (),
+        strategy: str | None = None,
+        predictor: str | None = None,
+        censor: bool | None = None,
+        events: Iterable[Event] = (),
     ) -> None:
+        from dataclasses import replace
+
+        from pathrev.explorer import strategies
+
         self.env = env
-        self.spec = spec
         self.seed = int(seed)
         self.territorial = spec.territorial if territorial is None else bool(territorial)
+        spec = replace(
+            spec,
+            territorial=self.territorial,
+            strategy=spec.strategy if strategy is None else strategy,
+            predictor=spec.predictor if predictor is None else predictor,
+            censor=spec.censor if censor is None else bool(censor),
+        )
+        self.spec = spec
         self.tree = tree if tree is not None else SequenceTree()
         self.record = record or (lambda e: e)
         self.observers = list(observers)
         self.metric: Distance = spec.metric()
         self.actions: tuple[Action, ...] = tuple(action(n) for n in spec.actions)
-        self._sizes: list[int] = []
-        self.weights: dict[str, float] = dict(zip(spec.actions, spec.action_weights(), strict=True))
+        self.strategy = strategies.build(spec)
+        self.censor = spec.censor
+        self.learner = Learner(spec.predictor, spec.predictor_params(), self.seed)
+        self.refused: dict[int, set[str]] = {}
+        for e in events:
+            if e.get("type") == "run_end":
+                self.learner.replay(e)
+                for a in e.get("refused") or ():
+                    self.refused.setdefault(int(e["parent"]), set()).add(a)
 
     # -- events -------------------------------------------------------------------------------
     def emit(self, event: Event) -> Event:
@@ -194,138 +269,174 @@ class Explorer:
             obs(written)
         return written
 
-    # -- choosing a sequence --------------------------------------------------------------------
-    def choose(self, rng: np.random.Generator) -> int:
-        """Walk the tree from HOME and return the node to test (created if new)."""
-        tree = self.tree
-        node = tree.root
-        depth = 0
-        while depth < self.spec.max_depth:
-            kids = tree.children(node)
-            known = sorted(kids.items())
-            novel = [
-                a.name for a in self.actions if a.name not in kids and self.weights[a.name] > 0
-            ]
-            if self.territorial:
-                known = [(a, c) for a, c in known if not irreversible(tree.attrs(c))]
-            if novel and (not known or rng.random() < self.spec.p_novel):
-                w = np.array([self.weights[a] for a in novel])
-                return tree.child(node, novel[int(rng.choice(len(novel), p=w / w.sum()))])
-            if not known:
-                return node
-            if self.spec.follow == "subtree":
-                w = np.array([self._size(c) for _, c in known], dtype=float)
-            else:
-                w = np.array([self.weights.get(a, 0.0) for a, _ in known])
-                if not w.sum() > 0:
-                    w = np.ones(len(known))
-            node = known[int(rng.choice(len(known), p=w / w.sum()))][1]
-            depth += 1
-        return node
-
-    def _size(self, node: int) -> int:
-        """The number of nodes in ``node``'s subtree (kept up to date as nodes are created)."""
-        tree, sizes = self.tree, self._sizes
-        have = len(sizes)
-        if have < len(tree):
-            if have == 0:  # a tree given to the explorer: one pass, children after parents
-                sizes.extend([1] * len(tree))
-                for n in range(len(tree) - 1, 0, -1):
-                    sizes[tree.parent(n)] += sizes[n]
-            else:
-                for n in range(have, len(tree)):
-                    sizes.append(1)
-                    p = tree.parent(n)
-                    while p is not None:
-                        sizes[p] += 1
-                        p = tree.parent(p)
-        return sizes[node]
-
     # -- one run --------------------------------------------------------------------------------
     def run(self, r: int, planned: Planned | None = None) -> Event:
-        """Run number ``r`` of the session; returns its ``run_end`` event."""
+        """Run number ``r`` of the session; returns its ``run_end`` event.
+
+        The run returns to the chosen node along its sequence, asks the predictor about the
+        first candidate action from the state it reached (a censoring explorer refuses a
+        predicted-irreversible novel action and asks about the next), executes the action it
+        keeps, and tests it; with no action kept (none proposed, or all refused) it tests the
+        node it returned to instead (HOME: nothing to test).
+        """
         planned = planned or Planned("random")
-        env = self.env
+        env, tree = self.env, self.tree
         if hasattr(env, "reseed"):
             env.reseed(r)
         rng = np.random.default_rng([self.seed, r])
         env.home()
         if planned.mode == "predefined":
-            node = self.tree.extend(planned.sequence)
+            full = tree.extend(planned.sequence)
+            choice = Choice(full)
         else:
-            node = self.choose(rng)
-        sequence = tuple(self.tree.sequence(node))
-        start = self.emit(
+            choice = self.strategy.choose(tree, self.refused, rng)
+        parent = choice.node
+        prefix = [action(n) for n in tree.sequence(parent)]
+        self.emit(
             {
                 "type": "run",
                 "run": r,
                 "mode": planned.mode,
                 "name": planned.name,
-                "node": node,
-                "sequence": list(sequence),
+                "strategy": self.strategy.name if planned.mode != "predefined" else None,
+                "node": parent,
+                "sequence": [a.name for a in prefix],
+                "candidates": list(choice.actions),
                 "home_true_pose": _pose(getattr(env, "true_pose", None)),
             }
         )
-        del start
         s_home = env.read().state
-        collisions = 0
-        forward = [action(n) for n in sequence]
-        if not forward:
+        forward_collisions = 0
+        s_prev = s_before = s_home
+        last = None
+        for k, act in enumerate(prefix):
+            if k == len(prefix) - 1:
+                s_prev = env.read().state if k > 0 else s_home
+            last = env.act(act)
+            forward_collisions += bool(last.collided)
+            self._action(r, "forward", k, act, last)
+        if prefix and choice.actions:
+            s_before = env.read().state
+
+        # Ask the predictor; a censor refuses what it predicts irreversible.
+        predictions: list[dict] = []
+        refused: list[str] = []
+        chosen = None
+        for name in choice.actions:
+            if name in tree.children(parent):
+                chosen = name  # a known action: re-tested, not predicted
+                break
+            verdict = self.learner.predict(s_before, name)
+            predictions.append(
+                {"action": name, "state": [float(v) for v in s_before], "verdict": verdict}
+            )
+            if self.censor and verdict is False:
+                refused.append(name)
+                self.refused.setdefault(parent, set()).add(name)
+                self.strategy.changed([parent])
+                self.emit(
+                    {
+                        "type": "refusal",
+                        "run": r,
+                        "node": parent,
+                        "action": name,
+                        "pose": _pose(last.pose) if last is not None else [0.0, 0.0, 0.0],
+                        "true_pose": _pose(last.true_pose)
+                        if last is not None
+                        else _pose(getattr(env, "true_pose", None)),
+                    }
+                )
+                continue
+            chosen = name
+            break
+
+        if chosen is not None:
+            node = tree.child(parent, chosen)
+            tested = action(chosen)
+            k = len(prefix)
+            out = env.act(tested)
+            forward_collisions += bool(out.collided)
+            self._action(r, "forward", k, tested, out)
+            forward = [*prefix, tested]
+            s_test = s_before
+        elif prefix:
+            node, out, forward, s_test = parent, last, prefix, s_prev
+            tested = prefix[-1]
+        else:
             return self.emit(
                 {
                     "type": "run_end",
                     "run": r,
-                    "node": node,
+                    "node": parent,
+                    "parent": parent,
                     "sequence": [],
                     "observation": None,
                     "collisions": 0,
+                    "forward_collisions": 0,
+                    "predictions": predictions,
+                    "refused": refused,
                     "drift": _pose(env.odometry()),
                 }
             )
+        sequence = [a.name for a in forward]
+        end_pose, end_true = out.pose, out.true_pose
+        s_middle = env.read().state
+        first_move = out
 
-        s_before = s_home
-        end_pose = end_true = None
-        for k, act in enumerate(forward):
-            if k == len(forward) - 1:
-                s_before = env.read().state if k > 0 else s_home
-            out = env.act(act)
-            collisions += bool(out.collided)
-            self._action(r, "forward", k, act, out)
-            end_pose, end_true = out.pose, out.true_pose
-
+        collisions = forward_collisions
         reverse = [counter(a) for a in reversed(forward)]
         d_local = d_back = math.nan
+        back_move = None
+        s_after = s_middle
         for k, act in enumerate(reverse):
             out = env.act(act)
             collisions += bool(out.collided)
             self._action(r, "reverse", k, act, out)
             if k == 0:
+                back_move = out
                 s_after = env.read().state
-                d_local = float(self.metric(s_before, s_after))
-                self._test(r, "local", d_local, self.spec.eps_local, s_before, s_after)
+                d_local = float(self.metric(s_test, s_after))
+                self._test(r, "local", d_local, self.spec.eps_local, s_test, s_after)
         s_end = env.read().state if len(reverse) > 1 else s_after
         d_back = float(self.metric(s_home, s_end))
         self._test(r, "back_path", d_back, self.spec.eps_back_path, s_home, s_end)
 
+        local = within(d_local, self.spec.eps_local)
         observation = {
             "run": r,
             "d_local": d_local,
             "d_back_path": d_back,
-            "local": within(d_local, self.spec.eps_local),
+            "local": local,
             "back_path": within(d_back, self.spec.eps_back_path),
             "pose": _pose(end_pose),
             "true_pose": _pose(end_true),
             "collisions": collisions,
         }
-        self.tree.observe(node, observation)
+        lesson = {
+            "before": [float(v) for v in s_test],
+            "action": tested.name,
+            "middle": [float(v) for v in s_middle],
+            "after": [float(v) for v in s_after],
+            "moves": [_move(first_move), _move(back_move)],
+        }
+        self.learner.learn(lesson)
+        if chosen is not None and predictions and predictions[-1]["action"] == chosen:
+            observation["predicted"] = predictions[-1]["verdict"]
+        changed = tree.observe(node, observation)
+        self.strategy.changed([node, parent, *changed])
         return self.emit(
             {
                 "type": "run_end",
                 "run": r,
                 "node": node,
-                "sequence": list(sequence),
+                "parent": parent,
+                "sequence": sequence,
                 "observation": observation,
                 "collisions": collisions,
+                "forward_collisions": forward_collisions,
+                "predictions": predictions,
+                "refused": refused,
+                "lesson": lesson,
                 "drift": _pose(env.odometry()),
                 "drift_true": _pose(getattr(env, "true_pose", None)),
             }

@@ -155,19 +155,46 @@ def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
             ends[int(e["run"])] = e  # a run done again after a resume: the last one counts
     done = [ends[r] for r in sorted(ends)]
     tested = [e["observation"] for e in done if e.get("observation")]
+    forward = forward_collisions(events)
     return {
         "kind": KIND,
         "seed": header.get("seed"),
         "runs": len(done),
         "territorial": bool(header.get("options", {}).get("territorial", False)),
         **counts(tree),
+        "strategy": recorded_options(header)["strategy"],
         "collision_runs": sum(1 for e in done if e.get("collisions", 0) > 0),
+        "sequence_collision_runs": sum(1 for e in done if forward[int(e["run"])] > 0),
+        "reverse_only_collision_runs": sum(
+            1 for e in done if e.get("collisions", 0) > 0 and not forward[int(e["run"])] > 0
+        ),
         "collisions": sum(int(e.get("collisions", 0)) for e in done),
         "local_holds": sum(1 for o in tested if o.get("local")),
         "back_path_holds": sum(1 for o in tested if o.get("back_path")),
         "max_depth": max((len(e["sequence"]) for e in done), default=0),
         "line_faults": line_faults(events),
+        "predictor": predictor_summary(header, done),
     }
+
+
+def forward_collisions(events: Iterable[dict]) -> dict[int, int]:
+    """The collisions of each run's sequence itself (``forward`` actions), by run.
+
+    A run done again after a resume counts as its last attempt did.
+
+    >>> forward_collisions([{"type": "run", "run": 0},
+    ...     {"type": "action", "run": 0, "phase": "forward", "collided": True},
+    ...     {"type": "action", "run": 0, "phase": "reverse", "collided": True}])
+    {0: 1}
+    """
+    out: dict[int, int] = {}
+    for e in events:
+        kind = e.get("type")
+        if kind == "run":
+            out[int(e["run"])] = 0
+        elif kind == "action" and e.get("phase") == "forward" and e.get("collided"):
+            out[int(e["run"])] = out.get(int(e["run"]), 0) + 1
+    return out
 
 
 def line_faults(events: Iterable[dict]) -> dict[str, int]:
@@ -181,6 +208,65 @@ def line_faults(events: Iterable[dict]) -> dict[str, int]:
         if e.get("type") == "line":
             out[e["fault"]] = out.get(e["fault"], 0) + 1
     return out
+
+
+def recorded_options(header: dict) -> dict:
+    """The strategy, predictor and censor a recording was made with.
+
+    A recording made before the explorer had strategies and predictors was made by the
+    thesis' walk, with no predictor and no censor: it resumes as ``thesis`` (with IRR
+    learning beside it, which changes nothing the walk does).
+
+    >>> recorded_options({"options": {"territorial": True}})
+    {'strategy': 'thesis', 'predictor': 'IRR', 'censor': False}
+    """
+    options = header.get("options") or {}
+    return {
+        "strategy": options.get("strategy", "thesis"),
+        "predictor": options.get("predictor", "IRR"),
+        "censor": bool(options.get("censor", False)),
+    }
+
+
+def _recorded_choices(header: dict, strategy, predictor, censor):
+    recorded = recorded_options(header)
+    for key, given in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
+        if given is not None and given != recorded[key]:
+            raise ValueError(
+                f"{key} {given!r}: the resumed session was recorded with {recorded[key]!r}"
+            )
+    return recorded["strategy"], recorded["predictor"], recorded["censor"]
+
+
+def predictor_summary(header: dict, done: Sequence[dict]) -> dict:
+    """The explorer's predictor scored by the local tests of the runs ``done``.
+
+    Each novel action the predictor was asked about before it was executed is scored
+    against that run's local test (``True``: the local test held); refused actions were
+    never executed and are counted apart.
+    """
+    from pathrev.predictors.scores import score
+
+    verdicts, outcomes = [], []
+    for e in done:
+        obs = e.get("observation") or {}
+        if "predicted" in obs and obs.get("local") is not None:
+            verdicts.append(obs["predicted"])
+            outcomes.append(bool(obs["local"]))
+    s = score(verdicts, outcomes)
+    chosen = recorded_options(header)
+    return {
+        "name": chosen["predictor"],
+        "censor": chosen["censor"],
+        "predictions": s.predictions,
+        "abstentions": s.abstentions,
+        "success_rate": s.success_rate,
+        "balanced_accuracy": s.balanced_accuracy,
+        "precision": s.precision,
+        "recall": s.recall,
+        "scored": s.scored,
+        "refused": sum(len(e.get("refused") or ()) for e in done),
+    }
 
 
 class Interrupted(KeyboardInterrupt):
@@ -198,6 +284,9 @@ def run(
     seed: int | None = None,
     runs: int | None = None,
     territorial: bool | None = None,
+    strategy: str | None = None,
+    predictor: str | None = None,
+    censor: bool | None = None,
     environment=None,
     header: dict | None = None,
     resume: bool = False,
@@ -261,6 +350,7 @@ def run(
                     f"territorial {territorial}: the resumed session was recorded with {recorded}"
                 )
             territorial = recorded
+            strategy, predictor, censor = _recorded_choices(header, strategy, predictor, censor)
             runs = int(header["runs"]) if runs is None else int(runs)
             if scenario is None:
                 scenario = from_dict(
@@ -272,19 +362,36 @@ def run(
             spec0 = scenario.explore or ExploreSpec()
             seed = 0 if seed is None else int(seed)
             territorial = spec0.territorial if territorial is None else bool(territorial)
+            strategy = spec0.strategy if strategy is None else strategy
+            predictor = spec0.predictor if predictor is None else predictor
+            censor = spec0.censor if censor is None else bool(censor)
             runs = spec0.runs if runs is None else int(runs)
             if header is None:
                 header = make_header(
                     seed=seed,
                     runs=runs,
                     scenario=scenario,
-                    options={"territorial": territorial, "environment": "simbox"},
+                    options={
+                        "territorial": territorial,
+                        "environment": "simbox",
+                        "strategy": strategy,
+                        "predictor": predictor,
+                        "censor": censor,
+                    },
                 )
             elif (int(header["seed"]), int(header["runs"])) != (seed, runs):
                 raise ValueError(
                     f"header of seed {header['seed']} and {header['runs']} runs, "
                     f"for a session of seed {seed} and {runs} runs"
                 )
+            else:
+                options = header.setdefault("options", {})
+                for key, value in (
+                    ("strategy", strategy),
+                    ("predictor", predictor),
+                    ("censor", censor),
+                ):
+                    options.setdefault(key, value)
             events = []
         spec = scenario.explore or ExploreSpec()
         planned = plan(spec, runs)
@@ -309,6 +416,10 @@ def run(
             tree=replay(events),
             record=log.append,
             observers=observers,
+            strategy=strategy,
+            predictor=predictor,
+            censor=censor,
+            events=events,
         )
         interrupted = False
         try:

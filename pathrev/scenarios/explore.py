@@ -51,7 +51,8 @@ while a last action that hit a wall gives a median of ~350: 150 separates the tw
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, fields
 
 from pathrev.scenarios._table import Table
 from pathrev.theory.actions import ACTIONS, ACTIONS_2D, COUNTERS
@@ -60,10 +61,44 @@ from pathrev.theory.metrics import Distance, distance
 #: Defaults of the ``[explore]`` table.
 DEFAULT_RUNS = 400
 DEFAULT_P_NOVEL = 0.05
-DEFAULT_MAX_DEPTH = 40
+DEFAULT_MAX_DEPTH = 64
 DEFAULT_EPS = 150.0
 #: How a walk picks among known children: in proportion to their subtrees, or to ``weights``.
 FOLLOW = ("subtree", "weights")
+#: The explorer's strategies (:mod:`pathrev.explorer.strategies`); the first is the default.
+STRATEGIES = ("directed", "thesis")
+#: The explorer's local predictors (:data:`pathrev.predictors.NAMES`, kept in step by a test).
+PREDICTORS = ("IRR", "REW", "REW2", "RL", "RL2", "RND", "IRR-strong", "MAJ")
+
+
+@dataclass(frozen=True)
+class DirectedParams:
+    """The directed strategy's parameters, the ``[explore.directed]`` table.
+
+    Lengths and costs in mm (``turn_cost`` per radian, ``depth_cost`` per action); see
+    :mod:`pathrev.explorer.strategies` for what each does. The defaults suit the Khepera's
+    16 mm steps and 35° turns: a wall radius of about two steps, a margin of five.
+
+    >>> DirectedParams(candidates=0)
+    Traceback (most recent call last):
+    ValueError: candidates must be an integer >= 1, got 0
+    """
+
+    margin: float = 80.0
+    wall_radius: float = 20.0
+    turn_cost: float = 26.5
+    depth_cost: float = 0.5
+    back_path_cost: float = 0.0
+    candidates: int = 4
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "candidates":
+                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                    raise ValueError(f"candidates must be an integer >= 1, got {v!r}")
+            elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
+                raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -96,6 +131,10 @@ class ExploreSpec:
     eps_back_path: float = DEFAULT_EPS
     territorial: bool = False
     predefined: tuple[PredefinedRun, ...] = field(default=())
+    strategy: str = "directed"
+    directed: DirectedParams = field(default_factory=DirectedParams)
+    predictor: str = "IRR"
+    censor: bool = False
 
     def action_weights(self) -> tuple[float, ...]:
         """The relative weight of each action when a novel one is drawn (uniform by default)."""
@@ -105,9 +144,17 @@ class ExploreSpec:
         """The (hemi)metric ``d_rev`` both tests use."""
         return distance(self.d_rev, self.components)
 
-    def predefined_sequences(self) -> tuple[tuple[str, ...], ...]:
-        """The sequences of the predefined runs, in the order they are run."""
-        return tuple(p for run in self.predefined for p in run.prefixes())
+    def predictor_params(self):
+        """The explorer's local predictor's parameters: its reversibility is the local test's.
+
+        ``d_rev``, ``components`` and ``eps_rev = eps_local`` are the local test's, so that
+        the predictor learns exactly what the local test measures; the rest are
+        :class:`~pathrev.predictors.params.PredictorParams`' defaults (the 5 nearest
+        experiences within ``eps_orig = 1000``, their median; abstain when nothing applies).
+        """
+        from pathrev.predictors.params import PredictorParams
+
+        return PredictorParams(d_rev=self.d_rev, eps_rev=self.eps_local, components=self.components)
 
 
 def _action_names(table: Table, key: str, default) -> tuple[str, ...]:
@@ -173,6 +220,23 @@ def parse(table: Table) -> ExploreSpec:
     table.check(
         "predefined", len(set(names)) == len(names), f"repeated predefined run name in {names}"
     )
+    strategy = table.string("strategy", STRATEGIES[0], choices=STRATEGIES)
+    predictor = table.string("predictor", "IRR", choices=PREDICTORS)
+    censor = table.boolean("censor", False)
+    directed = DirectedParams()
+    t = table.table("directed")
+    if t is not None:
+        table.check("directed", isinstance(t.data, dict), "expected a table ([explore.directed])")
+        values = {}
+        for f in fields(DirectedParams):
+            default = getattr(directed, f.name)
+            if f.name == "candidates":
+                values[f.name] = t.integer(f.name, default, minimum=1)
+            else:
+                values[f.name] = t.number(f.name, default, minimum=0)
+                t.check(f.name, values[f.name] < math.inf, "must be finite")
+        t.done()
+        directed = DirectedParams(**values)
     table.check("runs", runs > 0 or predefined, "must be >= 1 when there are no predefined runs")
     return ExploreSpec(
         actions=actions,
@@ -187,4 +251,8 @@ def parse(table: Table) -> ExploreSpec:
         eps_back_path=eps_back_path,
         territorial=territorial,
         predefined=tuple(predefined),
+        strategy=strategy,
+        directed=directed,
+        predictor=predictor,
+        censor=censor,
     )

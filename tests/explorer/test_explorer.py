@@ -95,7 +95,10 @@ class Grid(Environment):
         self.ox = self.oy = self.oh = 0
 
 
-SPEC = ExploreSpec(runs=60, p_novel=0.3, max_depth=8, eps_local=100, eps_back_path=100)
+# The thesis' walk: these tests pin what it does (the directed strategy has tests of its own).
+SPEC = ExploreSpec(
+    runs=60, p_novel=0.3, max_depth=8, eps_local=100, eps_back_path=100, strategy="thesis"
+)
 
 
 def explore(env, spec=SPEC, seed=0, **kw):
@@ -123,6 +126,7 @@ def test_run_executes_sequence_then_counter_then_reverse_path():
         ("act", "a6"),
         ("read",),
         ("act", "a5"),
+        ("read",),  # between the action and its counter-action: the predictor's lesson
         ("act", "a8"),
         ("read",),
         ("act", "a7"),
@@ -158,7 +162,14 @@ def test_single_action_run_reads_home_as_the_state_before():
     env = Grid(width=6, height=6, home=(2, 2, 0))
     ex = Explorer(env, SPEC, seed=0)
     end = ex.run(0, Planned("predefined", ("a6",)))
-    assert env.calls == [("home",), ("read",), ("act", "a6"), ("act", "a7"), ("read",)]
+    assert env.calls == [
+        ("home",),
+        ("read",),
+        ("act", "a6"),
+        ("read",),  # the predictor's lesson: the state between the action and its counter
+        ("act", "a7"),
+        ("read",),
+    ]
     assert end["observation"]["d_local"] == end["observation"]["d_back_path"] == 0.0
 
 
@@ -306,8 +317,8 @@ def box():
     return load(None)
 
 
-def simulate(box, runs: int, territorial: bool, seed: int = 0):
-    spec = dataclasses.replace(box.explore, runs=runs)
+def simulate(box, runs: int, territorial: bool, seed: int = 0, strategy: str = "thesis"):
+    spec = dataclasses.replace(box.explore, runs=runs, strategy=strategy)
     env = Reseeded(simulator(box.world), seed)
     return explore(env, spec, seed=seed, territorial=territorial)
 

@@ -29,7 +29,7 @@ def record(box, out, runs=25, seed=0, start=0, stop=None):
     else:
         log, header, events = ses.open_session(out, None, resume=True)
     env = Reseeded(simulator(box.world), seed)
-    ex = Explorer(env, spec, seed=seed, tree=ses.replay(events), record=log.append)
+    ex = Explorer(env, spec, seed=seed, tree=ses.replay(events), record=log.append, events=events)
     ex.explore(planned[: stop or len(planned)], start)
     log.close()
     return ex

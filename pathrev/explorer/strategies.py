@@ -1,0 +1,394 @@
+"""How the explorer chooses what to try next: the thesis' walk, or a directed strategy.
+
+A strategy answers one question per run: *from which known sequence, with which new action?*
+It returns a :class:`Choice` — a node of the tree and the actions to try there, best first —
+and the explorer executes the node's sequence, asks its local predictor about the first
+action (a censoring explorer may refuse it and take the next, see
+:mod:`pathrev.explorer.explorer`), executes it, and tests it. Strategies are pure: they read
+the tree and the explorer's record of refusals, draw from the run's generator, and keep no
+state that the tree and the recorded events do not determine (so a resumed session, whose
+tree is rebuilt from its events, chooses exactly as an uninterrupted one).
+
+``thesis``
+    The pseudo-random walk of thesis §4.6.2, kept as the baseline: from HOME, at each node,
+    with probability ``p_novel`` an untried action (drawn by the action ``weights``), else a
+    known child (by subtree size or by weight); a walk that reaches ``max_depth`` re-tests
+    the node it stands on.
+
+``directed``
+    "First return, then explore" (Go-Explore: Ecoffet et al., 2021) with a frontier-seeking
+    choice of where to explore (Yamauchi, 1997), done the way a rapidly-exploring random tree
+    grows (LaValle, 1998), since the sequence tree *is* a tree of poses:
+
+    1. A target point is drawn uniformly in the box around every end point known so far
+       (odometry, the robot's own estimate), widened by ``margin`` mm on each side. Big empty
+       regions draw more targets, so the tree is pulled towards the unknown; as the walls are
+       found, the box stops growing.
+    2. Every known node that may be extended (not known locally or recursively irreversible;
+       in territorial mode not back-path irreversible either; shorter than ``max_depth``) is
+       scored with each action not yet tried (nor refused) there, by where the action would
+       take the robot by the wheels' nominal kinematics: the distance from that pose to the
+       target, plus ``turn_cost`` mm per radian it would still have to turn to face it,
+       ``depth_cost`` mm per action of the sequence (short sequences drift less and come
+       back more reliably) and ``back_path_cost`` mm where the node's back path failed.
+    3. A candidate whose predicted end point lies within ``wall_radius`` mm of a known wall
+       (the end point of a locally irreversible action, or of an action the predictor
+       refused) is dropped: that wall is found already, and hitting it again teaches
+       nothing. The best candidates left, at most ``candidates``, are returned, those of the
+       best node only (the robot can only be at one node): the executing explorer tries them
+       in that order.
+
+    Return is along the node's own sequence, which the tree knows to be reversible (or at
+    least not known not to be); the new action is the "explore" step.
+
+>>> from pathrev.explorer.tree import SequenceTree
+>>> from pathrev.scenarios.explore import ExploreSpec
+>>> tree = SequenceTree()
+>>> s = build(ExploreSpec(strategy="directed"))
+>>> c = s.choose(tree, {}, np.random.default_rng(0))
+>>> c.node, c.actions[0] in ("a5", "a6", "a7", "a8")
+(0, True)
+>>> build(ExploreSpec(strategy="thesis")).choose(tree, {}, np.random.default_rng(0)).node
+0
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
+from pathrev.explorer.tree import SequenceTree
+from pathrev.scenarios.explore import STRATEGIES, DirectedParams
+from pathrev.theory.actions import action
+
+Refused = Mapping[int, frozenset[str] | set[str]]
+
+
+@dataclass(frozen=True)
+class Choice:
+    """What a run tries: ``actions`` at ``node``, in order of preference.
+
+    With no ``actions`` the run re-tests ``node`` itself (a walk that reached ``max_depth``,
+    or nothing is left to try there).
+    """
+
+    node: int
+    actions: tuple[str, ...] = ()
+
+
+class Strategy(Protocol):
+    """Chooses, before each run, the node to return to and the actions to try there."""
+
+    name: str
+
+    def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        """The choice of one run, from the tree, the refusals so far and the run's generator."""
+        ...
+
+    def changed(self, nodes) -> None:
+        """Told which nodes' verdicts, children or refusals changed since the last choice."""
+        ...
+
+
+def irreversible(attrs: Mapping) -> bool:
+    """Whether a node is known irreversible: ``recursive`` or ``back_path`` is false."""
+    return attrs.get("recursive") is False or attrs.get("back_path") is False
+
+
+def untried(tree: SequenceTree, node: int, names, refused: Refused) -> list[str]:
+    """The actions of ``names`` neither tried at ``node`` nor refused there, in that order."""
+    kids = tree.children(node)
+    no = refused.get(node, ())
+    return [a for a in names if a not in kids and a not in no]
+
+
+# -- the thesis' walk ---------------------------------------------------------------------------
+
+
+class ThesisWalk:
+    """The thesis' pseudo-random walk from HOME (see the module docstring).
+
+    ``territorial`` walks never enter or extend a node known to be irreversible; when
+    nothing is left to choose at a node (every action tried, every child irreversible) the
+    run re-tests that node, and at HOME does nothing.
+    """
+
+    name = "thesis"
+
+    def __init__(self, spec, territorial: bool = False) -> None:
+        self.spec = spec
+        self.territorial = bool(territorial)
+        self.weights = dict(zip(spec.actions, spec.action_weights(), strict=True))
+        self._sizes: list[int] = []
+
+    def changed(self, nodes) -> None:
+        """The walk reads the tree afresh at every choice: nothing to bring up to date."""
+
+    def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        spec, weights = self.spec, self.weights
+        node, depth = tree.root, 0
+        while depth < spec.max_depth:
+            known = sorted(tree.children(node).items())
+            novel = [a for a in untried(tree, node, spec.actions, refused) if weights[a] > 0]
+            if self.territorial:
+                known = [(a, c) for a, c in known if not irreversible(tree.attrs(c))]
+            if novel and (not known or rng.random() < spec.p_novel):
+                w = np.array([weights[a] for a in novel])
+                first = int(rng.choice(len(novel), p=w / w.sum()))
+                # The fallbacks, should a censor refuse the drawn action: the other novel
+                # actions, by weight, heaviest first (no draw: the generator's sequence stays
+                # that of an uncensored walk).
+                rest = sorted(
+                    (a for i, a in enumerate(novel) if i != first), key=lambda a: -weights[a]
+                )
+                return Choice(node, (novel[first], *rest))
+            if not known:
+                return Choice(node)
+            if spec.follow == "subtree":
+                w = np.array([self._size(tree, c) for _, c in known], dtype=float)
+            else:
+                w = np.array([weights.get(a, 0.0) for a, _ in known])
+                if not w.sum() > 0:
+                    w = np.ones(len(known))
+            node = known[int(rng.choice(len(known), p=w / w.sum()))][1]
+            depth += 1
+        return Choice(node)
+
+    def _size(self, tree: SequenceTree, node: int) -> int:
+        """The number of nodes in ``node``'s subtree (kept up to date as nodes are created)."""
+        sizes = self._sizes
+        have = len(sizes)
+        if have < len(tree):
+            if have == 0:  # a tree given to the explorer: one pass, children after parents
+                sizes.extend([1] * len(tree))
+                for n in range(len(tree) - 1, 0, -1):
+                    sizes[tree.parent(n)] += sizes[n]
+            else:
+                for n in range(have, len(tree)):
+                    sizes.append(1)
+                    p = tree.parent(n)
+                    while p is not None:
+                        sizes[p] += 1
+                        p = tree.parent(p)
+        return sizes[node]
+
+
+# -- the directed strategy ----------------------------------------------------------------------
+
+
+def motion(name: str) -> tuple[float, float]:
+    """The nominal ``(distance mm, turn rad)`` of an action, by its wheels (an arc's chord
+    length is close to its arc length at these sizes; pathrev's actions are straight steps or
+    turns in place).
+
+    >>> [tuple(round(v, 3) for v in motion(a)) for a in ("a5", "a6", "a7", "a8")]
+    [(16.0, 0.0), (0.0, 0.604), (0.0, -0.604), (-16.0, 0.0)]
+    """
+    left, right = action(name).wheels
+    return (left + right) / 2 * MM_PER_PULSE, (right - left) * MM_PER_PULSE / WHEEL_BASE_MM
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+class Directed:
+    """The directed strategy (see the module docstring): return to a known node, then explore.
+
+    It keeps arrays of every node's odometry pose, depth and standing, brought up to date
+    from the tree before each choice (only the nodes created or changed since), so a choice
+    costs a few vectorised passes over the nodes and no Python loop over them.
+    """
+
+    name = "directed"
+
+    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+        self.spec = spec
+        self.territorial = bool(territorial)
+        self.params = params or spec.directed
+        self.names = tuple(spec.actions)
+        self.moves = np.array([motion(a) for a in self.names])  # (A, 2): distance, turn
+        # An action of weight 0 is never tried as a novel one (the thesis walk's rule too).
+        self._never = np.array([w <= 0 for w in spec.action_weights()], dtype=bool)
+        self._n = 0
+        self._pose = np.zeros((0, 3))
+        self._depth = np.zeros(0, dtype=int)
+        self._open = np.zeros(0, dtype=bool)  # may be extended
+        self._penalty = np.zeros(0)
+        self._tried = np.zeros((0, len(self.names)), dtype=bool)
+        self._walls: list[tuple[float, float]] = []
+        self._wall_nodes: set[int] = set()
+        self._refusals_seen: dict[int, frozenset[str]] = {}
+        self._lo = np.zeros(2)
+        self._hi = np.zeros(2)
+        self._dirty: set[int] = set()
+        self._walls_array: np.ndarray | None = None
+        self._full = True
+
+    # -- the arrays, kept up to date -----------------------------------------------------------
+    def _grow(self, tree: SequenceTree) -> None:
+        n = len(tree)
+        if n <= self._n:
+            return
+        extra = n - self._n
+        self._pose = np.vstack([self._pose, np.zeros((extra, 3))])
+        self._depth = np.concatenate([self._depth, np.zeros(extra, dtype=int)])
+        self._open = np.concatenate([self._open, np.zeros(extra, dtype=bool)])
+        self._penalty = np.concatenate([self._penalty, np.zeros(extra)])
+        self._tried = np.vstack([self._tried, np.zeros((extra, len(self.names)), dtype=bool)])
+        for node in range(self._n, n):
+            parent = tree.parent(node)
+            self._depth[node] = 0 if parent is None else self._depth[parent] + 1
+        self._n = n
+
+    def changed(self, nodes) -> None:
+        """Mark ``nodes`` to be read again from the tree before the next choice."""
+        self._dirty.update(int(n) for n in nodes)
+
+    def _refresh(self, tree: SequenceTree, refused: Refused) -> None:
+        """Read the nodes created or changed since the last choice into the arrays."""
+        first = self._n
+        self._grow(tree)
+        todo = set(range(first, self._n)) | self._dirty
+        self._dirty = set()
+        if self._full:  # a tree given at the start: read it whole, once
+            todo, self._full = set(range(self._n)), False
+        index = {a: i for i, a in enumerate(self.names)}
+        poses = self._pose
+        for node in sorted(todo):
+            attrs = tree.attrs(node)
+            pose = attrs.get("pose")
+            if pose is not None:
+                poses[node] = pose
+            for a in tree.children(node):
+                if a in index:
+                    self._tried[node, index[a]] = True
+            bad = attrs.get("recursive") is False or attrs.get("local") is False
+            if self.territorial and attrs.get("back_path") is False:
+                bad = True
+            self._open[node] = not bad and self._depth[node] < self.spec.max_depth
+            self._penalty[node] = (
+                self.params.back_path_cost if attrs.get("back_path") is False else 0.0
+            )
+            if attrs.get("local") is False and node not in self._wall_nodes:
+                self._wall_nodes.add(node)
+                self._walls.append((float(poses[node, 0]), float(poses[node, 1])))
+            seen = self._refusals_seen.get(node, frozenset())
+            for a in sorted(set(refused.get(node, ())) - seen):
+                if a in index:
+                    self._tried[node, index[a]] = True
+                    x, y, _ = self.predicted(node, a)
+                    self._walls.append((x, y))
+            if node in refused:
+                self._refusals_seen[node] = frozenset(refused[node])
+            if first == 0 and node == 0:
+                self._lo = poses[0, :2].copy()
+                self._hi = poses[0, :2].copy()
+            else:
+                self._lo = np.minimum(self._lo, poses[node, :2])
+                self._hi = np.maximum(self._hi, poses[node, :2])
+
+    def predicted(self, node: int, name: str) -> tuple[float, float, float]:
+        """Where ``name`` would take the robot from ``node``'s odometry pose (nominally)."""
+        dist, turn = motion(name)
+        x, y, h = self._pose[node]
+        h1 = h + turn
+        return (
+            float(x + dist * math.cos(h + turn / 2)),
+            float(y + dist * math.sin(h + turn / 2)),
+            float(h1),
+        )
+
+    def walls(self) -> np.ndarray:
+        """The known wall points: end points of locally irreversible and refused actions."""
+        if self._walls_array is None or len(self._walls_array) != len(self._walls):
+            self._walls_array = np.array(self._walls, dtype=float).reshape(-1, 2)
+        return self._walls_array
+
+    # -- the choice ----------------------------------------------------------------------------
+    def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        self._refresh(tree, refused)
+        p = self.params
+        n = self._n
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        target = lo + rng.random(2) * (hi - lo)
+        pose = self._pose[:n]
+        dist = self.moves[:, 0][None, :]
+        turn = self.moves[:, 1][None, :]
+        mid = pose[:, 2:3] + turn / 2
+        x1 = pose[:, 0:1] + dist * np.cos(mid)
+        y1 = pose[:, 1:2] + dist * np.sin(mid)
+        h1 = pose[:, 2:3] + turn
+        dx, dy = target[0] - x1, target[1] - y1
+        gap = np.hypot(dx, dy)
+        facing = np.abs(_wrap(np.arctan2(dy, dx) - h1))
+        cost = (
+            gap
+            + p.turn_cost * facing * (gap > abs(self.moves[:, 0]).max())
+            + p.depth_cost * self._depth[:n, None]
+            + self._penalty[:n, None]
+        )
+        cost[~self._open[:n]] = np.inf
+        cost[self._tried[:n]] = np.inf
+        cost[:, self._never] = np.inf
+        walls = self.walls()
+        flat = cost.ravel()
+        finite = int(np.isfinite(flat).sum())
+        if finite == 0:
+            return Choice(tree.root)  # nothing at all is left to try
+        width = len(self.names)
+        top = min(finite, 64)
+        while True:
+            head = np.argpartition(flat, top - 1)[:top] if top < flat.size else np.arange(flat.size)
+            order = head[np.argsort(flat[head], kind="stable")]
+            order = order[np.isfinite(flat[order])]
+            chosen = self._clear(order, x1, y1, walls, cost)
+            if chosen is not None or top >= finite:
+                break
+            top = min(finite, top * 8)
+        if chosen is None:
+            # Everything left is next to a known wall: take the best of it all the same.
+            node, a = divmod(int(order[0]), width)
+            return Choice(node, (self.names[a],))
+        return chosen
+
+    def _clear(self, order, x1, y1, walls, cost) -> Choice | None:
+        """The best node of ``order`` with its candidates clear of the known walls, if any."""
+        width, radius = len(self.names), self.params.wall_radius
+        best: int | None = None
+        chosen: list[str] = []
+        for k in order:
+            node, a = divmod(int(k), width)
+            if best is not None and node != best:
+                continue
+            if len(walls):
+                near = np.hypot(walls[:, 0] - x1[node, a], walls[:, 1] - y1[node, a]).min()
+                if near < radius:
+                    continue
+            best = node
+            chosen.append(self.names[a])
+            if len(chosen) >= self.params.candidates:
+                break
+        if best is None:
+            return None
+        return Choice(best, tuple(chosen))
+
+
+def build(spec, territorial: bool | None = None) -> Strategy:
+    """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``).
+
+    >>> from pathrev.scenarios.explore import ExploreSpec
+    >>> build(ExploreSpec(strategy="thesis")).name
+    'thesis'
+    """
+    territorial = spec.territorial if territorial is None else bool(territorial)
+    if spec.strategy == "thesis":
+        return ThesisWalk(spec, territorial)
+    if spec.strategy == "directed":
+        return Directed(spec, territorial)
+    raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")
