@@ -60,6 +60,25 @@ def register(subparsers) -> None:
         help="never extend a sequence known to be irreversible (stay in the safe area)",
     )
     p.add_argument(
+        "--strategy",
+        choices=("directed", "thesis"),
+        help="how runs choose what to try: 'directed' (return to a known sequence chosen by "
+        "what it adds to the map, then try something new; the default) or 'thesis' (the "
+        "thesis' pseudo-random walk, the baseline)",
+    )
+    p.add_argument(
+        "--predictor",
+        metavar="NAME",
+        help="the local predictor every local test teaches and scores (default IRR; one of "
+        "IRR, REW, REW2, RL, RL2, RND, IRR-strong, MAJ)",
+    )
+    p.add_argument(
+        "--censor",
+        metavar="NAME",
+        help="refuse novel actions that predictor NAME expects to be irreversible, and try "
+        "another (NAME becomes the explorer's predictor)",
+    )
+    p.add_argument(
         "--viewer", action="store_true", help="open the Rerun viewer and stream the maps live"
     )
     p.add_argument(
@@ -96,13 +115,41 @@ def _check_same(args: argparse.Namespace, header: dict, load) -> None:
     recorded_territorial = bool(header.get("options", {}).get("territorial", False))
     if args.territorial and not recorded_territorial:
         changed.append("--territorial (recorded without)")
+    from pathrev.explorer.session import recorded_options
+
+    recorded = recorded_options(header)
+    for flag, given, key in (
+        ("--strategy", args.strategy, "strategy"),
+        ("--predictor", _predictor(args), "predictor"),
+        ("--censor", args.censor, "predictor"),
+    ):
+        if given is not None and (
+            given != recorded[key] or (flag == "--censor" and not recorded["censor"])
+        ):
+            changed.append(f"{flag} {given} (recorded {recorded[key]!r})")
     if args.scenario and finite_json(load(args.scenario).raw) != finite_json(header["scenario"]):
         changed.append(f"--scenario {args.scenario} (not the recorded scenario)")
     if changed:
         raise UsageError(
-            "--resume continues the recorded session: its scenario, seed and --territorial "
-            f"cannot be changed ({'; '.join(changed)})"
+            "--resume continues the recorded session: its scenario, seed, --territorial, "
+            f"--strategy, --predictor and --censor cannot be changed ({'; '.join(changed)})"
         )
+
+
+def _predictor(args: argparse.Namespace) -> str | None:
+    """The predictor named by ``--predictor`` and ``--censor`` (which must agree)."""
+    from pathrev.errors import UsageError
+    from pathrev.scenarios.explore import PREDICTORS
+
+    for flag, name in (("--predictor", args.predictor), ("--censor", args.censor)):
+        if name is not None and name not in PREDICTORS:
+            raise UsageError(f"{flag}: unknown predictor {name!r} (known: {', '.join(PREDICTORS)})")
+    if args.predictor and args.censor and args.predictor != args.censor:
+        raise UsageError(
+            f"--predictor {args.predictor} and --censor {args.censor}: the explorer has one "
+            "predictor, and --censor names it"
+        )
+    return args.censor or args.predictor
 
 
 class _Live:
@@ -150,6 +197,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR: the folder of the session to continue")
+    predictor = _predictor(args)
+    censor = True if args.censor else None
     # Killed before its header was whole, a session recorded nothing: the same command with
     # --resume starts the session it describes (a cut header line is all there is to drop).
     afresh = bool(
@@ -230,6 +279,9 @@ def run(args: argparse.Namespace) -> int:
                 seed=seed_value,
                 runs=runs,
                 territorial=territorial,
+                strategy=None if resuming else args.strategy,
+                predictor=None if resuming else predictor,
+                censor=None if resuming else censor,
                 environment=env,
                 header=None if resuming else header,
                 resume=resuming,
@@ -261,8 +313,16 @@ def run(args: argparse.Namespace) -> int:
     print(f"recorded {out}/ (events.jsonl, {TREE}, {SUMMARY}, {RRD})")
     print(f"open it with: rerun {out / RRD}")
     print(
-        f"{summary['runs']} runs, {summary['nodes']} nodes, {summary['safe']} safe, "
-        f"{summary['irreversible_frontier']} on the irreversible frontier, "
-        f"{summary['collision_runs']} runs with a collision"
+        f"{summary['runs']} runs ({summary['strategy']}), {summary['nodes']} nodes, "
+        f"{summary['safe']} safe, {summary['irreversible_frontier']} on the irreversible "
+        f"frontier; {summary['sequence_collision_runs']} runs whose sequence collided, "
+        f"{summary['reverse_only_collision_runs']} whose reverse path alone did"
+    )
+    p = summary["predictor"]
+    ba = "-" if p["balanced_accuracy"] is None else f"{p['balanced_accuracy']:.2f}"
+    print(
+        f"predictor {p['name']}: balanced accuracy {ba} over {p['scored']} local tests "
+        f"({p['abstentions']} abstained)"
+        + (f"; censor refused {p['refused']}" if p["censor"] else "")
     )
     return 0
