@@ -1,0 +1,198 @@
+"""The explorer's strategies, its local predictor and its censor (pathrev.explorer.strategies)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from pathrev.errors import ScenarioError
+from pathrev.explorer import coverage, session
+from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.strategies import Directed, build, irreversible, motion
+from pathrev.explorer.tree import SequenceTree
+from pathrev.predictors import NAMES
+from pathrev.recording import read_events
+from pathrev.scenarios import load
+from pathrev.scenarios._table import Table
+from pathrev.scenarios.explore import PREDICTORS, ExploreSpec, parse
+
+
+@pytest.fixture(scope="module")
+def box():
+    return load(None)
+
+
+def grow(box, runs=80, seed=0, **options):
+    spec = dataclasses.replace(box.explore, runs=runs, **options)
+    ex = Explorer(Reseeded(simulator(box.world), seed), spec, seed=seed)
+    ex.explore(plan(spec))
+    return ex
+
+
+def test_explorer_predictors_are_the_predictor_names():
+    """The scenario's list of explorer predictors is pathrev.predictors' own."""
+    assert PREDICTORS == NAMES
+
+
+@pytest.mark.parametrize("strategy", ["directed", "thesis"])
+def test_choice_is_never_a_tried_refused_or_irreversible_extension(box, strategy):
+    """A novel action is never one already tried or refused at the node, nor at a node known
+    irreversible (territorial) or locally irreversible (directed)."""
+    ex = grow(box, runs=60, strategy=strategy, territorial=True)
+    tree = ex.tree
+    refused = {0: {"a5"}}
+    for r in range(40):
+        c = ex.strategy.choose(tree, refused, np.random.default_rng([7, r]))
+        kids = tree.children(c.node)
+        assert not irreversible(tree.attrs(c.node)) or not c.actions
+        for a in c.actions:
+            if strategy == "directed":
+                assert a not in kids
+            assert not (c.node == 0 and a == "a5")
+
+
+def test_directed_read_whole_equals_directed_kept_up_to_date(box):
+    """A directed strategy that reads a finished tree at once chooses as the one that saw it grow."""
+    ex = grow(box, runs=120)
+    fresh = Directed(ex.spec, ex.territorial)
+    for r in range(30):
+        a = ex.strategy.choose(ex.tree, ex.refused, np.random.default_rng([3, r]))
+        b = fresh.choose(ex.tree, ex.refused, np.random.default_rng([3, r]))
+        assert a == b
+
+
+def test_directed_stops_when_nothing_is_left():
+    """With every action tried at HOME and every child irreversible, there is nothing to try."""
+    tree = SequenceTree()
+    for a in ("a5", "a6", "a7", "a8"):
+        n = tree.extend([a])
+        tree.observe(n, {"local": False, "back_path": False, "pose": [0.0, 0.0, 0.0]})
+    c = Directed(ExploreSpec()).choose(tree, {}, np.random.default_rng(0))
+    assert c.node == tree.root and c.actions == ()
+
+
+def test_weightless_actions_are_never_tried_by_the_directed_strategy(box):
+    """An action of weight 0 is never a novel action of the directed strategy either."""
+    ex = grow(box, runs=60, weights=(1.0, 1.0, 1.0, 0.0))
+    assert all(e != "a8" for n in range(1, len(ex.tree)) for e in ex.tree.sequence(n)[-1:])
+
+
+def test_motion_is_the_wheels_nominal_kinematics():
+    """A step is 16 mm, a turn about 35 degrees, as the Khepera's 200 pulses make them."""
+    assert motion("a5") == (16.0, 0.0) and motion("a8") == (-16.0, 0.0)
+    assert motion("a6")[0] == 0.0 and 0.6 < motion("a6")[1] < 0.61 and motion("a7")[1] < 0
+
+
+def test_directed_maps_more_of_the_box_than_the_thesis_walk(box, tmp_path):
+    """On the same seeds, the directed strategy visits more of the free area and finds more wall."""
+    grid = coverage.Grid.of(box.world)
+    figures = {}
+    for strategy in ("thesis", "directed"):
+        out = tmp_path / strategy
+        session.run(box, out=out, seed=1, runs=300, strategy=strategy)
+        nodes = json.loads((out / "tree.json").read_text())["nodes"]
+        figures[strategy] = coverage.measure(box.world, nodes, grid=grid)
+    assert figures["directed"].visited > 1.5 * figures["thesis"].visited
+    assert figures["directed"].walls_found > figures["thesis"].walls_found
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"strategy": "thesis"},
+        {"strategy": "directed"},
+        {"strategy": "directed", "censor": True, "territorial": True},
+        {"strategy": "thesis", "censor": True, "predictor": "REW2"},
+    ],
+    ids=["thesis", "directed", "directed-censor-territorial", "thesis-censor-REW2"],
+)
+def test_resumed_session_equals_uninterrupted_with_every_strategy(box, tmp_path, options):
+    """Stopping half-way and resuming gives the same tree and summary, with every strategy."""
+    full = session.run(box, out=tmp_path / "full", seed=2, runs=40, **options)
+    session.run(box, out=tmp_path / "cut", seed=2, runs=20, **options)
+    again = session.run(box, out=tmp_path / "cut", runs=40, resume=True)
+    assert (tmp_path / "cut" / "tree.json").read_text() == (
+        tmp_path / "full" / "tree.json"
+    ).read_text()
+    assert again == full
+
+
+def test_every_novel_action_is_predicted_and_scored(box, tmp_path):
+    """Each run that tries a novel action records the predictor's verdict first, and the
+    summary scores those verdicts against the local tests."""
+    s = session.run(box, out=tmp_path, seed=0, runs=60)
+    _, events = read_events(tmp_path)
+    ends = [e for e in events if e.get("type") == "run_end"]
+    scored = [e for e in ends if "predicted" in (e["observation"] or {})]
+    assert len(scored) == s["predictor"]["scored"] > 50
+    assert s["predictor"]["predictions"] + s["predictor"]["abstentions"] == len(scored)
+    assert s["predictor"]["name"] == "IRR" and s["predictor"]["refused"] == 0
+    for e in scored:
+        assert e["predictions"][-1]["action"] == e["sequence"][-1]
+
+
+def test_the_censor_refuses_and_never_executes_what_it_refused(box, tmp_path):
+    """A refused action is recorded, counted and never tried at that node in the same run; the
+    predictor learns from every local test, so it does come to refuse."""
+    s = session.run(box, out=tmp_path, seed=3, runs=300, censor=True)
+    _, events = read_events(tmp_path)
+    refusals = [e for e in events if e.get("type") == "refusal"]
+    assert s["predictor"]["refused"] == len(refusals) > 0
+    ends = {e["run"]: e for e in events if e.get("type") == "run_end"}
+    for r in refusals:
+        end = ends[r["run"]]
+        assert r["action"] in end["refused"]
+        assert not (
+            end["parent"] == r["node"]
+            and end["sequence"][-1:] == [r["action"]]
+            and end["node"] != end["parent"]
+        )
+
+
+def test_censoring_cuts_the_failed_local_tests_of_the_thesis_walk(box, tmp_path):
+    """Refusing what IRR predicts irreversible makes fewer novel actions fail their local test
+    (thesis' walk, 400 runs; the walk's other collisions, on known prefixes, it cannot stop)."""
+    plain = session.run(box, out=tmp_path / "plain", seed=0, runs=400, strategy="thesis")
+    censored = session.run(
+        box, out=tmp_path / "censored", seed=0, runs=400, strategy="thesis", censor=True
+    )
+    failed = {
+        k: s["runs"] - s["local_holds"] for k, s in (("plain", plain), ("censored", censored))
+    }
+    assert censored["predictor"]["refused"] > 0
+    assert failed["censored"] < 0.8 * failed["plain"], failed
+
+
+def test_partition_closes_off_the_free_area_beyond_it():
+    """The free area is the part connected to HOME: right of the partition is not counted."""
+    whole = coverage.Grid.of(load(None).world)
+    part = coverage.Grid.of(load("scenarios/box-partition.toml").world)
+    assert 0.45 < part.free.sum() / whole.free.sum() < 0.6
+    assert part.points(part.free)[:, 0].max() < 300
+
+
+@pytest.mark.parametrize(
+    "table, key",
+    [
+        ({"strategy": "rrt"}, "explore.strategy"),
+        ({"predictor": "IRR3"}, "explore.predictor"),
+        ({"directed": {"margin": -1}}, "explore.directed.margin"),
+        ({"directed": {"wall_radius": "inf"}}, "explore.directed.wall_radius"),
+        ({"directed": {"candidates": 0}}, "explore.directed.candidates"),
+        ({"directed": {"margn": 3}}, "explore.directed.margn"),
+    ],
+)
+def test_bad_strategy_settings_name_the_key(table, key):
+    """An unknown strategy, predictor or strategy parameter is an error naming its key."""
+    with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+        parse(Table(table, "box.toml", "explore"))
+
+
+def test_unknown_strategy_is_refused_by_build():
+    """build() knows the strategies by name."""
+    spec = dataclasses.replace(ExploreSpec(), strategy="spiral")
+    with pytest.raises(ValueError, match="unknown strategy 'spiral'"):
+        build(spec)
