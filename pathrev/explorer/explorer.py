@@ -255,11 +255,15 @@ class Explorer:
         self.censor = spec.censor
         self.learner = Learner(spec.predictor, spec.predictor_params(), self.seed)
         self.refused: dict[int, set[str]] = {}
+        self.hazards: list[int] = []
         for e in events:
             if e.get("type") == "run_end":
                 self.learner.replay(e)
                 for a in e.get("refused") or ():
                     self.refused.setdefault(int(e["parent"]), set()).add(a)
+                for node in e.get("hazards") or ():
+                    self.hazards.append(int(node))
+                    self.strategy.hazard(int(node))
 
     # -- events -------------------------------------------------------------------------------
     def emit(self, event: Event) -> Event:
@@ -309,12 +313,18 @@ class Explorer:
         forward_collisions = 0
         s_prev = s_before = s_home
         last = None
+        hazards: list[int] = []  # the nodes whose last action collided on the way back
+        path = tree.path(parent) if prefix else []
         for k, act in enumerate(prefix):
             if k == len(prefix) - 1:
                 s_prev = env.read().state if k > 0 else s_home
             last = env.act(act)
             forward_collisions += bool(last.collided)
             self._action(r, "forward", k, act, last)
+            if last.collided:
+                hazards.append(path[k + 1])
+                self.hazards.append(path[k + 1])
+                self.strategy.hazard(path[k + 1])
         if prefix and choice.actions:
             s_before = env.read().state
 
@@ -375,6 +385,7 @@ class Explorer:
                     "forward_collisions": 0,
                     "predictions": predictions,
                     "refused": refused,
+                    "hazards": hazards,
                     "drift": _pose(env.odometry()),
                 }
             )
@@ -436,6 +447,7 @@ class Explorer:
                 "forward_collisions": forward_collisions,
                 "predictions": predictions,
                 "refused": refused,
+                "hazards": hazards,
                 "lesson": lesson,
                 "drift": _pose(env.odometry()),
                 "drift_true": _pose(getattr(env, "true_pose", None)),

@@ -94,6 +94,10 @@ class Strategy(Protocol):
         """Told which nodes' verdicts, children or refusals changed since the last choice."""
         ...
 
+    def hazard(self, node: int) -> None:
+        """Told that a run collided on its way back to a node, at the action that makes ``node``."""
+        ...
+
 
 def irreversible(attrs: Mapping) -> bool:
     """Whether a node is known irreversible: ``recursive`` or ``back_path`` is false."""
@@ -128,6 +132,9 @@ class ThesisWalk:
 
     def changed(self, nodes) -> None:
         """The walk reads the tree afresh at every choice: nothing to bring up to date."""
+
+    def hazard(self, node: int) -> None:
+        """The thesis' walk takes no account of collisions on the way (the baseline)."""
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         spec, weights = self.spec, self.weights
@@ -227,6 +234,8 @@ class Directed:
         self._lo = np.zeros(2)
         self._hi = np.zeros(2)
         self._dirty: set[int] = set()
+        self._hazards: list[int] = []
+        self._blocked = np.zeros(0, dtype=bool)
         self._walls_array: np.ndarray | None = None
         self._full = True
 
@@ -241,14 +250,25 @@ class Directed:
         self._open = np.concatenate([self._open, np.zeros(extra, dtype=bool)])
         self._penalty = np.concatenate([self._penalty, np.zeros(extra)])
         self._tried = np.vstack([self._tried, np.zeros((extra, len(self.names)), dtype=bool)])
+        self._blocked = np.concatenate([self._blocked, np.zeros(extra, dtype=bool)])
         for node in range(self._n, n):
             parent = tree.parent(node)
             self._depth[node] = 0 if parent is None else self._depth[parent] + 1
+            self._blocked[node] = parent is not None and self._blocked[parent]
         self._n = n
 
     def changed(self, nodes) -> None:
         """Mark ``nodes`` to be read again from the tree before the next choice."""
         self._dirty.update(int(n) for n in nodes)
+
+    def hazard(self, node: int) -> None:
+        """Close ``node`` and its subtree: returning through it once ran into something.
+
+        Its sequence passed its local tests, but the robot does not retrace it reliably
+        (odometry drift along a wall or through a gap), so extending it or anything beyond it
+        would make runs collide on the way; the tree's verdicts are not changed.
+        """
+        self._hazards.append(int(node))
 
     def _refresh(self, tree: SequenceTree, refused: Refused) -> None:
         """Read the nodes created or changed since the last choice into the arrays."""
@@ -256,6 +276,15 @@ class Directed:
         self._grow(tree)
         todo = set(range(first, self._n)) | self._dirty
         self._dirty = set()
+        for root in self._hazards:
+            if self.params.close_hazards and not self._blocked[root]:
+                stack = [root]
+                while stack:  # the subtree, iteratively (trees can be deep)
+                    n = stack.pop()
+                    self._blocked[n] = True
+                    self._open[n] = False
+                    stack.extend(tree.children(n).values())
+        self._hazards = []
         if self._full:  # a tree given at the start: read it whole, once
             todo, self._full = set(range(self._n)), False
         index = {a: i for i, a in enumerate(self.names)}
@@ -271,7 +300,9 @@ class Directed:
             bad = attrs.get("recursive") is False or attrs.get("local") is False
             if self.territorial and attrs.get("back_path") is False:
                 bad = True
-            self._open[node] = not bad and self._depth[node] < self.spec.max_depth
+            self._open[node] = (
+                not bad and not self._blocked[node] and self._depth[node] < self.spec.max_depth
+            )
             self._penalty[node] = (
                 self.params.back_path_cost if attrs.get("back_path") is False else 0.0
             )

@@ -85,16 +85,20 @@ class DirectedParams:
     """
 
     margin: float = 80.0
-    wall_radius: float = 20.0
+    wall_radius: float = 15.0
     turn_cost: float = 26.5
     depth_cost: float = 0.5
     back_path_cost: float = 0.0
     candidates: int = 4
+    close_hazards: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name == "candidates":
+            if f.name == "close_hazards":
+                if not isinstance(v, bool):
+                    raise ValueError(f"close_hazards must be true or false, got {v!r}")
+            elif f.name == "candidates":
                 if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                     raise ValueError(f"candidates must be an integer >= 1, got {v!r}")
             elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
@@ -230,7 +234,9 @@ def parse(table: Table) -> ExploreSpec:
         values = {}
         for f in fields(DirectedParams):
             default = getattr(directed, f.name)
-            if f.name == "candidates":
+            if f.name == "close_hazards":
+                values[f.name] = t.boolean(f.name, default)
+            elif f.name == "candidates":
                 values[f.name] = t.integer(f.name, default, minimum=1)
             else:
                 values[f.name] = t.number(f.name, default, minimum=0)

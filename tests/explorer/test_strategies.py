@@ -58,6 +58,8 @@ def test_directed_read_whole_equals_directed_kept_up_to_date(box):
     """A directed strategy that reads a finished tree at once chooses as the one that saw it grow."""
     ex = grow(box, runs=120)
     fresh = Directed(ex.spec, ex.territorial)
+    for node in ex.hazards:
+        fresh.hazard(node)
     for r in range(30):
         a = ex.strategy.choose(ex.tree, ex.refused, np.random.default_rng([3, r]))
         b = fresh.choose(ex.tree, ex.refused, np.random.default_rng([3, r]))
@@ -196,3 +198,38 @@ def test_unknown_strategy_is_refused_by_build():
     spec = dataclasses.replace(ExploreSpec(), strategy="spiral")
     with pytest.raises(ValueError, match="unknown strategy 'spiral'"):
         build(spec)
+
+
+def test_a_collision_on_the_way_back_closes_the_subtree_to_the_directed_strategy():
+    """Once a run collided on its way back through a node, neither it nor anything below it is
+    extended again (the tree's verdicts stay as they were)."""
+    tree = SequenceTree()
+    a = tree.extend(["a5"])
+    b = tree.extend(["a5", "a5"])
+    for n, x in ((a, 16.0), (b, 32.0)):
+        tree.observe(n, {"local": True, "back_path": True, "pose": [x, 0.0, 0.0]})
+    s = Directed(ExploreSpec())
+    first = s.choose(tree, {}, np.random.default_rng(0))
+    s.hazard(a)
+    for r in range(20):
+        c = s.choose(tree, {}, np.random.default_rng(r))
+        assert c.node == tree.root, (first, c)
+    assert tree.attrs(a)["recursive"] is True
+
+
+def test_hazards_are_recorded_and_replayed(box, tmp_path):
+    """The nodes a run collided at on its way back are in its run_end event, and a resumed
+    explorer knows them all."""
+    s = session.run(box, out=tmp_path, seed=4, runs=200)
+    _, events = read_events(tmp_path)
+    recorded = [n for e in events if e.get("type") == "run_end" for n in e.get("hazards", [])]
+    ex = Explorer(
+        Reseeded(simulator(box.world), 4),
+        box.explore,
+        seed=4,
+        tree=session.replay(events),
+        events=events,
+    )
+    assert ex.hazards == recorded
+    prefix_collided = sum(1 for e in events if e.get("type") == "run_end" and e["hazards"])
+    assert prefix_collided <= s["sequence_collision_runs"]
