@@ -10,6 +10,10 @@ speed and acceleration limits raised so that one action is one step, its collisi
 ``contact`` (an immovable wall stops the robot, the nearest to SimBox's ``stop``). SimBox
 runs its world's sensor model (3 rays a cone by default), ir-sim 5 beams a sensor.
 
+SimBox's figure is over ``--walks`` random walks (seeds ``seed``, ``seed + 1``, ...), all
+their actions over all their time: a walk that happens to linger among the posts reads more
+walls, so one walk alone moves by ±10% with its seed or any change to the physics.
+
 Both run in this process on one core, in interleaved rounds (a busy spell of a shared
 machine then slows both), timed in process CPU time; each figure is the best of the rounds
 (the medians are reported too).
@@ -18,7 +22,8 @@ Prints one JSON line last: ``actions_per_s`` and ``ratio_vs_irsim`` (each the lo
 two worlds), plus the details. If ir-sim cannot be set up, ``ratio_vs_irsim`` is ``null``
 and ``irsim_error`` says why.
 
-    python benchmarks/simulator.py [--actions N] [--irsim-actions M] [--rounds R] [--seed S]
+    python benchmarks/simulator.py [--actions N] [--walks W] [--irsim-actions M] [--rounds R]
+                                   [--seed S]
 """
 
 from __future__ import annotations
@@ -175,11 +180,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--actions", type=int, default=10_000, help="actions per SimBox round")
     parser.add_argument("--irsim-actions", type=int, default=300, help="actions per ir-sim round")
+    parser.add_argument("--walks", type=int, default=4, help="SimBox walks per round")
     parser.add_argument("--rounds", type=int, default=5, help="rounds; the best of each is kept")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    seq = random_actions(args.actions, args.seed)
+    walks = [random_actions(args.actions, args.seed + i) for i in range(max(1, args.walks))]
+    seq = walks[0]
     irsim_seq = seq[: args.irsim_actions]
+    simbox_actions = sum(len(w) for w in walks)
     runners: dict = {}
     irsim_error = None
     try:
@@ -193,8 +201,9 @@ def main(argv: list[str] | None = None) -> int:
     collisions: dict = {}
     for _ in range(args.rounds):
         for name, world in worlds().items():
-            seconds, collisions[name] = simbox_round(world, seq, args.seed)
-            times[name]["simbox"].append(seconds)
+            runs = [simbox_round(world, w, args.seed + i) for i, w in enumerate(walks)]
+            collisions[name] = sum(c for _, c in runs)
+            times[name]["simbox"].append(sum(t for t, _ in runs))
             if name in runners:
                 seconds, _flags = runners[name].round(irsim_seq)
                 times[name]["irsim"].append(seconds)
@@ -210,9 +219,10 @@ def main(argv: list[str] | None = None) -> int:
         entry = {
             "segments": len(world.segments()),
             "simbox": {
-                "actions": len(seq),
-                "actions_per_s": len(seq) / min(t["simbox"]),
-                "median_actions_per_s": len(seq) / sorted(t["simbox"])[len(t["simbox"]) // 2],
+                "actions": simbox_actions,
+                "walks": len(walks),
+                "actions_per_s": simbox_actions / min(t["simbox"]),
+                "median_actions_per_s": simbox_actions / sorted(t["simbox"])[len(t["simbox"]) // 2],
                 "collisions": collisions[name],
             },
         }

@@ -82,6 +82,8 @@ def _motion(table: Table | None) -> MotionModel:
         slide_mm=table.number("slide_mm", _MOTION.slide_mm, minimum=0),
         substep_mm=table.number("substep_mm", _MOTION.substep_mm, minimum=0, strict_minimum=True),
         jam_travel=table.number("jam_travel", _MOTION.jam_travel, minimum=0, maximum=1),
+        wall_friction=table.number("wall_friction", _MOTION.wall_friction, minimum=0),
+        contact_slip=table.number("contact_slip", _MOTION.contact_slip, minimum=0, maximum=1),
     )
     table.done()
     return m

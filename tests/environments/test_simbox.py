@@ -62,12 +62,62 @@ def test_wall_stops_the_robot(gap):
     """Driving into a wall stalls the wheels: collided, achieved short of commanded, the body at the wall."""
     box = SimBox(world(home=(500 - RADIUS_MM - gap, 175, 0)))
     out = box.act(action("a1"))  # 24 mm forward
-    assert out.collided and out.info["contact"] == "wall"
+    assert out.collided and out.info["contact"] == "wall" and not out.info["rubbed"]
+    made = gap / MM_PER_PULSE  # the encoders count the travel made and contact_slip of the rest
     assert out.achieved[0] < out.commanded[0] and out.achieved[0] == pytest.approx(
-        gap / MM_PER_PULSE, abs=1
+        made + MotionModel().contact_slip * (300 - made), abs=1
     )
     assert 500 - out.true_pose.x == pytest.approx(RADIUS_MM, abs=1e-3)
     assert out.pose.x == pytest.approx(out.achieved[0] * MM_PER_PULSE)
+
+
+def test_without_contact_slip_the_encoders_count_the_travel_made():
+    """contact_slip = 0: a stall's encoders report exactly the travel the body made."""
+    w = world(home=(500 - RADIUS_MM - 3.0, 175, 0), motion=MotionModel(0.0, contact_slip=0.0))
+    out = SimBox(w).act(action("a1"))
+    assert out.collided and out.achieved[0] == pytest.approx(3.0 / MM_PER_PULSE, abs=1)
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+@pytest.mark.parametrize("facing", [0.0, 0.7, -1.2])
+def test_turn_in_place_at_a_wall_rotates(sign, facing):
+    """A turn in place whose floor slip drifts the body into the wall it touches still turns:
+    not collided, the encoders full, the body at the wall, the heading changed by nearly all of
+    the turn (friction takes a little), never into the wall."""
+    noisy = MotionModel(wheel_noise=0.05)
+    turned = 0
+    for seed in range(40):
+        w = world(home=(500 - RADIUS_MM, 175, math.degrees(facing)), motion=noisy)
+        box = SimBox(w, seed=seed)
+        out = box.act(Action("turn", -200 * sign, 200 * sign))
+        assert not out.collided and out.achieved == out.commanded
+        assert 500 - box.true_pose.x >= RADIUS_MM - 1e-6
+        want = 400 * sign * MM_PER_PULSE / 53.0
+        got = geometry.wrap(box.true_pose.heading - facing)
+        assert abs(got) <= abs(want) * 1.2 and got * sign > 0.5 * abs(want)
+        turned += out.info["rubbed"]
+    assert turned > 5  # the drift touched the wall in some of the runs
+
+
+def test_rubbing_friction_grows_with_the_pressing():
+    """More friction, less rotation: with wall_friction huge a pressing turn barely turns."""
+
+    def heading(friction):
+        w = world(home=(500 - RADIUS_MM, 175, 0), motion=MotionModel(0.0, wall_friction=friction))
+        box = SimBox(w)
+        box._move(-200 * MM_PER_PULSE + 2.0, 200 * MM_PER_PULSE + 2.0, 0.0)  # 2 mm into the wall
+        assert box._rubbed
+        return box.true_pose.heading
+
+    assert heading(0.0) > heading(0.3) > heading(50.0) >= 0.0
+    assert heading(0.0) == pytest.approx(400 * MM_PER_PULSE / 53.0)
+
+
+def test_an_arc_that_presses_into_a_wall_is_blocked():
+    """A commanded move with forward travel into the wall stalls, as before (no rubbing)."""
+    box = SimBox(world(home=(500 - RADIUS_MM - 1.0, 175, 0)))
+    out = box.act(Action("arc", 300, 200))
+    assert out.collided and not out.info["rubbed"] and out.achieved[0] < 300
 
 
 def test_backing_off_a_wall_is_free():

@@ -230,3 +230,16 @@ def test_readme_example_is_valid():
     block = text.split("```toml\n", 1)[1].split("```", 1)[0]
     w = loads(block, "README.md").world
     assert w.jams == ((1300, 1600),) and w.reboots == (2500,) and len(w.movables) == 2
+
+
+def test_contact_options_are_read_and_checked(tmp_path):
+    """motion.wall_friction and motion.contact_slip come from the scenario; out of range is named."""
+    body = "[world]\narena = [[0, 0], [300, 0], [300, 300], [0, 300]]\nhome = [150, 150, 0]\n"
+    ok = tmp_path / "ok.toml"
+    ok.write_text(body + "[world.motion]\nwall_friction = 0.5\ncontact_slip = 0.0\n")
+    m = load(ok).world.motion
+    assert (m.wall_friction, m.contact_slip) == (0.5, 0.0)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(body + "[world.motion]\ncontact_slip = 1.5\n")
+    with pytest.raises(ScenarioError, match="contact_slip"):
+        load(bad)

@@ -10,9 +10,15 @@ noise (slip on the floor), so long sequences drift (DESIGN finding 6).
 A move is followed as chords of its arc, each swept in closed form against the walls and
 objects near the robot (a grid of the walls tells which are near, so a move in open space
 costs one look-up). On contact the world's collision model decides: ``stop`` (the wheels
-stall, the encoders report the travel made, a slide of at most ``slide_mm`` along the
-surface), ``slip`` (the encoders report the whole command, the body stays at the contact)
-or ``push`` (a movable object slides along, searched in sub-steps). The sensors cast the
+stall, the encoders report the travel made and ``contact_slip`` of the rest, a slide of at
+most ``slide_mm`` along the surface), ``slip`` (the encoders report the whole command, the
+body stays at the contact) or ``push`` (a movable object slides along, searched in
+sub-steps). A move whose *commanded* travel does not press into the surface it touches — a
+turn in place, whose floor slip drifts the centre toward a wall — is not blocked: the body
+stays at the contact and goes on rotating, rubbing, and loses ``wall_friction`` × (the
+travel held back) of rim travel; it completes (``collided`` false, ``info["rubbed"]`` true).
+A round robot turning in place against a wall rotates; only the sign of the noise decided
+otherwise, which no predictor could learn. The sensors cast the
 rays of their cones at the walls near the robot, culled by a second grid and by the
 directions each sensor can see; in open space a reading costs nothing but its noise.
 
@@ -141,6 +147,9 @@ class SimBox(Environment):
         self._slide = float(m.slide_mm)
         self._substep = float(m.substep_mm)
         self._jam_travel = float(m.jam_travel)
+        self._friction = float(m.wall_friction)
+        self._contact_slip = float(m.contact_slip) if world.collision != "slip" else 1.0
+        self._rubbed = False
         self._collision = world.collision
         self._jams = world.jams
         self._reboots = frozenset(world.reboots)
@@ -246,6 +255,7 @@ class SimBox(Environment):
         rebooted = step in self._reboots
         contact = None
         collided = False
+        self._rubbed = False
         idx = self._base
         self._base = _mix(self.seed, step + 1, 0) & _TABLE_MASK
         table = self._table
@@ -264,11 +274,14 @@ class SimBox(Environment):
             if not -3.0 <= zr <= 3.0:
                 zr = 3.0 if zr > 0.0 else -3.0
             frac, contact, full = self._move(
-                cl * MM_PER_PULSE * (1 + sigma * zl), cr * MM_PER_PULSE * (1 + sigma * zr)
+                cl * MM_PER_PULSE * (1 + sigma * zl),
+                cr * MM_PER_PULSE * (1 + sigma * zr),
+                (cl + cr) * (MM_PER_PULSE / 2),
             )
             if contact is None or full:
                 al, ar = cl, cr
-            else:
+            else:  # the wheels stall, spinning on the floor for contact_slip of the rest
+                frac += self._contact_slip * (1.0 - frac)
                 al, ar = round(cl * frac), round(cr * frac)
             collided = contact is not None
         if al or ar:
@@ -284,7 +297,12 @@ class SimBox(Environment):
             collided,
             Pose(self._ox, self._oy, self._oh),
             Pose(self._x, self._y, self._h),
-            {"jammed": jammed and not rebooted, "rebooted": rebooted, "contact": contact},
+            {
+                "jammed": jammed and not rebooted,
+                "rebooted": rebooted,
+                "contact": contact,
+                "rubbed": self._rubbed,
+            },
         )
 
     def close(self) -> None:
@@ -363,10 +381,14 @@ class SimBox(Environment):
         self._obj_pos[i] = [nx, ny]
         return True
 
-    def _move(self, dl: float, dr: float) -> tuple[float, str | None, bool]:
+    def _move(
+        self, dl: float, dr: float, command: float | None = None
+    ) -> tuple[float, str | None, bool]:
         """Move the true pose by wheel travel ``dl``, ``dr`` (mm) with collisions.
 
-        Returns ``(fraction travelled, contact, encoders full)``. The arc is followed as
+        ``command`` is the commanded centre travel (mm, the move without its floor slip;
+        ``(dl + dr) / 2`` when not given): whether a contact blocks the move (see
+        :meth:`_contact`). Returns ``(fraction travelled, contact, encoders full)``. The arc is followed as
         chords turning at most :data:`_CHORD_TURN` each (the arc's own end pose is exact, the
         path within a fraction of a millimetre of the arc's), and each chord is swept exactly
         against the nearby walls and objects: the first contact is found in closed form, not
@@ -395,7 +417,7 @@ class SimBox(Environment):
             self._x, self._y, self._h = geometry.arc(x, y, h, dl, dr, WHEEL_BASE_MM)
             return 1.0, None, True
         if objs and self._collision == "push":
-            return self._move_substeps(dl, dr)
+            return self._move_substeps(dl, dr, command)
         if reach > _MOVE_REACH:
             lim = radius + reach + 1e-3
             segs = self._segments
@@ -438,14 +460,14 @@ class SimBox(Environment):
                 tc = max(0.0, tmin - _BACKOFF / length) if length > 0.0 else 0.0
                 frac = (j + tc) / k
                 cx, cy, ch = px + tc * vx, py + tc * vy, h + frac * dth
-                cx, cy = self._slide_along(cx, cy, ch, ds, (1 - frac) * reach, hit, segs, objs)
-                self._x, self._y, self._h = cx, cy, ch
-                return frac, hit[0], self._collision == "slip"
+                return self._contact(cx, cy, ch, frac, dl, dr, command, hit, segs, objs)
             px, py = qx, qy
         self._x, self._y, self._h = end
         return 1.0, None, True
 
-    def _move_substeps(self, dl: float, dr: float) -> tuple[float, str | None, bool]:
+    def _move_substeps(
+        self, dl: float, dr: float, command: float | None = None
+    ) -> tuple[float, str | None, bool]:
         """:meth:`_move` by sub-steps of ``substep_mm`` along the exact arc, a contact located by
         bisection; objects in the way are pushed out of the body at each sub-step (``push``).
 
@@ -502,9 +524,8 @@ class SimBox(Environment):
                         prev = t
                         continue
                 if hit is not None and hit[0] == "object":
-                    self._x, self._y, self._h = pose(prev)
                     self._refresh_objects()
-                    return prev, "object", False
+                    return self._contact(*pose(prev), prev, dl, dr, command, hit, segs, objs)
             if hit is None:
                 prev = t
                 continue
@@ -517,22 +538,51 @@ class SimBox(Environment):
                     hi = mid
             px, py, ph = pose(lo)
             hit = self._touching(*pose(hi)[:2], segs, objs) or hit
-            px, py = self._slide_along(px, py, ph, ds, (1 - lo) * reach, hit, segs, objs)
-            self._x, self._y, self._h = px, py, ph
-            return lo, hit[0], self._collision == "slip"
+            return self._contact(px, py, ph, lo, dl, dr, command, hit, segs, objs)
         self._x, self._y, self._h = pose(1.0)
         return 1.0, ("object" if pushed else None), True
+
+    def _normal(self, hit, x: float, y: float) -> tuple[float, float]:
+        """The unit normal of the touched surface, toward the body's centre ``(x, y)``."""
+        if hit[0] == "wall":
+            _, nx, ny = geometry.segment_normal(hit[1], x, y)
+            return nx, ny
+        ox, oy = self._obj_pos[hit[1]]
+        d = math.hypot(x - ox, y - oy) or 1.0
+        return (x - ox) / d, (y - oy) / d
+
+    def _contact(self, x, y, heading, frac, dl, dr, command, hit, segs, objs):
+        """End a move that touched ``hit`` at fraction ``frac``, the body at ``(x, y, heading)``.
+
+        Blocked when the commanded centre travel presses into the surface: the wheels stall
+        and the body slides a little (:meth:`_slide_along`); the result of :meth:`_move`.
+        Otherwise (a turn in place, its floor slip drifting toward the wall) the body stays
+        at the contact and turns the rest of the move's rotation but for the rim travel that
+        friction with the surface takes: ``wall_friction`` × the travel the surface held back.
+        A disc turning about its centre touches nothing new, so the move completes.
+        """
+        ds = (dl + dr) / 2
+        rest = 1.0 - frac
+        nx, ny = self._normal(hit, x, y)
+        into = math.cos(heading) * nx + math.sin(heading) * ny  # < 0: moving forward presses
+        cmd = ds if command is None else command
+        if cmd * into < -1e-9:
+            x, y = self._slide_along(x, y, heading, ds, rest * abs(ds), hit, segs, objs)
+            self._x, self._y, self._h = x, y, heading
+            return frac, hit[0], self._collision == "slip"
+        turn = rest * (dr - dl) / WHEEL_BASE_MM
+        rim = abs(turn) * self._radius
+        held = max(0.0, -rest * ds * into)
+        kept = max(0.0, 1.0 - self._friction * held / rim) if rim > 0.0 else 0.0
+        self._x, self._y, self._h = x, y, heading + turn * kept
+        self._rubbed = True
+        return 1.0, None, True
 
     def _slide_along(self, x, y, heading, ds, remaining, hit, segs, objs) -> tuple[float, float]:
         """The small slide along the touched surface after a stall (KHEPERA notes)."""
         if self._slide <= 0.0 or remaining <= 0.0:
             return x, y
-        if hit[0] == "wall":
-            _, nx, ny = geometry.segment_normal(hit[1], x, y)
-        else:
-            ox, oy = self._obj_pos[hit[1]]
-            d = math.hypot(x - ox, y - oy) or 1.0
-            nx, ny = (x - ox) / d, (y - oy) / d
+        nx, ny = self._normal(hit, x, y)
         sign = 1.0 if ds > 0 else -1.0
         ux, uy = sign * math.cos(heading), sign * math.sin(heading)
         tx, ty = -ny, nx

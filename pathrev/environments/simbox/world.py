@@ -85,12 +85,27 @@ class MotionModel:
     along a surface after a stall; ``substep_mm`` is the step of the search along a move
     that pushes an object.
     ``jam_travel`` is the largest fraction of a command the encoders make during a jam.
+
+    ``wall_friction`` is the friction coefficient between the body and a wall: a move that
+    touches a wall without its *commanded* travel pressing into it (a turn in place whose
+    floor slip drifts the centre a fraction of a millimetre toward the wall) goes on rotating,
+    and loses ``wall_friction`` × (the travel the wall held back) of rim travel to rubbing.
+    0.3 is the textbook coefficient of plastic on wood or painted board (0.2–0.4); the body of
+    a Khepera II is a smooth plastic-and-PCB disc. ``contact_slip`` is the share of the blocked
+    remainder of a stalled move that the encoders still count (the wheels spin on the floor
+    while the body stays; ``collision = "stop"`` only, ``"slip"`` counts all of it). 0.1 is
+    the floor slip of the simulators in the KHEPERA notes (travel × 0.9–1.1), and it keeps the
+    position error of a stall large, as the thesis reports of its robot (§4.3: the encoder
+    reward of RL and REW saw collisions, "wheel slippage is not an issue"). Neither is tuned
+    to any result.
     """
 
     wheel_noise: float = 0.03
     slide_mm: float = 1.0
     substep_mm: float = 1.0
     jam_travel: float = 0.05
+    wall_friction: float = 0.3
+    contact_slip: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -212,13 +227,20 @@ def _check(w: WorldSpec) -> None:
         if not getattr(w, name) >= 0:
             raise WorldError(name, f"must be >= 0, got {getattr(w, name)!r}")
     m = w.motion
-    for name, low in (("wheel_noise", 0), ("slide_mm", 0), ("jam_travel", 0)):
+    for name, low in (
+        ("wheel_noise", 0),
+        ("slide_mm", 0),
+        ("jam_travel", 0),
+        ("wall_friction", 0),
+        ("contact_slip", 0),
+    ):
         if not getattr(m, name) >= low:
             raise WorldError(f"motion.{name}", f"must be >= {low}, got {getattr(m, name)!r}")
     if not m.substep_mm > 0:
         raise WorldError("motion.substep_mm", f"must be > 0, got {m.substep_mm!r}")
-    if m.jam_travel > 1:
-        raise WorldError("motion.jam_travel", f"must be <= 1, got {m.jam_travel!r}")
+    for name in ("jam_travel", "contact_slip"):
+        if getattr(m, name) > 1:
+            raise WorldError(f"motion.{name}", f"must be <= 1, got {getattr(m, name)!r}")
     s = w.sensors
     if not s.noise >= 0:
         raise WorldError("sensors.noise", f"must be >= 0, got {s.noise!r}")
