@@ -31,6 +31,7 @@ from typing import Any
 
 from pathrev.environments.base import Environment
 from pathrev.errors import RecordingError, ScenarioError, UsageError
+from pathrev.experiments import sensors as logical_sensors
 from pathrev.experiments.actor import Actor
 from pathrev.experiments.panel import Panel
 from pathrev.experiments.replay import rescore, summarize
@@ -108,6 +109,7 @@ def make_header(config: LocalConfig, environment: str = "simbox") -> dict:
         "censor": censor,
         "actions": list(spec.actions),
         "window": spec.window,
+        "logical": spec.logical,
         "params": finite_json(asdict(spec.params)),
         "environment": environment,
     }
@@ -133,6 +135,14 @@ def spec_of(header: dict, overrides: Mapping[str, Any] | None = None) -> LocalSp
     if not isinstance(raw, dict):
         raise RecordingError("the recording's header holds no scenario")
     table = dict(raw.get("local") or {})
+    # The header's definition of the logical sensors is the recording's: its states were
+    # made with it (a recording from before the key is a mean recording).
+    table["logical"] = logical_sensors.of_header(header)
+    if overrides and "logical" in overrides and overrides["logical"] != table["logical"]:
+        raise UsageError(
+            f"logical: the recording's states are {table['logical']}s; "
+            f"a replay cannot change them to {overrides['logical']!r}"
+        )
     table.update(overrides or {})
     source = f"{header.get('source', '<recording>')} (as recorded)"
     t = Table(table, source, "local")
@@ -239,7 +249,8 @@ def execute(
         censor = build_panel([header["censor"]], spec, seed)
         chain.append(censor)
     chain.extend(observers)
-    switch = Switch(environment, chain, predictors=panel)
+    logical = logical_sensors.function(logical_sensors.of_header(header))
+    switch = Switch(environment, chain, predictors=panel, logical=logical)
     actor = Actor(
         switch,
         named_actions(header["actions"]),

@@ -46,6 +46,17 @@ class Panel:
             out[name] = None if verdict is None else bool(verdict)
         return out
 
+    def verdicts(self, state: tuple[float, ...], act: Action) -> dict[str, float]:
+        """The continuous verdicts in ``[-1, 1]`` (§3.5) of the predictors that have one
+        (a ``verdict(state, action)`` method answering a number), by name."""
+        out: dict[str, float] = {}
+        for name, predictor in self.predictors.items():
+            get = getattr(predictor, "verdict", None)
+            v = None if get is None else get(tuple(state), act)
+            if v is not None:
+                out[name] = float(v)
+        return out
+
     def on_event(self, event: dict) -> None:
         """Teach every predictor the transition of an ``"action"`` message; ignore the rest."""
         if event.get("type") != "action":

@@ -7,11 +7,15 @@ before each scored action, observe after every action, exactly as live) — and 
 parameters gives the same ``summary.json``, and one with other parameters (``eps_rev=50``)
 shows what they would have predicted on the very same experience.
 
-Scoring (thesis §5.1, DESIGN.md): each action of a scored role (the action and its
-counter-action) is scored for every predictor; a prediction is correct when it equals the
-real result (``True`` = success = no collision); an abstention counts as a miss. ``windows``
-are the success rates over consecutive blocks of ``window`` (default 100) scored actions — the
-thesis' Fig. 8–13 — complete blocks only.
+Scoring (thesis §5.1): each action of a scored role (the action and its counter-action) is
+scored for every predictor; a prediction is correct when it equals the real result (``True``
+= success = no collision); an abstention counts as a miss. Each predictor's scores are those
+of :func:`pathrev.predictors.scores.score` — the success rate, and beside it the balanced
+accuracy, the precision and recall of "irreversible" and, for predictors with a continuous
+verdict (§3.5), its Brier score. ``windows`` follow the thesis' x axis, which counts actions
+(steps): window ``i`` covers steps ``[i * window, (i + 1) * window)`` and scores the scored
+actions among them (about two in three), complete windows only, so 2000 steps give 20.
+``windows`` holds their success rates, ``window_scores`` all their scores.
 
 >>> events = [
 ...     {"type": "action", "role": "action", "collided": False, "predictions": {"X": True}},
@@ -21,6 +25,8 @@ thesis' Fig. 8–13 — complete blocks only.
 >>> s = summarize({"kind": "local"}, events, window=2)
 >>> s["steps"], s["collisions"], s["predictors"]["X"]["success_rate"], s["predictors"]["X"]["windows"]
 (3, 2, 0.5, [0.5])
+>>> s["predictors"]["X"]["balanced_accuracy"], s["predictors"]["X"]["recall"]
+(0.5, 0.0)
 """
 
 from __future__ import annotations
@@ -29,9 +35,10 @@ from collections.abc import Iterable, Sequence
 
 from pathrev.experiments.panel import Panel
 from pathrev.experiments.switch import SCORED_ROLES
+from pathrev.predictors.scores import score
 from pathrev.theory.actions import action
 
-#: Scored actions per window of the success-rate series (the thesis' "every 100 actions").
+#: Actions (steps) per window of the score series (the thesis' "every 100 actions").
 WINDOW = 100
 
 
@@ -46,11 +53,11 @@ def rescore(events: Iterable[dict], panel: Panel) -> list[dict]:
     for event in events:
         if event.get("type") == "action":
             if event["role"] in SCORED_ROLES:
+                state, act = tuple(event["before"]), action(event["action"])
                 event = {
                     **event,
-                    "predictions": panel.predict_all(
-                        tuple(event["before"]), action(event["action"])
-                    ),
+                    "predictions": panel.predict_all(state, act),
+                    "verdicts": panel.verdicts(state, act),
                 }
             panel.on_event(event)
         out.append(event)
@@ -84,15 +91,50 @@ def windows(marks: Sequence[bool | None], window: int = WINDOW) -> list[float]:
     ]
 
 
+def scored_actions(events: Iterable[dict]) -> list[dict]:
+    """The scored ``"action"`` events, in order."""
+    return [e for e in events if e.get("type") == "action" and e.get("role") in SCORED_ROLES]
+
+
+def scores_of(scored: Sequence[dict], name: str):
+    """:func:`~pathrev.predictors.scores.score` of predictor ``name`` over ``scored`` events;
+    the Brier score where the events carry its continuous verdicts."""
+    predictions = [(e.get("predictions") or {}).get(name) for e in scored]
+    outcomes = [not e["collided"] for e in scored]
+    verdicts = [(e.get("verdicts") or {}).get(name) for e in scored]
+    return score(predictions, outcomes, verdicts if any(v is not None for v in verdicts) else None)
+
+
+def step_windows(events: Sequence[dict], window: int = WINDOW) -> list[list[dict]]:
+    """The scored action events of each complete window of ``window`` steps.
+
+    Window ``i`` holds steps ``[i * window, (i + 1) * window)`` (the step of an action event,
+    or its place among the action events where a recording has no ``step``).
+
+    >>> ev = [{"type": "action", "role": r} for r in ("action", "counter", "explore") * 3]
+    >>> [len(w) for w in step_windows(ev, 4)]
+    [3, 3]
+    """
+    actions = [e for e in events if e.get("type") == "action"]
+    count = len(actions) // window
+    out: list[list[dict]] = [[] for _ in range(count)]
+    for i, e in enumerate(actions):
+        w = int(e.get("step", i)) // window
+        if 0 <= w < count and e.get("role") in SCORED_ROLES:
+            out[w].append(e)
+    return out
+
+
 def success_where(events: Iterable[dict], names: Sequence[str], keep) -> dict:
     """Success rates over the scored actions for which ``keep(event)`` is true.
 
-    ``{"scored": n, "predictors": {name: rate or None}}`` (``None`` when nothing was kept).
+    ``{"scored": n, "predictors": {name: rate or None}, "balanced_accuracy": {name: ...}}``
+    (``None`` when nothing was kept).
 
     >>> ev = [{"type": "action", "role": "action", "collided": True, "info": {"jammed": True},
     ...        "predictions": {"X": False}}]
     >>> success_where(ev, ["X"], jammed)
-    {'scored': 1, 'predictors': {'X': 1.0}}
+    {'scored': 1, 'predictors': {'X': 1.0}, 'balanced_accuracy': {'X': 1.0}}
     """
     kept = [
         e for e in events if e.get("type") == "action" and e.get("role") in SCORED_ROLES and keep(e)
@@ -102,6 +144,9 @@ def success_where(events: Iterable[dict], names: Sequence[str], keep) -> dict:
         "scored": len(kept),
         "predictors": {
             n: (sum(1 for m in marks[n] if m) / len(kept) if kept else None) for n in names
+        },
+        "balanced_accuracy": {
+            n: (scores_of(kept, n).balanced_accuracy if kept else None) for n in names
         },
     }
 
@@ -134,18 +179,17 @@ def summarize(
     for e in events:
         if e.get("type") == "fault":
             faults[e["fault"]] = faults.get(e["fault"], 0) + 1
+    scored = scored_actions(events)
+    blocks = step_windows(events, window)
     predictors = {}
     for name in names:
-        m = marks[name]
-        made = sum(1 for v in m if v is not None)
-        correct = sum(1 for v in m if v)
+        s = scores_of(scored, name)
+        per_window = [scores_of(block, name) for block in blocks]
         predictors[name] = {
-            "success_rate": correct / len(m) if m else 0.0,
-            "predictions": made,
-            "abstentions": len(m) - made,
-            "correct": correct,
-            "accuracy_when_predicting": correct / made if made else None,
-            "windows": windows(m, window),
+            **s.as_dict(),
+            "accuracy_when_predicting": s.correct / s.predictions if s.predictions else None,
+            "windows": [w.success_rate for w in per_window],
+            "window_scores": [w.as_dict() for w in per_window],
         }
     return {
         "kind": "local",

@@ -37,7 +37,7 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any, Protocol, runtime_checkable
 
 from pathrev.environments.base import Environment, Outcome, Reading
@@ -111,7 +111,9 @@ class Switch:
 
     ``predictors`` (an :class:`Oracle`, usually a :class:`~pathrev.experiments.panel.Panel`)
     answers :meth:`query`; if it is also an observer it must be among ``observers`` to learn.
-    ``steps`` counts the actions executed so far; ``state`` is the last logical sensor state.
+    ``steps`` counts the actions executed so far; ``state`` is the last logical sensor state,
+    made of the proximity reading by ``logical`` (8 values → the state; by default the
+    reading's own :attr:`~pathrev.environments.base.Reading.state`).
     """
 
     def __init__(
@@ -119,8 +121,10 @@ class Switch:
         environment: Environment | None,
         observers: Iterable[Observer] = (),
         predictors: Oracle | None = None,
+        logical: Callable[[tuple[int, ...]], tuple[float, ...]] | None = None,
     ) -> None:
         self.environment = environment
+        self._logical = logical
         self.observers: list[Observer] = list(observers)
         self.predictors = predictors
         self.steps = 0
@@ -139,7 +143,11 @@ class Switch:
     @property
     def state(self) -> tuple[float, ...] | None:
         """The logical sensor state of the last reading, ``None`` before the first."""
-        return None if self.reading is None else tuple(self.reading.state)
+        if self.reading is None:
+            return None
+        if self._logical is None:
+            return tuple(self.reading.state)
+        return tuple(self._logical(self.reading.proximity))
 
     def read(self, cycle: int = 0) -> tuple[float, ...]:
         """Read the sensors (emitting a ``"read"`` message) and return the logical state."""
@@ -149,7 +157,7 @@ class Switch:
                 "type": "read",
                 "cycle": cycle,
                 "proximity": [int(v) for v in self.reading.proximity],
-                "state": [float(v) for v in self.reading.state],
+                "state": [float(v) for v in self.state],
             }
         )
         return self.state
@@ -185,7 +193,7 @@ class Switch:
             "role": role,
             "action": action.name,
             "before": [float(v) for v in before],
-            "after": [float(v) for v in self.reading.state],
+            "after": [float(v) for v in self.state],
             "proximity": [int(v) for v in self.reading.proximity],
             "commanded": [int(v) for v in outcome.commanded],
             "achieved": [int(v) for v in outcome.achieved],

@@ -20,13 +20,17 @@ Feedback — what one experience is worth:
   s2)`` gives one experience, for the forward action ``a0`` from ``s0``, valued ``d_rev(s0,
   s2)`` (the counter-action is not credited: IRR and RL2 get the same information, §5.1,
   which leaves RL2's table sparse — a region-action pair is learned only where the Actor's
-  random action started). With ``strong``, a reversibility that holds but not strongly
-  (nothing moved: a jam — ``d_move(s0, s1) <= eps_move``, ``d_move(s1, s2) <= eps_move``
-  and neither action's wheels
-  achieved ``move_fraction`` of their command, see
-  :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible.
-  A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
-  correction of the thesis' ``eps_orig``) and ``v`` is finite.
+  random action started). The verdicts are :mod:`pathrev.theory.reversibility`'s, on the
+  experience as a :class:`~pathrev.theory.reversibility.Reversibility`: with ``strong``, a
+  reversibility that :func:`~pathrev.theory.reversibility.holds` but not
+  :func:`~pathrev.theory.reversibility.holds_strongly` (nothing moved: a jam — the sensors'
+  ``d_move`` test of §3.6 fails, and, the theory's documented extension, neither action's
+  wheels achieved ``move_fraction`` of their command, see
+  :func:`~pathrev.theory.reversibility.wheels_moved`) is valued ``inf``, i.e. irreversible.
+  A joined value ``v`` predicts success when ``v <= eps_rev`` (the threshold of §4.2.2 step
+  4 is ``eps_rev``, not the ``eps_orig`` the text prints) and ``v`` is finite; its
+  continuous verdict (§3.5, :func:`~pathrev.theory.metrics.continuous_verdict`) is what
+  :meth:`Composed.verdict` answers, and what the Brier score scores.
 - *reward* (:class:`Reward`): each transition gives an experience for its own action from its
   own ``before`` state, valued by RL's reward (:func:`reward`). A joined value predicts
   success when it is ``> 0``.
@@ -91,8 +95,9 @@ from pathrev.predictors.base import (
 )
 from pathrev.predictors.memory import memory as _memory
 from pathrev.predictors.params import PredictorParams
+from pathrev.theory import reversibility as theory
 from pathrev.theory.actions import Action
-from pathrev.theory.metrics import continuous_verdict, distance
+from pathrev.theory.metrics import continuous_verdict, distance, within
 
 REPRESENTATIONS: tuple[str, ...] = ("continuous", "regions")
 FEEDBACKS: tuple[str, ...] = ("reversibility", "reward")
@@ -134,34 +139,39 @@ class Reversibility:
     worse_high = True
 
     def __init__(self, params: PredictorParams, strong: bool = False):
-        self.d_rev = distance(params.d_rev, params.components)
         self.eps_rev = params.eps_rev
         self.strong = strong
-        self.d_move = distance(params.move_metric, params.components)
-        self.eps_move = params.move_threshold
         self.move_fraction = params.move_fraction
+        #: The theory's criteria (``eps_orig`` is the memory's search radius, not used here).
+        self.criteria = theory.Criteria(
+            d_rev=distance(params.d_rev, params.components),
+            eps_rev=params.eps_rev,
+            d_move=distance(params.move_metric, params.components),
+            eps_move=params.move_threshold,
+        )
         self.gap = params.eps_rev if params.cluster_gap is None else params.cluster_gap
 
-    def _wheels_moved(self, t: Transition) -> bool:
-        if self.move_fraction is None:
-            return False
-        wanted = abs(t.commanded[0]) + abs(t.commanded[1])
-        done = abs(t.achieved[0]) + abs(t.achieved[1])
-        return wanted > 0 and done >= self.move_fraction * wanted
+    @staticmethod
+    def record(r: Experienced) -> theory.Reversibility:
+        """The experience as the theory's pentuple ``(s0, a0, s1, a1, s2)``."""
+        return theory.Reversibility(r.s0, r.a0, r.s1, r.a1, r.s2)
 
-    def moved(self, r: Experienced) -> bool:
-        """Whether something moved during ``r``: the sensors (``d_move``) or the wheels."""
-        return (
-            self.d_move(r.s0, r.s1) > self.eps_move
-            or self.d_move(r.s1, r.s2) > self.eps_move
-            or self._wheels_moved(r.forward)
-            or self._wheels_moved(r.reverse)
-        )
+    def wheels(self, r: Experienced) -> bool:
+        """Whether either action's wheels made ``move_fraction`` of their command."""
+        f = self.move_fraction
+        return theory.wheels_moved(
+            r.forward.commanded, r.forward.achieved, f
+        ) or theory.wheels_moved(r.reverse.commanded, r.reverse.achieved, f)
 
     def value(self, r: Experienced) -> float:
         """``d_rev(s0, s2)``; ``inf`` for a weak hold when ``strong`` (§3.6)."""
-        v = self.d_rev(r.s0, r.s2)
-        if self.strong and v <= self.eps_rev and not self.moved(r):
+        rev = self.record(r)
+        v = theory.rev_distance(rev, self.criteria)
+        if (
+            self.strong
+            and within(v, self.eps_rev)
+            and not theory.holds_strongly(rev, self.criteria, self.wheels(r))
+        ):
             return math.inf
         return v
 
@@ -172,13 +182,17 @@ class Reversibility:
         return [(r.s0, r.a0.name, self.value(r))]
 
     def success(self, v: float) -> bool:
-        return v <= self.eps_rev and not math.isinf(v)
+        return within(v, self.eps_rev) and not math.isinf(v)
 
     def signed(self, v: float) -> float:
         """The value as a reward in ``[-1, 1]`` for the regions: the continuous verdict."""
         if math.isinf(v):
             return -1.0
         return continuous_verdict(v, self.eps_rev)
+
+    def verdict(self, v: float) -> float:
+        """The continuous verdict (§3.5) of a joined value: :meth:`signed`."""
+        return self.signed(v)
 
 
 class Reward:
@@ -204,6 +218,10 @@ class Reward:
 
     def signed(self, v: float) -> float:
         return v
+
+    def verdict(self, v: float) -> float | None:
+        """Rewards have no continuous verdict of reversibility."""
+        return None
 
 
 # -- joining ------------------------------------------------------------------------------
@@ -390,6 +408,15 @@ class Composed:
     def value(self, state: State, action: Action | str) -> float | None:
         """The number behind the prediction (``v_prediction`` or ``Q``), ``None`` if unknown."""
         return self.representation.value(state, action_name(action))
+
+    def verdict(self, state: State, action: Action | str) -> float | None:
+        """The continuous verdict in ``[-1, 1]`` (§3.5) of ``v_prediction``: for continuous
+        states with reversibility feedback (IRR, IRR-strong); ``None`` for the others (RL2's
+        ``Q`` sums verdicts and is no verdict itself; rewards have none) and when unknown."""
+        if not isinstance(self.representation, NearestExperiences):
+            return None
+        v = self.representation.value(state, action_name(action))
+        return None if v is None else self.feedback.verdict(v)
 
     def observe(self, transition: Transition) -> None:
         """Learn from ``transition`` (every step, or when it completes a reversibility)."""

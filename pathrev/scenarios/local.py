@@ -8,7 +8,11 @@ Keys (all optional; ``scenarios/README.md`` has the full list):
 - ``steps`` — actions to execute (three per cycle), default 3000.
 - ``predictors`` — names to run, default all of :data:`pathrev.predictors.NAMES`.
 - ``censor`` — a predictor whose "will fail" refuses actions (see the Actor), default none.
-- ``window`` — scored actions per point of the success-rate series, default 100.
+- ``window`` — actions (steps) per point of the success-rate series, default 100: a window
+  scores the scored actions among its steps (the thesis' x axis counts actions).
+- ``logical`` — how the front and rear logical sensors combine their two sensors: ``"sum"``
+  (default, 0–2046, what the thesis' 2D thresholds imply) or ``"mean"`` (0–1023); see
+  :mod:`pathrev.experiments.sensors`.
 - the predictors' parameters under the thesis' names: ``d_orig``, ``d_rev``, ``d_move``,
   ``eps_orig``, ``eps_rev``, ``eps_dest``, ``eps_move``, ``alpha``, ``components`` (indices or
   the names ``front``, ``rear``, ``left``, ``right``; ``"all"`` for every sensor),
@@ -62,6 +66,7 @@ class LocalSpec:
     predictors: tuple[str, ...] = ()
     censor: str | None = None
     window: int = WINDOW
+    logical: str = "sum"
     params: PredictorParams = field(default_factory=PredictorParams)
 
 
@@ -129,6 +134,9 @@ def parse(table: Table) -> LocalSpec:
     if censor is not None:
         censor = table.string("censor", choices=known)
     window = table.integer("window", WINDOW, minimum=1)
+    from pathrev.experiments.sensors import DEFAULT, DEFINITIONS
+
+    logical = table.string("logical", DEFAULT, choices=DEFINITIONS)
     changes = {}
     for key in PARAM_KEYS:
         if not table.has(key):
@@ -164,5 +172,6 @@ def parse(table: Table) -> LocalSpec:
         predictors=predictors,
         censor=censor,
         window=window,
+        logical=logical,
         params=params,
     )

@@ -251,20 +251,58 @@ def fails(rev: Reversibility, criteria: Criteria = DEFAULT) -> bool:
     return not holds(rev, criteria)
 
 
-def holds_strongly(rev: Reversibility, criteria: Criteria = DEFAULT) -> bool:
-    """Whether ``rev`` holds strongly (§3.6): it holds and something moved on the way.
+def wheels_moved(
+    commanded: Sequence[int], achieved: Sequence[int], fraction: float | None
+) -> bool:
+    """Whether the wheels made at least ``fraction`` of their commanded travel (``None``: the
+    test is off and says no). The encoder test of :func:`holds_strongly`'s extension.
 
-    ``d_move(s0, s1) > eps_move`` or ``d_move(s1, s2) > eps_move``; this tells a stalled
-    jam (nothing changes, so it "holds") from a real success.
+    >>> wheels_moved((300, 300), (200, 180), 0.5), wheels_moved((300, 300), (15, 15), 0.5)
+    (True, False)
+    >>> wheels_moved((300, 300), (300, 300), None), wheels_moved((0, 0), (0, 0), 0.5)
+    (False, False)
+    """
+    if fraction is None:
+        return False
+    wanted = abs(commanded[0]) + abs(commanded[1])
+    done = abs(achieved[0]) + abs(achieved[1])
+    return wanted > 0 and done >= fraction * wanted
+
+
+def sensors_moved(rev: Reversibility, criteria: Criteria = DEFAULT) -> bool:
+    """§3.6's test that something moved: ``d_move(s0, s1) > eps_move`` or
+    ``d_move(s1, s2) > eps_move``.
 
     >>> f = Action("f", 10, 10)
-    >>> holds_strongly(Reversibility((8,), f, (8,), counter(f), (8,)))
-    False
+    >>> sensors_moved(Reversibility((8,), f, (8,), counter(f), (8,))), sensors_moved(
+    ...     Reversibility((15,), f, (5,), counter(f), (15,)))
+    (False, True)
+    """
+    d, eps = criteria.d_move, criteria.eps_move
+    return d(rev.s0, rev.s1) > eps or d(rev.s1, rev.s2) > eps
+
+
+def holds_strongly(
+    rev: Reversibility, criteria: Criteria = DEFAULT, wheels: bool = False
+) -> bool:
+    """Whether ``rev`` holds strongly (§3.6): it holds and something moved on the way.
+
+    The thesis' test is the sensors' (:func:`sensors_moved`); this tells a stalled jam
+    (nothing changes, so it "holds") from a real success. ``wheels`` extends it, a decision
+    of ours: the caller says the wheels moved (the encoders are an internal sensor in §3.6's
+    sense; see :func:`wheels_moved`), and that counts as a move too. Without it every
+    reversibility in free space, where the proximity sensors read nothing before and after,
+    would pass for a jam: with the sensors alone, IRR-strong's success rate falls to
+    0.06–0.36 on open arenas.
+
+    >>> f = Action("f", 10, 10)
+    >>> stall = Reversibility((8,), f, (8,), counter(f), (8,))
+    >>> holds_strongly(stall), holds_strongly(stall, wheels=True)
+    (False, True)
     """
     if not holds(rev, criteria):
         return False
-    d, eps = criteria.d_move, criteria.eps_move
-    return d(rev.s0, rev.s1) > eps or d(rev.s1, rev.s2) > eps
+    return wheels or sensors_moved(rev, criteria)
 
 
 def verdict(rev: Reversibility, criteria: Criteria = DEFAULT) -> float:
