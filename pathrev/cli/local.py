@@ -113,10 +113,19 @@ def _default_out() -> Path:
 def _print_summary(summary: dict, out: Path, stream=None) -> None:
     stream = stream or sys.stdout
     width = max((len(n) for n in summary["predictors"]), default=4)
+
+    def fig(value) -> str:
+        return "    -" if value is None else f"{value:.3f}"
+
+    print(
+        f"{'':<{width}}  success  bal.acc  prec.irr  rec.irr  brier  predictions  abstentions",
+        file=stream,
+    )
     for name, p in summary["predictors"].items():
         print(
-            f"{name:<{width}}  success {p['success_rate']:.3f}  "
-            f"({p['predictions']} predictions, {p['abstentions']} abstentions)",
+            f"{name:<{width}}  {fig(p['success_rate']):>7s}  {fig(p.get('balanced_accuracy')):>7s}"
+            f"  {fig(p.get('precision')):>8s}  {fig(p.get('recall')):>7s}"
+            f"  {fig(p.get('brier')):>5s}  {p['predictions']:>11d}  {p['abstentions']:>11d}",
             file=stream,
         )
     print(
@@ -196,7 +205,9 @@ def run(args: argparse.Namespace) -> int:
         recorded = []
 
     connect = args.connect
-    if args.viewer and not connect:  # before anything is written: a viewer that fails leaves no folder
+    if (
+        args.viewer and not connect
+    ):  # before anything is written: a viewer that fails leaves no folder
         from pathrev.viz.stream import spawn_viewer, viewer_binary
 
         connect = spawn_viewer(viewer_binary())

@@ -78,6 +78,13 @@ def register(subparsers) -> None:
         metavar="N",
         help="runs at a time (default: every CPU; on a cluster, as many as it schedules)",
     )
+    p.add_argument(
+        "--objective",
+        default="success_rate",
+        metavar="NAME",
+        help="the figure the best parameters are picked by: success_rate (default), "
+        "balanced_accuracy, precision, recall (of irreversible) or brier (lower is better)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder (resumable)")
     p.add_argument(
         "--keep-runs",
@@ -99,9 +106,10 @@ def _fmt(params: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     from pathrev.scenarios import load
     from pathrev.sweep.engines import make_engine
-    from pathrev.sweep.plan import best, group_means, plan, run_sweep
+    from pathrev.sweep.plan import best, check_objective, group_means, plan, run_sweep
     from pathrev.sweep.results import CSV, RRD, SweepStore
 
+    objective = check_objective(args.objective)
     engine = make_engine(args.engine, address=args.address, workers=args.workers)
     scenario = load(args.scenario)
     sweep = plan(scenario, args.grid, args.seeds, steps=args.steps, runs=args.runs)
@@ -118,7 +126,9 @@ def run(args: argparse.Namespace) -> int:
         )
         raise
     print(f"{len(results)} runs: {out / CSV}, {out / RRD}")
-    rates = [f for f in (results[0]["figures"] if results else {}) if f.endswith(".success_rate")]
+    # In the predictors' order (a figure some runs lack, e.g. a Brier score, still counts).
+    names = dict.fromkeys(f for r in results for f in r["figures"])
+    rates = [f for f in names if f.endswith(f".{objective}")]
     for figure in rates:
         means = group_means(results, figure)
         top = best(results, figure)

@@ -187,6 +187,30 @@ def run_sweep(
     return results
 
 
+#: The figures a sweep may rank by (``--objective``), each with whether higher is better.
+OBJECTIVES: dict[str, bool] = {
+    "success_rate": True,
+    "balanced_accuracy": True,
+    "precision": True,
+    "recall": True,
+    "brier": False,
+}
+
+
+def check_objective(name: str) -> str:
+    """``name`` if a sweep can rank by it, else a :class:`UsageError` naming it.
+
+    >>> check_objective("brier")
+    'brier'
+    >>> check_objective("speed")
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: --objective: unknown figure 'speed' (known: success_rate, balanced_accuracy, precision, recall, brier)
+    """
+    if name not in OBJECTIVES:
+        raise UsageError(f"--objective: unknown figure {name!r} (known: {', '.join(OBJECTIVES)})")
+    return name
+
+
 def group_means(
     results: Sequence[Mapping[str, Any]], figure: str
 ) -> list[tuple[dict[str, Any], float, int]]:
@@ -205,19 +229,23 @@ def group_means(
 
 
 def best(
-    results: Sequence[Mapping[str, Any]], figure: str
+    results: Sequence[Mapping[str, Any]], figure: str, higher: bool | None = None
 ) -> tuple[dict[str, Any], float, int] | None:
-    """The parameters with the highest mean of ``figure`` over seeds: ``(params, mean, runs)``.
+    """The parameters with the best mean of ``figure`` over seeds: ``(params, mean, runs)``.
 
-    Ties go to the combination listed first in the grid.
+    Best is highest, or lowest where ``higher`` is false; by default as :data:`OBJECTIVES`
+    says of the figure's last part (the Brier score is better low), else highest. Ties go to
+    the combination listed first in the grid.
 
     >>> rows = [{"params": {"eps_rev": e}, "seed": s, "figures": {"IRR.success_rate": r}}
     ...         for e, s, r in [(50, 0, 0.6), (50, 1, 0.8), (100, 0, 0.9), (100, 1, 0.9)]]
     >>> best(rows, "IRR.success_rate")
     ({'eps_rev': 100}, 0.9, 2)
     """
+    if higher is None:
+        higher = OBJECTIVES.get(figure.rsplit(".", 1)[-1], True)
     top = None
     for params, mean, n in group_means(results, figure):
-        if top is None or mean > top[1]:
+        if top is None or (mean > top[1] if higher else mean < top[1]):
             top = (params, mean, n)
     return top

@@ -13,6 +13,9 @@ not fill the disk with recordings.
 >>> figures_from_summary({"kind": "local", "steps": 300, "collisions": 4,
 ...     "predictors": {"IRR": {"success_rate": 0.75, "predictions": 200, "abstentions": 8}}})
 {'steps': 300, 'collisions': 4, 'IRR.success_rate': 0.75, 'IRR.abstentions': 8}
+>>> figures_from_summary({"kind": "local", "steps": 3, "collisions": 1, "predictors": {"MAJ": {
+...     "success_rate": 0.5, "balanced_accuracy": 0.5, "brier": None, "abstentions": 0}}})
+{'steps': 3, 'collisions': 1, 'MAJ.success_rate': 0.5, 'MAJ.balanced_accuracy': 0.5, 'MAJ.abstentions': 0}
 """
 
 from __future__ import annotations
@@ -28,8 +31,17 @@ from pathrev.errors import RecordingError
 
 #: The experiments a sweep can run, in the order a run does them.
 KINDS: tuple[str, ...] = ("local", "explore")
-#: The predictor figures that go into the table, in this order.
-PREDICTOR_FIGURES: tuple[str, ...] = ("success_rate", "abstentions")
+#: The predictor figures that go into the table, in this order: the scores of
+#: :func:`pathrev.predictors.scores.score` (``brier`` only for predictors with a continuous
+#: verdict) and the abstentions.
+PREDICTOR_FIGURES: tuple[str, ...] = (
+    "success_rate",
+    "balanced_accuracy",
+    "precision",
+    "recall",
+    "brier",
+    "abstentions",
+)
 
 
 @dataclass(frozen=True)
@@ -61,7 +73,7 @@ def figures_from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {"steps": summary.get("steps"), "collisions": summary.get("collisions")}
     for name, figures in summary["predictors"].items():
         for fig in PREDICTOR_FIGURES:
-            if fig in figures:
+            if figures.get(fig) is not None:
                 out[f"{name}.{fig}"] = figures[fig]
     return out
 

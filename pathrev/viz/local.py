@@ -2,9 +2,13 @@
 
 Entities, all on one ``step`` timeline (the index of the executed action):
 
-- ``/metrics/<NAME>/success_rate`` — each predictor's success rate over each block of
-  ``window`` scored actions (thesis Fig. 8–13), logged at the step that completes the block;
-  an abstention counts as a miss.
+- ``/metrics/<NAME>/success_rate`` — each predictor's success rate over each window of
+  ``window`` steps (thesis Fig. 8–13, whose x axis counts actions), scoring the scored actions
+  among them, logged at the window's last step; an abstention counts as a miss. The summary's
+  ``windows``.
+- ``/balanced_accuracy/<NAME>`` — beside it, the balanced accuracy of the same windows
+  (:func:`pathrev.predictors.scores.score`; a constant predictor sits at 0.5), where a
+  window holds both outcomes or at least one.
 - ``/sensors/front``, ``/sensors/rear``, ``/sensors/left``, ``/sensors/right`` — the logical
   sensors after each action.
 - ``/collisions/events`` (a point at 1 for each collided action) and
@@ -26,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from pathrev.environments.robot import LOGICAL_SENSORS
+from pathrev.predictors.scores import score
 
 #: Colours of the predictors' series (RGB), by name; others get a fixed fallback.
 COLORS: dict[str, tuple[int, int, int]] = {
@@ -57,7 +62,11 @@ def blueprint(names: Sequence[str] = ()) -> Any:
 
     return rrb.Blueprint(
         rrb.Horizontal(
-            whole("/metrics", "success rate per window of scored actions"),
+            rrb.Vertical(
+                whole("/metrics", "success rate per window of steps"),
+                whole("/balanced_accuracy", "balanced accuracy per window of steps"),
+                row_shares=[1, 1],
+            ),
             rrb.Vertical(
                 whole("/sensors", "logical sensors"),
                 whole("/collisions", "collisions"),
@@ -89,8 +98,8 @@ class LocalSink:
         self.names = list(names)
         self.window = int(window)
         self.batch = int(batch)
-        self._scored = 0
-        self._correct = {n: 0 for n in self.names}
+        self._outcomes: list[bool] = []
+        self._predicted: dict[str, list[bool | None]] = {n: [] for n in self.names}
         self._collided_in_100 = 0
         self._rows: dict[str, tuple[list[int], list[float]]] = {}
         self._points: tuple[list[int], list[float]] = ([], [])
@@ -104,11 +113,12 @@ class LocalSink:
     def _static(self) -> None:
         rr, rec = self.rr, self.rec
         for name in self.names:
-            rec.log(
-                f"/metrics/{name}/success_rate",
-                rr.SeriesLines(names=name, colors=[COLORS.get(name, (60, 60, 60))], widths=2.0),
-                static=True,
-            )
+            for path in (f"/metrics/{name}/success_rate", f"/balanced_accuracy/{name}"):
+                rec.log(
+                    path,
+                    rr.SeriesLines(names=name, colors=[COLORS.get(name, (60, 60, 60))], widths=2.0),
+                    static=True,
+                )
         for name in LOGICAL_SENSORS:
             rec.log(f"/sensors/{name}", rr.SeriesLines(names=name), static=True)
         rec.log(
@@ -185,18 +195,19 @@ class LocalSink:
             self._row("/collisions/per_100_actions", step, self._collided_in_100)
             self._collided_in_100 = 0
         if event["role"] in SCORED:
-            self._scored += 1
-            success = not event["collided"]
+            self._outcomes.append(not event["collided"])
             predictions = event.get("predictions") or {}
             for name in self.names:
-                if predictions.get(name) is not None and predictions[name] == success:
-                    self._correct[name] += 1
-            if self._scored % self.window == 0:
-                for name in self.names:
-                    self._row(
-                        f"/metrics/{name}/success_rate", step, self._correct[name] / self.window
-                    )
-                    self._correct[name] = 0
+                p = predictions.get(name)
+                self._predicted[name].append(None if p is None else bool(p))
+        if (step + 1) % self.window == 0:
+            for name in self.names:
+                s = score(self._predicted[name], self._outcomes)
+                self._row(f"/metrics/{name}/success_rate", step, s.success_rate)
+                if s.balanced_accuracy is not None:
+                    self._row(f"/balanced_accuracy/{name}", step, s.balanced_accuracy)
+                self._predicted[name] = []
+            self._outcomes = []
         self._pending += 1
         if self._pending >= self.batch:
             self.flush()

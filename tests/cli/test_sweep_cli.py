@@ -48,6 +48,19 @@ def test_sweep_writes_rows_and_names_the_best(tmp_path, capsys):
     assert "RND.success_rate" in out and "for every combination" in out  # RND ignores eps_rev
 
 
+def test_objective_picks_the_figure_ranked_and_the_csv_has_every_score(tmp_path, capsys):
+    """--objective balanced_accuracy ranks by it; the table has the scores of every predictor,
+    the Brier score for IRR (a continuous verdict) and none for MAJ."""
+    assert _sweep(tmp_path, "--objective", "balanced_accuracy", steps="150") == 0
+    out = capsys.readouterr().out
+    assert "IRR.balanced_accuracy" in out and "IRR.success_rate" not in out
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    for col in ("IRR.balanced_accuracy", "IRR.precision", "IRR.recall", "IRR.brier"):
+        assert all(r[col] != "" for r in rows), col
+    assert all(0 <= float(r["IRR.balanced_accuracy"]) <= 1 for r in rows)
+    assert "MAJ.brier" not in rows[0]
+
+
 def test_same_command_resumes_without_rerunning(tmp_path):
     """Run again, the sweep finds every run done and rewrites the same table."""
     assert _sweep(tmp_path) == 0
@@ -76,6 +89,12 @@ def _closed_port() -> int:
             "cannot reach a Ray cluster",
         ),
         ({}, ("--address", "127.0.0.1:6379"), "--address is for the Ray engine"),
+        ({}, ("--objective", "speed"), "--objective: unknown figure 'speed'"),
+        (
+            {"grid": ("local.logical=sum,max",)},
+            (),
+            "logical",
+        ),
     ],
     ids=[
         "unknown-key",
@@ -83,6 +102,8 @@ def _closed_port() -> int:
         "empty-seed-range",
         "unreachable-ray",
         "address-without-ray",
+        "unknown-objective",
+        "unknown-logical",
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, kwargs, extra, message):

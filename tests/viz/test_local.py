@@ -41,7 +41,7 @@ def recorded(tmp_path_factory):
 
 
 def test_render_holds_the_success_rates_of_the_summary(recorded, tmp_path):
-    """/metrics/<NAME>/success_rate are the summary's windows, one per window of scored actions."""
+    """/metrics/<NAME>/success_rate are the summary's windows, one per window of 100 steps."""
     out, summary = recorded
     header, events = read_events(out)
     render(header, events, tmp_path / "session.rrd")
@@ -51,7 +51,8 @@ def test_render_holds_the_success_rates_of_the_summary(recorded, tmp_path):
             summary["predictors"][name]["windows"]
         )
     steps = [s for s, _ in got["/metrics/IRR/success_rate"]]
-    assert steps == sorted(steps) and len(steps) == summary["scored"] // 100
+    assert steps == sorted(steps) and len(steps) == summary["steps"] // 100 == 3
+    assert [s for s, _ in got["/balanced_accuracy/IRR"]] == steps
 
 
 def test_render_holds_sensors_and_collisions(recorded, tmp_path):
