@@ -174,3 +174,72 @@ def test_censoring_lowers_collisions(tmp_path, scenario_1d, run_local, seed):
     )
     assert censored["refused"] > 0 and censored["censor"] == "IRR"
     assert censored["collisions_per_1000"] <= 0.8 * plain["collisions_per_1000"]
+
+
+def test_logical_sensors_are_sums_and_the_header_says_so(uninterrupted):
+    """Front and rear are the sums of their two sensors, side sensors as read; the header names
+    the definition."""
+    header, events = read_events(uninterrupted)
+    assert header["logical"] == "sum"
+    acts = [e for e in events if e["type"] == "action"]
+    for e in acts:
+        p = e["proximity"]
+        assert e["after"] == [p[2] + p[3], p[6] + p[7], p[0], p[5]]
+    assert max(e["after"][0] for e in acts) > 1023  # a sum goes beyond one sensor's range
+
+
+def test_a_mean_recording_replays_with_its_own_definition(uninterrupted, tmp_path):
+    """A recording made before the key (no "logical" in its header, states as means) replays
+    with its recorded states, and its spec reads as "mean"; a run asked to use means records them."""
+    from pathrev.experiments.local import replay, spec_of
+
+    header, events = read_events(uninterrupted)
+    legacy = {k: v for k, v in header.items() if k != "logical"}
+    assert spec_of(legacy).logical == "mean" and spec_of(header).logical == "sum"
+    summary, _ = replay(legacy, events)
+    assert summary["predictors"]["IRR"]["success_rate"] == pytest.approx(
+        replay(header, events)[0]["predictors"]["IRR"]["success_rate"]
+    )
+    with pytest.raises(UsageError, match="logical"):
+        spec_of(legacy, {"logical": "sum"})
+
+
+def test_mean_runs_record_means(tmp_path, scenario_1d):
+    """logical = "mean" in [local]: the states are the means, and the header says "mean"."""
+    from pathrev.experiments.local import run
+
+    scenario = scenario_1d.with_overrides({"local.logical": "mean"})
+    with SimBox.from_scenario(scenario, 2) as env:
+        run(LocalConfig(scenario, seed=2, steps=30, predictors=("IRR",)), env, tmp_path)
+    header, events = read_events(tmp_path)
+    assert header["logical"] == "mean"
+    e = next(e for e in events if e["type"] == "action")
+    p = e["proximity"]
+    assert e["after"] == [(p[2] + p[3]) / 2, (p[6] + p[7]) / 2, p[0], p[5]]
+
+
+def test_an_unknown_logical_definition_names_the_key(scenario_1d):
+    with pytest.raises(ScenarioError, match=r"local\.logical.*'max'"):
+        scenario_1d.with_overrides({"local.logical": "max"})
+
+
+def test_windows_count_steps(uninterrupted):
+    """One window per 100 steps (240 steps: 2), each scoring the scored actions of its steps."""
+    from pathrev.experiments.replay import step_windows
+
+    summary = json.loads((uninterrupted / "summary.json").read_text())
+    irr = summary["predictors"]["IRR"]
+    assert len(irr["windows"]) == len(irr["window_scores"]) == STEPS // 100
+    _, events = read_events(uninterrupted)
+    blocks = step_windows(events, 100)
+    assert [len(b) for b in blocks] == [
+        sum(
+            1
+            for e in events
+            if e["type"] == "action"
+            and e["role"] != "explore"
+            and w * 100 <= e["step"] < (w + 1) * 100
+        )
+        for w in range(2)
+    ]
+    assert irr["window_scores"][0]["scored"] == len(blocks[0])
