@@ -76,7 +76,10 @@ class PredictorParams:
       (front, rear) in 1D, ``None`` (all four) in 2D.
     - ``alpha``: RL's learning rate, ``0 < alpha <= 1``.
     - ``regions``, ``sensor_max``: RL's discretisation, ``regions`` equal intervals of
-      ``[0, sensor_max]`` per component.
+      ``[0, sensor_max]`` per component. With front and rear as sums (0–2046) a value above
+      ``sensor_max`` — both sensors past half range, a wall within ~20 mm — falls in the top
+      region: a decision of ours, which keeps the thesis' 6 regions per sensor where the
+      sensors tell places apart.
     - ``select``, ``k``: ``"nearest"`` (the ``k`` nearest), ``"within"`` (all within
       ``eps_orig``) or ``"count"`` (up to ``k`` of them: the ``k`` most recent); ties in
       distance go to the more recent experience.

@@ -189,10 +189,11 @@ CRITERIA_1D = Criteria(
 )  # fmt: skip
 
 #: The thesis' 2D criteria (§5.1): Euclidean over all four logical sensors,
-#: ``eps_rev = 2200``, ``eps_orig = 10000``, ``eps_dest = inf``. Note: with logical sensors
-#: in 0–1023 no two states are more than ``2 * 1023 = 2046`` apart, so with these numbers
-#: every 2D reversibility holds; the thesis' figure fits logical sensors that *sum* their
-#: two physical sensors (0–2046 front and rear: at most ~3235 apart).
+#: ``eps_rev = 2200``, ``eps_orig = 10000``, ``eps_dest = inf``. With logical sensors in
+#: 0–1023 no two states are more than ``2 * 1023 = 2046`` apart, so every 2D reversibility
+#: would hold; the thesis' figure fits logical sensors that *sum* their two physical sensors
+#: (0–2046 front and rear: at most ~3235 apart), which is what pathrev's local runs use
+#: (:mod:`pathrev.experiments.sensors`).
 CRITERIA_2D = Criteria(eps_orig=10000, eps_rev=2200)
 
 
