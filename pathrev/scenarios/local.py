@@ -43,7 +43,7 @@ from pathrev.theory.actions import ACTIONS, ACTIONS_1D, ACTIONS_2D
 
 #: Default number of actions of a run.
 STEPS = 3000
-#: Default scored actions per window of the success-rate series.
+#: Default steps per window of the score series (one window per 100 steps).
 WINDOW = 100
 SHORTHANDS = {"1d": ACTIONS_1D, "2d": ACTIONS_2D}
 #: The predictor parameters a ``[local]`` table may set.
