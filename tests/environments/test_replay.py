@@ -10,6 +10,7 @@ from pathrev import scenarios
 from pathrev.environments.replay import ReplayEnvironment
 from pathrev.environments.simbox import SimBox
 from pathrev.errors import RecordingError
+from pathrev.experiments import sensors
 from pathrev.experiments.actor import Actor
 from pathrev.experiments.local import LocalConfig, run
 from pathrev.experiments.switch import Switch
@@ -41,7 +42,9 @@ def test_actor_through_a_replay_remakes_the_run(recording):
     header, events = recording
     rec = Recorder()
     env = ReplayEnvironment(events)
-    Actor(Switch(env, [rec]), actions(header["actions"]), header["seed"]).run(header["steps"])
+    logical = sensors.function(sensors.of_header(header))  # the recording's logical sensors
+    switch = Switch(env, [rec], logical=logical)
+    Actor(switch, actions(header["actions"]), header["seed"]).run(header["steps"])
     strip = lambda ev: [{k: v for k, v in e.items() if k not in ("i", "predictions")} for e in ev]
     assert strip(rec.events) == strip(events)
     assert env.remaining == 0
