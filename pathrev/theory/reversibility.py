@@ -252,9 +252,7 @@ def fails(rev: Reversibility, criteria: Criteria = DEFAULT) -> bool:
     return not holds(rev, criteria)
 
 
-def wheels_moved(
-    commanded: Sequence[int], achieved: Sequence[int], fraction: float | None
-) -> bool:
+def wheels_moved(commanded: Sequence[int], achieved: Sequence[int], fraction: float | None) -> bool:
     """Whether the wheels made at least ``fraction`` of their commanded travel (``None``: the
     test is off and says no). The encoder test of :func:`holds_strongly`'s extension.
 
@@ -283,9 +281,7 @@ def sensors_moved(rev: Reversibility, criteria: Criteria = DEFAULT) -> bool:
     return d(rev.s0, rev.s1) > eps or d(rev.s1, rev.s2) > eps
 
 
-def holds_strongly(
-    rev: Reversibility, criteria: Criteria = DEFAULT, wheels: bool = False
-) -> bool:
+def holds_strongly(rev: Reversibility, criteria: Criteria = DEFAULT, wheels: bool = False) -> bool:
     """Whether ``rev`` holds strongly (§3.6): it holds and something moved on the way.
 
     The thesis' test is the sensors' (:func:`sensors_moved`); this tells a stalled jam
