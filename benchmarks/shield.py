@@ -38,7 +38,12 @@ import pathrev.gym  # noqa: F401 -- registers pathrev/Box-v0
 from pathrev.gym import ReversibilityShield
 from pathrev.predictors import PredictorParams
 
-GRID_COUNTERS = {0: 2, 2: 0, 1: 3, 3: 1}  # CliffWalking: up/down, right/left; FrozenLake: left/right, down/up
+GRID_COUNTERS = {
+    0: 2,
+    2: 0,
+    1: 3,
+    3: 1,
+}  # CliffWalking: up/down, right/left; FrozenLake: left/right, down/up
 BOX_COUNTERS = {0: 3, 3: 0, 1: 2, 2: 1}  # a5 <-> a8, a6 <-> a7
 
 
@@ -125,8 +130,11 @@ class Count(gym.Wrapper):
 def run(case: Case, shielded: bool, seed: int, learn: int, steps: int) -> dict:
     """One agent on one environment: events per 1000 steps and goals, after ``learn``."""
     counted = Count(case.make(), case, learn)
-    env = ReversibilityShield(counted, case.counters, refuse=True, seed=seed, **case.shield) \
-        if shielded else counted
+    env = (
+        ReversibilityShield(counted, case.counters, refuse=True, seed=seed, **case.shield)
+        if shielded
+        else counted
+    )
     rng = np.random.default_rng([seed, 17])
     n = int(env.action_space.n)
     env.reset(seed=seed)
@@ -160,8 +168,10 @@ def main(argv: list[str] | None = None) -> dict:
         args.seeds, args.learn, args.steps = 1, 3000, 5000
     seeds = list(range(args.seeds))
     print(f"learning period {args.learn} env steps, then {args.steps} counted; seeds {seeds}")
-    print(f"{'environment':24} {'unshielded/1000':>15} {'shielded/1000':>14} {'reduction':>9} "
-          f"{'goals u':>8} {'goals s':>8}")
+    print(
+        f"{'environment':24} {'unshielded/1000':>15} {'shielded/1000':>14} {'reduction':>9} "
+        f"{'goals u':>8} {'goals s':>8}"
+    )
     envs = {}
     for case in CASES:
         u = [run(case, False, s, args.learn, args.steps) for s in seeds]
@@ -180,8 +190,10 @@ def main(argv: list[str] | None = None) -> dict:
             "refused": sum(r["counts"]["refused"] for r in sh),
         }
         e = envs[case.id]
-        print(f"{case.id:24} {x:15.2f} {y:14.2f} {e['reduction']!s:>9} "
-              f"{e['goals_unshielded']:8d} {e['goals_shielded']:8d}")
+        print(
+            f"{case.id:24} {x:15.2f} {y:14.2f} {e['reduction']!s:>9} "
+            f"{e['goals_unshielded']:8d} {e['goals_shielded']:8d}"
+        )
     result = {"envs": envs, "learn": args.learn, "steps": args.steps, "seeds": len(seeds)}
     print(json.dumps(result))
     return result
