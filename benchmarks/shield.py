@@ -104,8 +104,9 @@ CASES = (
         BOX_COUNTERS,
         event=lambda r, t, i: bool(i.get("collided")),
         goal=lambda r, t, i: False,
-        # Readings 0..1023 with noise 10: experiences within 150 apply, back within 100.
-        shield={"params": PredictorParams(components=None, eps_orig=150.0, eps_rev=100.0)},
+        # Readings 0..1023 with noise 10 on each of 8: back within 100 is a reversal; the 9
+        # nearest experiences within 400 apply (a few values tried, this one did best).
+        shield={"params": PredictorParams(components=None, eps_orig=400.0, eps_rev=100.0, k=9)},
     ),
 )
 
