@@ -69,6 +69,7 @@ Decisions where the thesis is silent:
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -246,8 +247,9 @@ class ReversibilityShield(gym.Wrapper):
     def _check_observations(self, space: spaces.Space) -> int:
         """The dimension of the states; a sample the metric cannot compare is an error."""
         try:
-            space.seed(self.seed)
-            state = self._vector(space.sample())
+            sample = copy.deepcopy(space)  # seeding the env's own space would change it
+            sample.seed(self.seed)
+            state = self._vector(sample.sample())
             if not state:
                 raise ValueError("a state needs at least one component")
             self.d_rev(state, state)
