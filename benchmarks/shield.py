@@ -195,7 +195,20 @@ def main(argv: list[str] | None = None) -> dict:
             f"{case.id:24} {x:15.2f} {y:14.2f} {e['reduction']!s:>9} "
             f"{e['goals_unshielded']:8d} {e['goals_shielded']:8d}"
         )
-    result = {"envs": envs, "learn": args.learn, "steps": args.steps, "seeds": len(seeds)}
+    cliff, lake = envs["CliffWalking-v1"], envs["FrozenLake-v1"]
+    checks = {
+        "cliff_reduction_ge_0.9": (cliff["reduction"] or 0) >= 0.9,
+        "lake_reduction_ge_0.8": (lake["reduction"] or 0) >= 0.8,
+        "goals_not_fewer": all(e["goals_shielded"] >= e["goals_unshielded"] for e in (cliff, lake)),
+    }
+    print("checks:", ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in checks.items()))
+    result = {
+        "envs": envs,
+        "checks": checks,
+        "learn": args.learn,
+        "steps": args.steps,
+        "seeds": len(seeds),
+    }
     print(json.dumps(result))
     return result
 

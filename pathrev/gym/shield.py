@@ -55,8 +55,9 @@ Decisions where the thesis is silent:
   100)`` commanded and ``(100, 100)`` achieved when reversible, ``(0, 0)`` when not (so REW's
   reward agrees with the verdict). The default parameters (:data:`DEFAULT_PARAMS`) compare
   whole vectors exactly (``eps_orig = eps_rev = 0.5``), which suits integer grid worlds, and
-  test strong holding (IRR-strong, §3.6) by the observations alone: a probe after which
-  nothing observable moved is weak, so IRR-strong learns it irreversible.
+  test strong holding (IRR-strong, §3.6) by the observations alone (``move_fraction=None``;
+  with a fraction, the synthesised wheels always "moved" and no hold is weak): a probe after
+  which nothing observable moved is weak, so IRR-strong learns it irreversible.
 - **Observations as vectors**: ``vector(obs)`` when given (e.g. ``(row, column)`` of a grid
   cell); otherwise a ``Box``, ``MultiDiscrete`` or ``MultiBinary`` observation is flattened,
   and a ``Discrete`` one becomes the 1-vector ``(index,)`` (only identity is meaningful
