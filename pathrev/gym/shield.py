@@ -81,6 +81,7 @@ from gymnasium import spaces
 
 from pathrev.errors import PathrevError
 from pathrev.predictors import NAMES, PredictorParams, Transition, build
+from pathrev.predictors.base import check_seed
 from pathrev.theory.actions import Action, counter
 from pathrev.theory.metrics import as_state, distance, within
 
@@ -226,7 +227,10 @@ class ReversibilityShield(gym.Wrapper):
             raise ShieldError(f"is_goal must be a function (obs, reward, info), got {is_goal!r}")
         self.is_goal = is_goal
         self.refuse = bool(refuse)
-        self.seed = int(seed)
+        try:
+            self.seed = check_seed(seed)
+        except ValueError as exc:
+            raise ShieldError(str(exc)) from None
         self.d_rev = distance(self.params.d_rev, self.params.components)
         self.eps_rev = self.params.eps_rev
         self._vector = vectorizer(env.observation_space, vector)

@@ -260,6 +260,8 @@ def test_observations_the_metric_cannot_compare_are_refused():
         ({"probe": 1.5}, "probe must be a probability"),
         ({"is_goal": 3}, "is_goal must be a function"),
         ({"params": {"eps_rev": 1}}, "params must be PredictorParams"),
+        ({"seed": -1}, "a seed must be an integer >= 0"),
+        ({"seed": None}, "a seed must be an integer >= 0"),
     ],
 )
 def test_bad_options_are_one_clear_error(kw, message):
