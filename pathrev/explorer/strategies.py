@@ -235,6 +235,7 @@ class Directed:
         self._hi = np.zeros(2)
         self._dirty: set[int] = set()
         self._hazards: list[int] = []
+        self._hazard_count: dict[int, int] = {}
         self._blocked = np.zeros(0, dtype=bool)
         self._walls_array: np.ndarray | None = None
         self._full = True
@@ -262,7 +263,8 @@ class Directed:
         self._dirty.update(int(n) for n in nodes)
 
     def hazard(self, node: int) -> None:
-        """Close ``node`` and its subtree: returning through it once ran into something.
+        """Count a collision on the way back to ``node``; at ``hazard_limit`` of them, close
+        ``node`` and its subtree: returning through it runs into something.
 
         Its sequence passed its local tests, but the robot does not retrace it reliably
         (odometry drift along a wall or through a gap), so extending it or anything beyond it
@@ -276,8 +278,10 @@ class Directed:
         self._grow(tree)
         todo = set(range(first, self._n)) | self._dirty
         self._dirty = set()
+        limit = self.params.hazard_limit
         for root in self._hazards:
-            if self.params.close_hazards and not self._blocked[root]:
+            self._hazard_count[root] = self._hazard_count.get(root, 0) + 1
+            if limit and self._hazard_count[root] >= limit and not self._blocked[root]:
                 stack = [root]
                 while stack:  # the subtree, iteratively (trees can be deep)
                     n = stack.pop()

@@ -90,17 +90,15 @@ class DirectedParams:
     depth_cost: float = 0.5
     back_path_cost: float = 0.0
     candidates: int = 4
-    close_hazards: bool = True
+    hazard_limit: int = 2
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name == "close_hazards":
-                if not isinstance(v, bool):
-                    raise ValueError(f"close_hazards must be true or false, got {v!r}")
-            elif f.name == "candidates":
-                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                    raise ValueError(f"candidates must be an integer >= 1, got {v!r}")
+            if f.name in ("candidates", "hazard_limit"):
+                low = 1 if f.name == "candidates" else 0
+                if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                    raise ValueError(f"{f.name} must be an integer >= {low}, got {v!r}")
             elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
                 raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
 
@@ -234,10 +232,10 @@ def parse(table: Table) -> ExploreSpec:
         values = {}
         for f in fields(DirectedParams):
             default = getattr(directed, f.name)
-            if f.name == "close_hazards":
-                values[f.name] = t.boolean(f.name, default)
-            elif f.name == "candidates":
-                values[f.name] = t.integer(f.name, default, minimum=1)
+            if f.name in ("candidates", "hazard_limit"):
+                values[f.name] = t.integer(
+                    f.name, default, minimum=1 if f.name == "candidates" else 0
+                )
             else:
                 values[f.name] = t.number(f.name, default, minimum=0)
                 t.check(f.name, values[f.name] < math.inf, "must be finite")

@@ -184,6 +184,7 @@ def test_partition_closes_off_the_free_area_beyond_it():
         ({"directed": {"margin": -1}}, "explore.directed.margin"),
         ({"directed": {"wall_radius": "inf"}}, "explore.directed.wall_radius"),
         ({"directed": {"candidates": 0}}, "explore.directed.candidates"),
+        ({"directed": {"hazard_limit": -1}}, "explore.directed.hazard_limit"),
         ({"directed": {"margn": 3}}, "explore.directed.margn"),
     ],
 )
@@ -200,9 +201,9 @@ def test_unknown_strategy_is_refused_by_build():
         build(spec)
 
 
-def test_a_collision_on_the_way_back_closes_the_subtree_to_the_directed_strategy():
-    """Once a run collided on its way back through a node, neither it nor anything below it is
-    extended again (the tree's verdicts stay as they were)."""
+def test_collisions_on_the_way_back_close_the_subtree_to_the_directed_strategy():
+    """Once runs collided twice on their way back through a node, neither it nor anything below
+    it is extended again (the tree's verdicts stay as they were)."""
     tree = SequenceTree()
     a = tree.extend(["a5"])
     b = tree.extend(["a5", "a5"])
@@ -211,6 +212,8 @@ def test_a_collision_on_the_way_back_closes_the_subtree_to_the_directed_strategy
     s = Directed(ExploreSpec())
     first = s.choose(tree, {}, np.random.default_rng(0))
     s.hazard(a)
+    assert any(s.choose(tree, {}, np.random.default_rng(r)).node != tree.root for r in range(20))
+    s.hazard(a)  # the second time: hazard_limit
     for r in range(20):
         c = s.choose(tree, {}, np.random.default_rng(r))
         assert c.node == tree.root, (first, c)
