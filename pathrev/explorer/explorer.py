@@ -261,6 +261,8 @@ class Explorer:
                 self.learner.replay(e)
                 for a in e.get("refused") or ():
                     self.refused.setdefault(int(e["parent"]), set()).add(a)
+                if e.get("sequence"):
+                    self.strategy.passed(self.tree.path(int(e["parent"]))[1:])
                 for node in e.get("hazards") or ():
                     self.hazards.append(int(node))
                     self.strategy.hazard(int(node))
@@ -315,6 +317,7 @@ class Explorer:
         last = None
         hazards: list[int] = []  # the nodes whose last action collided on the way back
         path = tree.path(parent) if prefix else []
+        self.strategy.passed(path[1:])
         for k, act in enumerate(prefix):
             if k == len(prefix) - 1:
                 s_prev = env.read().state if k > 0 else s_home

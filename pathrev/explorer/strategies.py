@@ -98,6 +98,10 @@ class Strategy(Protocol):
         """Told that a run collided on its way back to a node, at the action that makes ``node``."""
         ...
 
+    def passed(self, nodes) -> None:
+        """Told that a run retraced ``nodes`` (the nodes of the sequence it returned along)."""
+        ...
+
 
 def irreversible(attrs: Mapping) -> bool:
     """Whether a node is known irreversible: ``recursive`` or ``back_path`` is false."""
@@ -135,6 +139,9 @@ class ThesisWalk:
 
     def hazard(self, node: int) -> None:
         """The thesis' walk takes no account of collisions on the way (the baseline)."""
+
+    def passed(self, nodes) -> None:
+        """Nor of the sequences retraced."""
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         spec, weights = self.spec, self.weights
@@ -236,6 +243,7 @@ class Directed:
         self._dirty: set[int] = set()
         self._hazards: list[int] = []
         self._hazard_count: dict[int, int] = {}
+        self._passes: dict[int, int] = {}
         self._blocked = np.zeros(0, dtype=bool)
         self._walls_array: np.ndarray | None = None
         self._full = True
@@ -262,15 +270,25 @@ class Directed:
         """Mark ``nodes`` to be read again from the tree before the next choice."""
         self._dirty.update(int(n) for n in nodes)
 
+    def passed(self, nodes) -> None:
+        """Count a retracing of each of ``nodes``."""
+        for n in nodes:
+            self._passes[int(n)] = self._passes.get(int(n), 0) + 1
+
     def hazard(self, node: int) -> None:
-        """Count a collision on the way back to ``node``; at ``hazard_limit`` of them, close
+        """Count a collision on the way back to ``node``; once there are ``hazard_limit`` of
+        them and they are at least ``hazard_rate`` of the times it was retraced, close
         ``node`` and its subtree: returning through it runs into something.
 
         Its sequence passed its local tests, but the robot does not retrace it reliably
         (odometry drift along a wall or through a gap), so extending it or anything beyond it
         would make runs collide on the way; the tree's verdicts are not changed.
         """
-        self._hazards.append(int(node))
+        node = int(node)
+        count = self._hazard_count[node] = self._hazard_count.get(node, 0) + 1
+        limit, rate = self.params.hazard_limit, self.params.hazard_rate
+        if limit and count >= limit and count >= rate * self._passes.get(node, count):
+            self._hazards.append(node)  # closed at the next choice
 
     def _refresh(self, tree: SequenceTree, refused: Refused) -> None:
         """Read the nodes created or changed since the last choice into the arrays."""
@@ -278,10 +296,8 @@ class Directed:
         self._grow(tree)
         todo = set(range(first, self._n)) | self._dirty
         self._dirty = set()
-        limit = self.params.hazard_limit
         for root in self._hazards:
-            self._hazard_count[root] = self._hazard_count.get(root, 0) + 1
-            if limit and self._hazard_count[root] >= limit and not self._blocked[root]:
+            if not self._blocked[root]:
                 stack = [root]
                 while stack:  # the subtree, iteratively (trees can be deep)
                     n = stack.pop()

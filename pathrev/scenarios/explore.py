@@ -91,6 +91,7 @@ class DirectedParams:
     back_path_cost: float = 0.0
     candidates: int = 4
     hazard_limit: int = 2
+    hazard_rate: float = 0.25
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -99,6 +100,8 @@ class DirectedParams:
                 low = 1 if f.name == "candidates" else 0
                 if isinstance(v, bool) or not isinstance(v, int) or v < low:
                     raise ValueError(f"{f.name} must be an integer >= {low}, got {v!r}")
+            elif f.name == "hazard_rate" and not (isinstance(v, int | float) and 0 <= v <= 1):
+                raise ValueError(f"hazard_rate must be a number from 0 to 1, got {v!r}")
             elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
                 raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
 
@@ -237,7 +240,9 @@ def parse(table: Table) -> ExploreSpec:
                     f.name, default, minimum=1 if f.name == "candidates" else 0
                 )
             else:
-                values[f.name] = t.number(f.name, default, minimum=0)
+                values[f.name] = t.number(
+                    f.name, default, minimum=0, maximum=1 if f.name == "hazard_rate" else None
+                )
                 t.check(f.name, values[f.name] < math.inf, "must be finite")
         t.done()
         directed = DirectedParams(**values)
