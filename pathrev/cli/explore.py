@@ -212,6 +212,7 @@ def run(args: argparse.Namespace) -> int:
             stream.rec,
             arena,
             every=maps.snapshot_every(len(planned)),
+            actions=(scenario.explore or ExploreSpec()).actions,
         )
         bar = tqdm(
             total=len(planned),

@@ -31,22 +31,33 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pathrev.environments.robot import RADIUS_MM
-from pathrev.explorer.session import TreeReplay
-from pathrev.viz.stream import viewer_binary  # noqa: F401  (re-exported: the screenshot uses it)
+import numpy as np
 
-BLUE = (40, 110, 230)
-RED = (220, 40, 40)
-GREEN = (40, 170, 70)
-GREY = (150, 150, 160)
-PATH_REV = (120, 150, 200)
-PATH_IRR = (200, 140, 140)
-WALL = (210, 210, 210)
-HOME = (250, 200, 40)
-TERRITORY = (40, 170, 70, 70)
+from pathrev.environments.robot import RADIUS_MM
+from pathrev.errors import RecordingError
+from pathrev.explorer.tree import SequenceTree
+from pathrev.theory.actions import ACTIONS_2D
+from pathrev.viz.palette import (
+    BLUE, FRONTIER, GREEN, GREY, HOME, PATH_IRR, PATH_REV, RED, REFUSAL, TERRITORY, WALL,
+    WALL_FOUND,
+)  # fmt: skip
+from pathrev.viz.stream import viewer_binary  # noqa: F401  (re-exported: the screenshot uses it)
+from pathrev.viz.treeview import layout, log_tree, node_colour  # noqa: F401  (node_colour too)
 
 #: The two map views.
 VIEWS = ("reversible", "irreversible")
+#: Runs per block of map geometry at least (a block is ``max(BLOCK_RUNS, 4 * every)`` runs).
+BLOCK_RUNS = 16
+#: The tree view is logged every this many flushes (and at the end): it is drawn whole.
+TREE_SNAPSHOT_FACTOR = 10
+#: The per-run counts and their colours.
+SERIES = (
+    ("nodes", GREY),
+    ("safe", GREEN),
+    ("irreversible_frontier", RED),
+    ("collision_runs", (230, 140, 30)),
+    ("refusals", REFUSAL),
+)
 
 
 @dataclass(frozen=True)
@@ -128,19 +139,82 @@ def blueprint(arena: Arena | None = None):
     )
 
 
-class MapSink:
-    """Draws an exploration on a Rerun stream, one event at a time (an explorer observer)."""
+class _Blocks:
+    """Geometry kept in blocks of ``size`` runs: an item lives in the block of the run that drew
+    it last, and a flush re-logs only the blocks that changed since the previous one."""
 
-    def __init__(self, rec: Any, arena: Arena, *, every: int = 1) -> None:
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.items: dict[int, dict[int, Any]] = {}
+        self.where: dict[int, int] = {}
+        self.dirty: set[int] = set()
+
+    def put(self, key: int, run: int, item: Any) -> None:
+        """Place (or move) ``key``'s item in the block of ``run``."""
+        block = run // self.size
+        old = self.where.get(key)
+        if old is not None and old != block:
+            del self.items[old][key]
+            self.dirty.add(old)
+        self.items.setdefault(block, {})[key] = item
+        self.where[key] = block
+        self.dirty.add(block)
+
+    def touch(self, key: int) -> None:
+        """``key``'s item looks different now (its verdicts changed): re-log its block."""
+        block = self.where.get(key)
+        if block is not None:
+            self.dirty.add(block)
+
+    def take_dirty(self) -> list[tuple[int, dict[int, Any]]]:
+        out = [(b, self.items.get(b, {})) for b in sorted(self.dirty)]
+        self.dirty.clear()
+        return out
+
+
+def _points(rows: list) -> np.ndarray:
+    return np.asarray(rows, dtype=np.float32).reshape(-1, 2)
+
+
+def _colours(rows: list) -> np.ndarray:
+    return np.asarray(rows, dtype=np.uint8).reshape(-1, 3)
+
+
+class MapSink:
+    """Draws an exploration on a Rerun stream, one event at a time (an explorer observer).
+
+    ``every``: how many runs apart the maps are flushed (:func:`snapshot_every`); ``actions``:
+    the session's action set, which decides the frontier (default ``a5``–``a8``).
+    """
+
+    def __init__(
+        self, rec: Any, arena: Arena, *, every: int = 1, actions: Sequence[str] = ACTIONS_2D
+    ) -> None:
         self.rec = rec
         self.arena = arena
         self.every = max(1, int(every))
-        self.replay = TreeReplay()
-        self.paths: dict[int, list[tuple[float, float]]] = {}
+        self.actions = frozenset(actions)
+        self.tree = SequenceTree()
+        self.paths: dict[int, np.ndarray] = {}
         self._current: list[tuple[float, float]] = []
-        self._truth = False
         self.runs = 0
         self.collision_runs = 0
+        block = max(BLOCK_RUNS, 4 * self.every)
+        self._maps = _Blocks(block)
+        self._walls = _Blocks(block)
+        self._refusals = _Blocks(block)
+        self._found = 0  # walls found and refusals drawn so far (their keys)
+        self.safe: set[int] = set()
+        self.irreversible: set[int] = set()
+        self.frontier: set[int] = set()
+        self.refusals: dict[int, int] = {}
+        self._pending_refusals: set[int] = set()
+        self._metrics: list[tuple[int, int, int, int, int]] = []
+        self._distances: list[tuple[int, float, float]] = []
+        self._lines: list[tuple[int, str, str]] = []
+        self._tree_every = TREE_SNAPSHOT_FACTOR * self.every
+        self._tree_run = -1  # the run the tree view was last logged at
+        self._tree_dirty = False
         self._dirty = False
         self._static()
 
@@ -148,7 +222,7 @@ class MapSink:
     def _static(self) -> None:
         import rerun as rr
 
-        walls = [[_xy(p) for p in poly] for poly in self.arena.walls]
+        walls = [_points([_xy(p) for p in poly]) for poly in self.arena.walls]
         home = _xy(self.arena.home)
         for view in VIEWS:
             if walls:
@@ -162,12 +236,7 @@ class MapSink:
                 rr.Points2D([home], colors=[HOME], radii=[10.0], labels=["HOME"], draw_order=40.0),
                 static=True,
             )
-        for name, colour in (
-            ("nodes", GREY),
-            ("safe", GREEN),
-            ("irreversible_frontier", RED),
-            ("collision_runs", (230, 140, 30)),
-        ):
+        for name, colour in SERIES:
             self.rec.log(
                 f"/metrics/{name}",
                 rr.SeriesLines(colors=[colour], names=[name.replace("_", " ")]),
@@ -177,164 +246,249 @@ class MapSink:
     # -- events ---------------------------------------------------------------------------------
     def __call__(self, event: dict) -> None:
         kind = event.get("type")
-        if kind == "run":
+        if kind == "action":
+            if event.get("phase") == "forward":
+                self._current.append(self._point(event))
+        elif kind == "run":
             self._current = [self._home_point(event)]
-        elif kind == "action" and event.get("phase") == "forward":
-            self._current.append(self._point(event))
         elif kind == "run_end":
             self._run_end(event)
+        elif kind == "refusal":
+            self._refusal(event)
         elif kind == "end":
-            self.flush()
+            self.flush(final=True)
 
     def _home_point(self, event: dict) -> tuple[float, float]:
         truth = event.get("home_true_pose")
         if truth is not None:
-            self._truth = True
-            return (truth[0], truth[1])
-        return tuple(self.arena.home[:2])
+            return (float(truth[0]), float(truth[1]))
+        return (self.arena.home[0], self.arena.home[1])
 
     def _point(self, event: dict) -> tuple[float, float]:
-        if event.get("true_pose") is not None:
-            return (event["true_pose"][0], event["true_pose"][1])
+        truth = event.get("true_pose")
+        if truth is not None:
+            return (float(truth[0]), float(truth[1]))
         return self.arena.to_world(event["pose"])
 
-    def _run_end(self, event: dict) -> None:
-        import rerun as rr
-
+    def _refusal(self, event: dict) -> None:
+        """A novel action refused from a node's end point: drawn where the robot was, counted
+        for its run (a refusal with neither pose is counted, not drawn)."""
         r = int(event["run"])
-        node = self.replay.apply(event)
-        if node is not None:
-            self.paths[node] = self._current
+        self.refusals[r] = self.refusals.get(r, 0) + 1
+        self._pending_refusals.add(r)
+        if event.get("true_pose") is not None or event.get("pose") is not None:
+            self._refusals.put(self._found, r, _xy(self._point(event)))
+            self._found += 1
+        self._dirty = True
+
+    def _observe(self, event: dict) -> int | None:
+        """Replay a ``run_end`` into the tree and keep the counts, safe set and frontier current
+        by looking only at the nodes whose verdicts could have changed."""
+        obs = event.get("observation")
+        if obs is None:
+            return None
+        tree = self.tree
+        before = len(tree)
+        node = tree.extend(event["sequence"])
+        if node != event["node"]:
+            raise RecordingError(
+                f"event {event.get('i')}: run {event['run']} names node {event['node']}, "
+                f"the replayed tree gives {node}"
+            )
+        changed = tree.observe(node, obs)
+        touch = {node, *changed, *range(before, len(tree))}
+        for n in range(before, len(tree)):
+            touch.add(tree.parent(n))  # one action more tried from there
+        for n in changed:
+            touch.update(tree.children(n).values())  # the frontier of failure may have moved
+            self._maps.touch(n)
+        for n in touch:
+            self._classify(n)
+        return node
+
+    def _classify(self, n: int) -> None:
+        tree = self.tree
+        a = tree[n]
+        safe = a["recursive"] is True and a["back_path"] is True
+        for members, inside in (
+            (self.safe, safe and n != tree.root),
+            (
+                self.irreversible,
+                n != tree.root
+                and a["recursive"] is False
+                and tree[tree.parent(n)]["recursive"] is not False,
+            ),
+            (
+                self.frontier,
+                safe and len(self.actions.intersection(tree.children(n))) < len(self.actions),
+            ),
+        ):
+            if inside:
+                members.add(n)
+            else:
+                members.discard(n)
+
+    def _run_end(self, event: dict) -> None:
+        r = int(event["run"])
+        node = self._observe(event)
         self.runs = r + 1
         self.collision_runs += int(event.get("collisions", 0) > 0)
-        rec = self.rec
-        rec.set_time("run", sequence=r)
         obs = event.get("observation")
-        if obs is not None:
-            rec.log("/distances/d_local", rr.Scalars([float(obs["d_local"])]))
-            rec.log("/distances/d_back_path", rr.Scalars([float(obs["d_back_path"])]))
+        if node is not None and obs is not None:
+            path = _points([_xy(p) for p in self._current])
+            self.paths[node] = path
+            self._maps.put(node, r, node)
+            if obs.get("local") is False:
+                where = obs.get("true_pose")
+                if where is not None:
+                    point = _xy(where)
+                elif obs.get("pose") is not None:
+                    point = _xy(self.arena.to_world(obs["pose"]))
+                else:
+                    point = [float(v) for v in path[-1]]
+                self._walls.put(self._found, r, point)
+                self._found += 1
+            self._distances.append((r, float(obs["d_local"]), float(obs["d_back_path"])))
             seq = " ".join(event["sequence"])
             yes = {True: "holds", False: "fails"}
-            rec.log(
-                "/log",
-                rr.TextLog(
-                    f"run {r}: node {node} [{seq}] local {yes[obs['local']]} (d={obs['d_local']:.0f}), "
-                    f"back path {yes[obs['back_path']]} (d={obs['d_back_path']:.0f}), "
-                    f"collisions {event.get('collisions', 0)}",
-                    level="INFO" if obs["back_path"] else "WARN",
-                ),
+            self._lines.append(
+                (
+                    r,
+                    f"run {r}: node {node} [{seq}] local {yes[obs['local']]} "
+                    f"(d={obs['d_local']:.0f}), back path {yes[obs['back_path']]} "
+                    f"(d={obs['d_back_path']:.0f}), collisions {event.get('collisions', 0)}",
+                    "INFO" if obs["back_path"] else "WARN",
+                )
             )
-        counts = self.replay.counts()
-        rec.log("/metrics/nodes", rr.Scalars([counts["nodes"]]))
-        rec.log("/metrics/safe", rr.Scalars([counts["safe"]]))
-        rec.log("/metrics/irreversible_frontier", rr.Scalars([counts["irreversible_frontier"]]))
-        rec.log("/metrics/collision_runs", rr.Scalars([self.collision_runs]))
-        self._dirty = True
+        self._metrics.append(
+            (r, len(self.tree) - 1, len(self.safe), len(self.irreversible), self.collision_runs)
+        )
+        self._pending_refusals.add(r)
+        self._dirty = self._tree_dirty = True
         if self.runs % self.every == 0:
             self.flush()
 
-    # -- the maps -------------------------------------------------------------------------------
-    def flush(self) -> None:
-        """Log the maps and the tree as they are now (at the current run)."""
-        if not self._dirty:
-            return
+    # -- sending --------------------------------------------------------------------------------
+    def flush(self, final: bool = False) -> None:
+        """Send what changed since the last flush: the buffered series, the blocks of the maps
+        that changed, the frontier; the tree view every ``TREE_SNAPSHOT_FACTOR`` flushes and
+        at the end (``final``)."""
+        if self._dirty:
+            self._dirty = False
+            self.rec.set_time("run", sequence=max(self.runs - 1, 0))
+            self._send_series()
+            self._send_maps()
+            self._send_found()
+        if self._tree_dirty and (final or self.runs - self._tree_run >= self._tree_every):
+            self._tree_dirty = False
+            self._tree_run = self.runs
+            self.rec.set_time("run", sequence=max(self.runs - 1, 0))
+            log_tree(self.rec, self.tree, self.frontier)
+
+    def _send_series(self) -> None:
         import rerun as rr
 
-        self._dirty = False
         rec = self.rec
-        tree = self.replay.tree
-        bodies: dict[str, list] = {v: [] for v in VIEWS}
-        lasts: dict[str, list] = {v: [] for v in VIEWS}
-        last_colours: dict[str, list] = {v: [] for v in VIEWS}
-        ends: dict[str, list] = {v: [] for v in VIEWS}
-        territory = []
-        for node, path in sorted(self.paths.items()):
-            attrs = tree.attrs(node)
-            if attrs.get("back_path") is None or len(path) < 2:
-                continue
-            view = "reversible" if attrs["back_path"] else "irreversible"
-            colour = BLUE if attrs.get("local") else RED
-            pts = [_xy(p) for p in path]
-            bodies[view].append(pts[:-1])
-            lasts[view].append(pts[-2:])
-            last_colours[view].append(colour)
-            ends[view].append((pts[-1], colour))
-            if attrs.get("recursive") is True and attrs.get("back_path") is True:
-                territory.append(pts[-1])
-        for view in VIEWS:
-            base = f"/map/{view}"
-            body_colour = PATH_REV if view == "reversible" else PATH_IRR
-            rec.log(
-                f"{base}/paths",
-                rr.LineStrips2D(
-                    [b for b in bodies[view] if len(b) >= 2] or [],
-                    colors=[body_colour],
-                    radii=[0.8],
-                    draw_order=10.0,
+        if self._metrics:
+            cols = np.asarray(self._metrics, dtype=np.int64)
+            index = [rr.TimeColumn("run", sequence=cols[:, 0])]
+            for k, name in enumerate(("nodes", "safe", "irreversible_frontier", "collision_runs")):
+                rec.send_columns(
+                    f"/metrics/{name}", indexes=index, columns=rr.Scalars.columns(scalars=cols[:, k + 1])
+                )
+            self._metrics.clear()
+        if self._pending_refusals:
+            runs = sorted(self._pending_refusals)
+            rec.send_columns(
+                "/metrics/refusals",
+                indexes=[rr.TimeColumn("run", sequence=runs)],
+                columns=rr.Scalars.columns(scalars=[self.refusals.get(r, 0) for r in runs]),
+            )
+            self._pending_refusals.clear()
+        if self._distances:
+            cols = np.asarray(self._distances, dtype=np.float64)
+            index = [rr.TimeColumn("run", sequence=cols[:, 0].astype(np.int64))]
+            for k, name in enumerate(("d_local", "d_back_path")):
+                rec.send_columns(
+                    f"/distances/{name}", indexes=index, columns=rr.Scalars.columns(scalars=cols[:, k + 1])
+                )
+            self._distances.clear()
+        if self._lines:
+            rec.send_columns(
+                "/log",
+                indexes=[rr.TimeColumn("run", sequence=[r for r, _, _ in self._lines])],
+                columns=rr.TextLog.columns(
+                    text=[t for _, t, _ in self._lines], level=[lv for _, _, lv in self._lines]
                 ),
             )
-            rec.log(
-                f"{base}/last",
-                rr.LineStrips2D(
-                    lasts[view], colors=last_colours[view] or None, radii=[1.4], draw_order=20.0
-                ),
-            )
-            rec.log(
-                f"{base}/ends",
-                rr.Points2D(
-                    [p for p, _ in ends[view]],
-                    colors=[c for _, c in ends[view]] or None,
-                    radii=[2.5],
-                    draw_order=30.0,
-                ),
-            )
-        rec.log(
-            "/map/reversible/territory",
-            rr.Points2D(territory, colors=[TERRITORY], radii=[RADIUS_MM], draw_order=0.0),
-        )
-        self._log_tree()
+            self._lines.clear()
 
-    def _log_tree(self) -> None:
+    def _send_maps(self) -> None:
         import rerun as rr
 
-        tree = self.replay.tree
-        ids, labels, colours, positions = [], [], [], []
-        for node, (x, y) in tree_layout(tree).items():
-            attrs = tree.attrs(node)
-            ids.append(str(node))
-            seq = attrs.get("sequence") or []
-            labels.append(seq[-1] if seq else "HOME")
-            colours.append(node_colour(attrs, node == tree.root))
-            positions.append([x * 12.0, y * 30.0])
-        edges = [(str(a), str(b)) for a, b in tree.G.edges()]
-        self.rec.log(
-            "/tree",
-            rr.GraphNodes(
-                ids,
-                labels=labels,
-                colors=colours,
-                positions=positions,
-                radii=[6.0],
-                show_labels=False,
-            ),
+        rec, tree = self.rec, self.tree
+        for block, members in self._maps.take_dirty():
+            bodies: dict[str, list] = {v: [] for v in VIEWS}
+            lasts: dict[str, list] = {v: [] for v in VIEWS}
+            colours: dict[str, list] = {v: [] for v in VIEWS}
+            territory = []
+            for node in sorted(members):
+                a = tree[node]
+                path = self.paths[node]
+                if a["back_path"] is None or len(path) < 2:
+                    continue
+                view = "reversible" if a["back_path"] else "irreversible"
+                if len(path) >= 3:
+                    bodies[view].append(path[:-1])
+                lasts[view].append(path[-2:])
+                colours[view].append(BLUE if a["local"] else RED)
+                if a["recursive"] is True and a["back_path"] is True:
+                    territory.append(path[-1])
+            for view in VIEWS:
+                base = f"/map/{view}"
+                body = PATH_REV if view == "reversible" else PATH_IRR
+                last = np.asarray(lasts[view], dtype=np.float32).reshape(-1, 2, 2)
+                cols = _colours(colours[view])
+                rec.log(
+                    f"{base}/paths/{block}",
+                    rr.LineStrips2D(bodies[view], colors=[body], radii=[0.8], draw_order=10.0),
+                )
+                rec.log(
+                    f"{base}/last/{block}",
+                    rr.LineStrips2D(last, colors=cols, radii=[1.4], draw_order=20.0),
+                )
+                rec.log(
+                    f"{base}/ends/{block}",
+                    rr.Points2D(last[:, 1], colors=cols, radii=[2.5], draw_order=30.0),
+                )
+            rec.log(
+                f"/map/reversible/territory/{block}",
+                rr.Points2D(
+                    _points(territory), colors=[TERRITORY], radii=[RADIUS_MM], draw_order=0.0
+                ),
+            )
+        frontier = [self.paths[n][-1] for n in sorted(self.frontier) if n in self.paths]
+        rec.log(
+            "/map/reversible/frontier",
+            rr.Points2D(_points(frontier), colors=[FRONTIER], radii=[4.0], draw_order=35.0),
         )
-        self.rec.log("/tree", rr.GraphEdges(edges, graph_type="directed"))
+
+    def _send_found(self) -> None:
+        import rerun as rr
+
+        for blocks, entity, colour, radius in (
+            (self._walls, "/map/irreversible/walls_found", WALL_FOUND, 3.0),
+            (self._refusals, "/map/irreversible/refusals", REFUSAL, 5.0),
+        ):
+            for block, members in blocks.take_dirty():
+                points = _points([members[k] for k in sorted(members)])
+                self.rec.log(
+                    f"{entity}/{block}",
+                    rr.Points2D(points, colors=[colour], radii=[radius], draw_order=25.0),
+                )
 
     def close(self) -> None:
-        self.flush()
-
-
-def node_colour(attrs: dict, root: bool = False) -> tuple[int, int, int]:
-    """Green safe, red irreversible, blue locally reversible only, grey untested; HOME yellow."""
-    if root:
-        return HOME
-    if attrs.get("recursive") is True and attrs.get("back_path") is True:
-        return GREEN
-    if attrs.get("recursive") is False or attrs.get("local") is False:
-        return RED
-    if attrs.get("back_path") is False:
-        return BLUE
-    return GREY
+        self.flush(final=True)
 
 
 def tree_layout(tree) -> dict[int, tuple[float, float]]:
@@ -345,32 +499,24 @@ def tree_layout(tree) -> dict[int, tuple[float, float]]:
     >>> sorted(tree_layout(t).items())
     [(0, (0.5, 0)), (1, (0.0, 1)), (2, (1.0, 1)), (3, (0.0, 2))]
     """
-    pos: dict[int, tuple[float, float]] = {}
-    leaf = 0
-    stack: list[tuple[int, int, bool]] = [(tree.root, 0, False)]
-    while stack:
-        node, depth, done = stack.pop()
-        kids = [c for _, c in sorted(tree.children(node).items())]
-        if done or not kids:
-            if kids:
-                xs = [pos[c][0] for c in kids]
-                pos[node] = ((min(xs) + max(xs)) / 2, depth)
-            else:
-                pos[node] = (float(leaf), depth)
-                leaf += 1
-            continue
-        stack.append((node, depth, True))
-        for c in reversed(kids):
-            stack.append((c, depth + 1, False))
-    return pos
+    return layout(tree.root, lambda n: [c for _, c in sorted(tree.children(n).items())])
 
 
 def arena_of(header: dict) -> Arena:
     """The arena of a recording, from the scenario its header carries."""
+    return Arena.from_world(_scenario(header).world)
+
+
+def actions_of(header: dict) -> tuple[str, ...]:
+    """The action set of a recorded exploration (its scenario's ``[explore]`` actions)."""
+    spec = _scenario(header).explore
+    return tuple(spec.actions) if spec is not None else ACTIONS_2D
+
+
+def _scenario(header: dict):
     from pathrev.scenarios import from_dict
 
-    scenario = from_dict(header["scenario"], header.get("scenario_source", "<recorded scenario>"))
-    return Arena.from_world(scenario.world)
+    return from_dict(header["scenario"], header.get("scenario_source", "<recorded scenario>"))
 
 
 def render(
@@ -381,18 +527,33 @@ def render(
     connect: str | None = None,
 ) -> Path:
     """Write the maps of a recorded exploration to ``path`` (a ``session.rrd``); ``connect``
-    also streams them to a running viewer."""
+    also streams them to a running viewer. The same :class:`MapSink` draws a live session.
+
+    An event the sink cannot draw (a key missing, a value of the wrong kind) is a
+    :class:`~pathrev.errors.RecordingError` naming it, and ``path`` is left as it was.
+    """
     from pathrev.viz.stream import open_stream
 
     events = list(events)
     runs = sum(1 for e in events if e.get("type") == "run_end")
-    arena = arena_of(header)
+    try:
+        arena, actions = arena_of(header), actions_of(header)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise RecordingError(f"the recording's header holds no usable scenario ({exc})") from None
     with open_stream(
         path, recording_id=header.get("recording_id"), blueprint=blueprint(arena), connect=connect
     ) as stream:
-        sink = MapSink(stream.rec, arena, every=snapshot_every(runs))
+        sink = MapSink(stream.rec, arena, every=snapshot_every(runs), actions=actions)
         for e in events:
-            sink(e)
+            try:
+                sink(e)
+            except RecordingError:
+                raise
+            except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+                raise RecordingError(
+                    f"event {e.get('i')} ({e.get('type')!r}) cannot be drawn: "
+                    f"{type(exc).__name__} {exc}"
+                ) from None
         sink.close()
     return Path(path)
 

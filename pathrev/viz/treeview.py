@@ -1,0 +1,191 @@
+"""The sequence tree as a graph that stays readable at 10^4 nodes and more (``/tree``).
+
+Drawing every node of a large tree gives an unreadable cloud, so the view *folds*: a subtree
+whose nodes all have the same verdict class (:func:`verdict_class`: safe, irreversible,
+back path failing, untested) and that holds more than one node is drawn as one node, its root,
+labelled with how many nodes it stands for (``+k``) and how many of them are on the frontier.
+Below a first failure every node is irreversible (recursive reversibility is monotone), so the
+irreversible part folds into the frontier of failure; a uniformly safe region folds into its
+top node. What stays visible is where the verdicts change, which is what a reader looks for.
+
+Colours (:func:`node_colour`): green safe, red irreversible, blue back path failing only, grey
+untested, HOME yellow; a safe node still on the frontier (an action of the session untried
+from it) is light green. Folds are drawn larger (by the logarithm of their size).
+
+Finding a node by its id: every drawn node's graph id *is* its id in the tree, and labels
+show it (``id action``, and ``+k`` for a fold). A node hidden in a fold sits under the first
+node of its path that is drawn: ``pathrev tree DIR --node ID`` prints that path.
+
+Decided here (the thesis draws no tree): the folding rule above, and that folds need two
+nodes or more (a single node is drawn as itself).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from pathrev.viz.palette import BLUE, FRONTIER, GREEN, GREY, HOME, RED
+
+#: Verdict classes, in the order :func:`verdict_class` tests them.
+CLASSES = ("home", "safe", "irreversible", "back_path_fails", "untested")
+COLOURS = {"home": HOME, "safe": GREEN, "irreversible": RED, "back_path_fails": BLUE,
+           "untested": GREY}  # fmt: skip
+#: Labels are drawn when at most this many nodes are shown (the viewer shows them on hover).
+LABELS_UP_TO = 400
+
+
+def verdict_class(attrs: dict, root: bool = False) -> str:
+    """``home``, ``safe`` (recursive and back path true), ``irreversible`` (recursive or local
+    false), ``back_path_fails`` (only the back path failed) or ``untested``."""
+    if root:
+        return "home"
+    if attrs.get("recursive") is True and attrs.get("back_path") is True:
+        return "safe"
+    if attrs.get("recursive") is False or attrs.get("local") is False:
+        return "irreversible"
+    if attrs.get("back_path") is False:
+        return "back_path_fails"
+    return "untested"
+
+
+def node_colour(attrs: dict, root: bool = False) -> tuple[int, int, int]:
+    """Green safe, red irreversible, blue locally reversible only, grey untested; HOME yellow."""
+    return COLOURS[verdict_class(attrs, root)]
+
+
+@dataclass(frozen=True)
+class Folded:
+    """The drawn part of a tree: ``shown`` node ids (parents first), each one's drawn
+    ``parent`` (``None`` for HOME), the ``size`` of what it stands for (1 unless folded), the
+    ``frontier`` nodes among those, and its verdict ``kind``."""
+
+    shown: tuple[int, ...]
+    parent: dict[int, int | None]
+    size: dict[int, int]
+    frontier: dict[int, int]
+    kind: dict[int, str]
+
+    def children(self) -> dict[int, list[int]]:
+        kids: dict[int, list[int]] = {n: [] for n in self.shown}
+        for n in self.shown:
+            p = self.parent[n]
+            if p is not None:
+                kids[p].append(n)
+        return kids
+
+
+def fold(tree, frontier: Iterable[int] = ()) -> Folded:
+    """Fold the uniform subtrees of ``tree`` (a :class:`~pathrev.explorer.tree.SequenceTree`).
+
+    One pass up (children have larger ids than their parents) and one down: no recursion.
+
+    >>> from pathrev.explorer.tree import SequenceTree
+    >>> t = SequenceTree()
+    >>> for seq in (["a5"], ["a5", "a5"], ["a5", "a6"], ["a6"]):
+    ...     _ = t.plant(t.extend(seq), local=True, back_path=True)
+    >>> f = fold(t)
+    >>> f.shown, f.size[1], f.kind[1]
+    ((0, 1, 4), 3, 'safe')
+    """
+    n = len(tree)
+    root = tree.root
+    front = set(frontier)
+    parents = [-1] * n
+    kinds = [""] * n
+    for node in range(n):
+        if node != root:
+            parents[node] = tree.parent(node)
+        kinds[node] = verdict_class(tree[node], node == root)
+    size = [1] * n
+    inside = [1 if node in front else 0 for node in range(n)]
+    uniform = [True] * n
+    for node in range(n - 1, 0, -1):
+        p = parents[node]
+        size[p] += size[node]
+        inside[p] += inside[node]
+        if not uniform[node] or kinds[node] != kinds[p]:
+            uniform[p] = False
+    shown: list[int] = []
+    drawn = [False] * n
+    folded = [False] * n
+    for node in range(n):
+        if node != root and (not drawn[parents[node]] or folded[parents[node]]):
+            continue
+        drawn[node] = True
+        folded[node] = node != root and uniform[node] and size[node] > 1
+        shown.append(node)
+    return Folded(
+        shown=tuple(shown),
+        parent={m: (None if m == root else parents[m]) for m in shown},
+        size={m: size[m] if folded[m] else 1 for m in shown},
+        frontier={m: inside[m] if folded[m] else int(m in front) for m in shown},
+        kind={m: kinds[m] for m in shown},
+    )
+
+
+def layout(root: int, children: Callable[[int], list[int]]) -> dict[int, tuple[float, float]]:
+    """A layered layout: ``y`` the depth, ``x`` the leaves in depth-first order (no recursion);
+    a parent sits midway over its first and last children."""
+    pos: dict[int, tuple[float, float]] = {}
+    leaf = 0
+    stack: list[tuple[int, int, bool]] = [(root, 0, False)]
+    while stack:
+        node, depth, done = stack.pop()
+        kids = children(node)
+        if done or not kids:
+            if kids:
+                xs = [pos[c][0] for c in kids]
+                pos[node] = ((min(xs) + max(xs)) / 2, depth)
+            else:
+                pos[node] = (float(leaf), depth)
+                leaf += 1
+            continue
+        stack.append((node, depth, True))
+        for c in reversed(kids):
+            stack.append((c, depth + 1, False))
+    return pos
+
+
+def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
+    """Log the folded tree to ``/tree`` as ``rr.GraphNodes`` and ``rr.GraphEdges``; returns
+    what was drawn."""
+    import rerun as rr
+
+    front = set(frontier)
+    f = fold(tree, front)
+    kids = f.children()
+    pos = layout(tree.root, lambda n: sorted(kids[n], key=lambda c: tree[c]["action"]))
+    ids, labels, colours, radii, xy = [], [], [], [], []
+    for n in f.shown:
+        a = tree[n]
+        ids.append(str(n))
+        name = f"{n} {a.get('action') or 'HOME'}"
+        if f.size[n] > 1:
+            name += f" +{f.size[n] - 1}"
+            if f.frontier[n]:
+                name += f" ({f.frontier[n]} frontier)"
+        labels.append(name)
+        colour = COLOURS[f.kind[n]]
+        if f.size[n] == 1 and n in front:
+            colour = FRONTIER
+        colours.append(colour)
+        radii.append(6.0 + 3.0 * math.log2(f.size[n]))
+        x, y = pos[n]
+        xy.append([x * 14.0, y * 30.0])
+    edges = [(str(f.parent[n]), str(n)) for n in f.shown if f.parent[n] is not None]
+    rec.log(
+        "/tree",
+        rr.GraphNodes(
+            ids,
+            labels=labels,
+            colors=colours,
+            positions=xy,
+            radii=radii,
+            show_labels=len(ids) <= LABELS_UP_TO,
+        ),
+    )
+    rec.log("/tree", rr.GraphEdges(edges, graph_type="directed"))
+    return f
