@@ -10,17 +10,35 @@ A :class:`MapSink` is an observer of the explorer: it is handed every event of a
   red irreversible (the thesis' colours). ``walls`` are the arena's walls and obstacles from
   the scenario, ``home`` the HOME pose, ``territory`` the safe territory: a disc of the
   robot's size around the end of every safe sequence (recursively and back-path reversible).
-- ``/tree`` — the sequence tree as a graph (``rr.GraphNodes``/``rr.GraphEdges``), laid out by
-  depth, coloured like the maps (green safe, blue locally reversible only, red irreversible).
-- ``/metrics/...`` — per run: nodes, safe nodes, irreversible frontier, runs with a collision;
-  ``/distances/d_local`` and ``/distances/d_back_path``, the distances of the run's tests.
+  ``frontier`` (reversible view): the end points of the safe sequences from which an action
+  of the session's set is still untried. ``walls_found`` (irreversible view): the end point
+  of every visit whose local test failed, accumulating; ``refusals``: where the predictor
+  refused a novel action (``refusal`` events: ``{"type": "refusal", "run": r, "node": n,
+  "action": "a5", "pose": [x, y, heading] | null, "true_pose": [...] | null}``; one with
+  neither pose is counted, not drawn).
+- ``/tree`` — the sequence tree as a graph, folded so that it stays readable at 10^4 nodes
+  (:mod:`pathrev.viz.treeview`), coloured like the maps.
+- ``/metrics/...`` — per run: nodes, safe nodes, irreversible frontier, runs with a collision,
+  refusals; ``/distances/d_local`` and ``/distances/d_back_path``, the distances of the tests.
 - ``/log`` — one line per run.
 
 Positions: the ground truth where the recording has it (the simulator), otherwise the
 odometry carried into the arena's frame from the HOME pose. The maps show the arena with
 ``y`` pointing up (Rerun's 2D views point it down, so ``y`` is negated when logged).
-Timeline: ``run``. The whole map is re-logged every ``every`` runs and at the end, so a
-session of any length gives a file of bounded size per snapshot.
+Timeline: ``run``.
+
+What is sent, and when: every ``every`` runs (:func:`snapshot_every`: at most 200 flushes a
+session) and at the end. The per-run series are buffered and sent as columns
+(``send_columns``). The geometry of the maps lives in *blocks* of runs, one entity each
+(``/map/reversible/ends/3``: the sequences last drawn in runs 3B..4B-1); a flush sends only
+the blocks that changed since the previous one, as numpy arrays, so each path is sent a
+bounded number of times however long the session (a revisited sequence moves to the block of
+its new run; a verdict changed by a revisit re-sends its block). The frontier is sent whole
+at each flush (numpy, cheap); the tree view every :data:`TREE_SNAPSHOT_FACTOR` flushes and at
+the end. The sink keeps the counts (safe nodes, irreversible frontier) and the frontier
+current by looking only at the nodes an observation can change, so a run costs the same
+early and late in a session. The final picture is the one of a sink that would redraw
+everything at the end.
 """
 
 from __future__ import annotations
@@ -38,10 +56,20 @@ from pathrev.errors import RecordingError
 from pathrev.explorer.tree import SequenceTree
 from pathrev.theory.actions import ACTIONS_2D
 from pathrev.viz.palette import (
-    BLUE, FRONTIER, GREEN, GREY, HOME, PATH_IRR, PATH_REV, RED, REFUSAL, TERRITORY, WALL,
+    BLUE,
+    FRONTIER,
+    GREEN,
+    GREY,
+    HOME,
+    PATH_IRR,
+    PATH_REV,
+    RED,
+    REFUSAL,
+    TERRITORY,
+    WALL,
     WALL_FOUND,
-)  # fmt: skip
-from pathrev.viz.stream import viewer_binary  # noqa: F401  (re-exported: the screenshot uses it)
+)
+from pathrev.viz.stream import viewer_binary
 from pathrev.viz.treeview import layout, log_tree, node_colour  # noqa: F401  (node_colour too)
 
 #: The two map views.
@@ -354,9 +382,11 @@ class MapSink:
             self._lines.append(
                 (
                     r,
-                    f"run {r}: node {node} [{seq}] local {yes[obs['local']]} "
-                    f"(d={obs['d_local']:.0f}), back path {yes[obs['back_path']]} "
-                    f"(d={obs['d_back_path']:.0f}), collisions {event.get('collisions', 0)}",
+                    (
+                        f"run {r}: node {node} [{seq}] local {yes[obs['local']]} "
+                        f"(d={obs['d_local']:.0f}), back path {yes[obs['back_path']]} "
+                        f"(d={obs['d_back_path']:.0f}), collisions {event.get('collisions', 0)}"
+                    ),
                     "INFO" if obs["back_path"] else "WARN",
                 )
             )
@@ -394,7 +424,9 @@ class MapSink:
             index = [rr.TimeColumn("run", sequence=cols[:, 0])]
             for k, name in enumerate(("nodes", "safe", "irreversible_frontier", "collision_runs")):
                 rec.send_columns(
-                    f"/metrics/{name}", indexes=index, columns=rr.Scalars.columns(scalars=cols[:, k + 1])
+                    f"/metrics/{name}",
+                    indexes=index,
+                    columns=rr.Scalars.columns(scalars=cols[:, k + 1]),
                 )
             self._metrics.clear()
         if self._pending_refusals:
@@ -410,7 +442,9 @@ class MapSink:
             index = [rr.TimeColumn("run", sequence=cols[:, 0].astype(np.int64))]
             for k, name in enumerate(("d_local", "d_back_path")):
                 rec.send_columns(
-                    f"/distances/{name}", indexes=index, columns=rr.Scalars.columns(scalars=cols[:, k + 1])
+                    f"/distances/{name}",
+                    indexes=index,
+                    columns=rr.Scalars.columns(scalars=cols[:, k + 1]),
                 )
             self._distances.clear()
         if self._lines:

@@ -7,6 +7,10 @@ labelled with how many nodes it stands for (``+k``) and how many of them are on 
 Below a first failure every node is irreversible (recursive reversibility is monotone), so the
 irreversible part folds into the frontier of failure; a uniformly safe region folds into its
 top node. What stays visible is where the verdicts change, which is what a reader looks for.
+When that is still more than :data:`BUDGET` nodes, every subtree below the deepest depth that
+keeps the drawing within the budget is folded as well, whatever it holds; such a fold is
+coloured by its root and its label counts the classes inside (a 10^4-run session of the
+default box: about 10^4 nodes drawn as about 300).
 
 Colours (:func:`node_colour`): green safe, red irreversible, blue back path failing only, grey
 untested, HOME yellow; a safe node still on the frontier (an action of the session untried
@@ -16,8 +20,8 @@ Finding a node by its id: every drawn node's graph id *is* its id in the tree, a
 show it (``id action``, and ``+k`` for a fold). A node hidden in a fold sits under the first
 node of its path that is drawn: ``pathrev tree DIR --node ID`` prints that path.
 
-Decided here (the thesis draws no tree): the folding rule above, and that folds need two
-nodes or more (a single node is drawn as itself).
+Decided here (the thesis draws no tree): the folding rules above, the budget, and that folds
+need two nodes or more (a single node is drawn as itself).
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ from pathrev.viz.palette import BLUE, FRONTIER, GREEN, GREY, HOME, RED
 CLASSES = ("home", "safe", "irreversible", "back_path_fails", "untested")
 COLOURS = {"home": HOME, "safe": GREEN, "irreversible": RED, "back_path_fails": BLUE,
            "untested": GREY}  # fmt: skip
+#: Nodes drawn at most (beyond it, subtrees below a depth are folded whatever they hold).
+BUDGET = 400
 #: Labels are drawn when at most this many nodes are shown (the viewer shows them on hover).
 LABELS_UP_TO = 400
 
@@ -60,13 +66,15 @@ def node_colour(attrs: dict, root: bool = False) -> tuple[int, int, int]:
 class Folded:
     """The drawn part of a tree: ``shown`` node ids (parents first), each one's drawn
     ``parent`` (``None`` for HOME), the ``size`` of what it stands for (1 unless folded), the
-    ``frontier`` nodes among those, and its verdict ``kind``."""
+    ``frontier`` nodes among those, its verdict ``kind``, and for a fold ``mix``: how many of
+    its nodes are of each verdict class."""
 
     shown: tuple[int, ...]
     parent: dict[int, int | None]
     size: dict[int, int]
     frontier: dict[int, int]
     kind: dict[int, str]
+    mix: dict[int, dict[str, int]]
 
     def children(self) -> dict[int, list[int]]:
         kids: dict[int, list[int]] = {n: [] for n in self.shown}
@@ -77,8 +85,11 @@ class Folded:
         return kids
 
 
-def fold(tree, frontier: Iterable[int] = ()) -> Folded:
-    """Fold the uniform subtrees of ``tree`` (a :class:`~pathrev.explorer.tree.SequenceTree`).
+def fold(tree, frontier: Iterable[int] = (), budget: int | None = BUDGET) -> Folded:
+    """Fold the uniform subtrees of ``tree`` (a :class:`~pathrev.explorer.tree.SequenceTree`);
+    if more than ``budget`` nodes would still be drawn, also fold every subtree below the
+    deepest depth that keeps the drawing within it (those folds are mixed: ``mix`` counts
+    their classes). ``budget=None`` draws every non-uniform node.
 
     One pass up (children have larger ids than their parents) and one down: no recursion.
 
@@ -89,15 +100,19 @@ def fold(tree, frontier: Iterable[int] = ()) -> Folded:
     >>> f = fold(t)
     >>> f.shown, f.size[1], f.kind[1]
     ((0, 1, 4), 3, 'safe')
+    >>> fold(t, budget=2).shown, fold(t, budget=2).mix[1]
+    ((0, 1, 4), {'safe': 3})
     """
     n = len(tree)
     root = tree.root
     front = set(frontier)
     parents = [-1] * n
     kinds = [""] * n
+    depth = [0] * n
     for node in range(n):
         if node != root:
-            parents[node] = tree.parent(node)
+            parents[node] = p = tree.parent(node)
+            depth[node] = depth[p] + 1
         kinds[node] = verdict_class(tree[node], node == root)
     size = [1] * n
     inside = [1 if node in front else 0 for node in range(n)]
@@ -108,22 +123,49 @@ def fold(tree, frontier: Iterable[int] = ()) -> Folded:
         inside[p] += inside[node]
         if not uniform[node] or kinds[node] != kinds[p]:
             uniform[p] = False
-    shown: list[int] = []
-    drawn = [False] * n
-    folded = [False] * n
-    for node in range(n):
-        if node != root and (not drawn[parents[node]] or folded[parents[node]]):
-            continue
-        drawn[node] = True
-        folded[node] = node != root and uniform[node] and size[node] > 1
-        shown.append(node)
+    cut = n  # no depth cut
+    if budget is not None:
+        per_depth: dict[int, int] = {}
+        for node in _drawn(parents, uniform, size, root, n, cut):
+            per_depth[depth[node]] = per_depth.get(depth[node], 0) + 1
+        if sum(per_depth.values()) > budget:
+            total, cut = 0, 0
+            for d in sorted(per_depth):
+                total += per_depth[d]
+                if total > budget:
+                    break
+                cut = d
+    shown = _drawn(parents, uniform, size, root, n, cut, depth)
+    folded = {m for m in shown if m != root and size[m] > 1 and (uniform[m] or depth[m] >= cut)}
+    mix: dict[int, dict[str, int]] = {m: {} for m in folded}
+    owner = {m: m for m in folded}
+    for node in range(1, n):
+        o = owner.get(parents[node]) if node not in owner else None
+        if o is not None:
+            owner[node] = o
+    for node, o in owner.items():
+        mix[o][kinds[node]] = mix[o].get(kinds[node], 0) + 1
     return Folded(
         shown=tuple(shown),
         parent={m: (None if m == root else parents[m]) for m in shown},
-        size={m: size[m] if folded[m] else 1 for m in shown},
-        frontier={m: inside[m] if folded[m] else int(m in front) for m in shown},
+        size={m: size[m] if m in folded else 1 for m in shown},
+        frontier={m: inside[m] if m in folded else int(m in front) for m in shown},
         kind={m: kinds[m] for m in shown},
+        mix=mix,
     )
+
+
+def _drawn(parents, uniform, size, root, n, cut, depth=None) -> list[int]:
+    """The nodes drawn: HOME, then every node whose parent is drawn and not folded."""
+    shown: list[int] = []
+    open_ = [False] * n  # drawn and not folded: its children are drawn
+    for node in range(n):
+        if node != root and not open_[parents[node]]:
+            continue
+        shown.append(node)
+        stops = uniform[node] or (depth is not None and depth[node] >= cut)
+        open_[node] = node == root or not (size[node] > 1 and stops)
+    return shown
 
 
 def layout(root: int, children: Callable[[int], list[int]]) -> dict[int, tuple[float, float]]:
@@ -165,8 +207,11 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
         name = f"{n} {a.get('action') or 'HOME'}"
         if f.size[n] > 1:
             name += f" +{f.size[n] - 1}"
+            parts = [f"{k} {c}" for c, k in sorted(f.mix[n].items()) if len(f.mix[n]) > 1]
             if f.frontier[n]:
-                name += f" ({f.frontier[n]} frontier)"
+                parts.append(f"{f.frontier[n]} frontier")
+            if parts:
+                name += f" ({', '.join(parts)})"
         labels.append(name)
         colour = COLOURS[f.kind[n]]
         if f.size[n] == 1 and n in front:
