@@ -4,12 +4,18 @@ The renderer is chosen by the header's ``kind``: ``explore`` → the path maps
 (:func:`pathrev.viz.maps.render`), ``local`` → :func:`pathrev.viz.local.render`.
 ``--screenshot PNG`` also saves what the viewer shows, without a screen
 (:func:`pathrev.viz.maps.screenshot`).
+
+A damaged recording (a corrupt line, events out of order, an event that cannot be drawn) is
+refused with one line and exit status 2, and nothing is written. The exception is a
+recording whose last line was cut by a kill, or an exploration that stops without its
+``end`` event: every complete event is drawn, and a line on stderr says where it stopped.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import sys
 from pathlib import Path
 
 #: The module whose ``render(header, events, path)`` draws each kind of recording.
@@ -66,9 +72,34 @@ def run(args: argparse.Namespace) -> int:
         raise RecordingError(f"{target} is a folder, not a recording file: nothing is written")
     render(header, events, target)
     print(f"wrote {target} ({len(events)} events); open it with: rerun {target}")
+    stop = stopped_at(directory, header, events)
+    if stop:
+        print(f"pathrev render: {stop}", file=sys.stderr)
     if args.screenshot:
         from pathrev.viz.maps import screenshot
 
         screenshot(target, args.screenshot)
         print(f"wrote {args.screenshot}")
     return 0
+
+
+def stopped_at(directory: Path, header: dict, events: list[dict]) -> str | None:
+    """Where an interrupted recording stops, said in one line; ``None`` for a whole one."""
+    from pathrev.recording import EVENTS
+
+    path = directory / EVENTS
+    with open(path, "rb") as f:
+        f.seek(0, 2)
+        cut = f.tell() > 0 and (f.seek(-1, 2) or f.read(1)) != b"\n"
+    unfinished = header.get("kind") == "explore" and (not events or events[-1].get("type") != "end")
+    if not (cut or unfinished):
+        return None
+    runs = [
+        e["run"] for e in events if e.get("type") == "run_end" and isinstance(e.get("run"), int)
+    ]
+    where = f"after run {max(runs)}" if runs else "before its first run ended"
+    why = "its last line was cut (an interrupted write)" if cut else "it has no end event"
+    return (
+        f"{path} stops {where}, at event {len(events) - 1}: {why}; "
+        f"drew its {len(events)} complete events"
+    )

@@ -11,9 +11,14 @@ from pathrev.recording import EventLog
 
 
 def entities(path) -> set[str]:
+    """The recording's entities, a layer's blocks (``/map/reversible/ends/3``) as the layer."""
     from rerun.chunk import RrdReader
 
-    return {chunk.entity_path for chunk in RrdReader(str(path)).stream()}
+    out = set()
+    for chunk in RrdReader(str(path)).stream():
+        head, _, tail = chunk.entity_path.rpartition("/")
+        out.add(head if tail.isdigit() else chunk.entity_path)
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -75,3 +80,57 @@ def test_render_of_an_unknown_kind_exits_2(tmp_path, capsys):
     assert cli.main(["render", str(tmp_path)]) == 2
     assert "'dance'" in capsys.readouterr().err
     assert not (tmp_path / "session.rrd").exists()
+
+
+def _copy(explored, dst: Path, lines: int | None = None, tail: bytes = b"") -> Path:
+    dst.mkdir()
+    data = (explored / "events.jsonl").read_bytes().split(b"\n")
+    keep = data if lines is None else data[:lines]
+    (dst / "events.jsonl").write_bytes(
+        b"\n".join(keep) + (b"\n" if lines is not None else b"") + tail
+    )
+    return dst
+
+
+def test_a_recording_cut_by_a_kill_renders_its_complete_events(explored, tmp_path, capsys):
+    """A last line cut mid-write: every complete event is drawn, and stderr says where the
+    recording stopped (the run and the event), in a line or two, no traceback."""
+    lines = (explored / "events.jsonl").read_bytes().split(b"\n")
+    cut = _copy(explored, tmp_path / "cut", lines=120, tail=lines[120][:17])
+    assert cli.main(["render", str(cut)]) == 0
+    captured = capsys.readouterr()
+    assert "(119 events)" in captured.out
+    assert "stops after run" in captured.err and "at event 118" in captured.err
+    assert "Traceback" not in captured.err and captured.err.count("\n") <= 2
+    assert "/map/reversible/ends" in entities(cut / "session.rrd")
+
+
+@pytest.mark.parametrize(
+    "damage",
+    ["corrupt-middle-line", "missing-key", "wrong-node"],
+)
+def test_a_damaged_recording_exits_2_and_changes_nothing(explored, tmp_path, capsys, damage):
+    """A corrupt line inside, an event missing what the maps need, or a node id the replay
+    contradicts: one line, exit 2, and the folder's session.rrd is left as it was."""
+    import json
+
+    out = _copy(explored, tmp_path / damage)
+    lines = (out / "events.jsonl").read_text().splitlines()
+    ends = [k for k, line in enumerate(lines) if '"type":"run_end"' in line]
+    k = ends[3]
+    if damage == "corrupt-middle-line":
+        lines[k] = lines[k][:40]
+    else:
+        event = json.loads(lines[k])
+        if damage == "missing-key":
+            del event["sequence"]
+        else:
+            event["node"] = 999
+        lines[k] = json.dumps(event, separators=(",", ":"))
+    (out / "events.jsonl").write_text("\n".join(lines) + "\n")
+    (out / "session.rrd").write_bytes(b"the previous recording")
+    assert cli.main(["render", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error" in err
+    assert (out / "session.rrd").read_bytes() == b"the previous recording"
+    assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "session.rrd"]
