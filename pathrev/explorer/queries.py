@@ -41,18 +41,14 @@ class QueryError(UsageError, ValueError):
 
 def safe(tree: SequenceTree) -> list[int]:
     """The nodes that are recursively *and* back-path reversible, by id."""
-    nodes = tree.G._node
-    return [n for n, a in nodes.items() if a["recursive"] is True and a["back_path"] is True]
+    return [n for n, a in tree.items() if a["recursive"] is True and a["back_path"] is True]
 
 
 def irreversible(tree: SequenceTree) -> list[int]:
     """The first failures along each path: ``recursive`` False, the parent's not False; by id."""
-    nodes, pred = tree.G._node, tree.G._pred
-    out = []
-    for n, a in nodes.items():
-        if a["recursive"] is False and nodes[next(iter(pred[n]))]["recursive"] is not False:
-            out.append(n)
-    return out
+    rec = [a["recursive"] for a in tree.values()]
+    parent = tree.parents()
+    return [n for n in range(1, len(rec)) if rec[n] is False and rec[parent[n]] is not False]
 
 
 def _node(tree: SequenceTree, node: Any) -> int:
@@ -125,14 +121,14 @@ def summary(tree: SequenceTree) -> dict:
     counts: dict[str, dict[str, int]] = {}
     for key in ("local", "back_path", "recursive"):
         tally = {"true": 0, "false": 0, "untested": 0}
-        for a in tree.G._node.values():
+        for a in tree.values():
             v = a[key]
             tally["untested" if v is None else "true" if v else "false"] += 1
         counts[key] = tally
     return {
         "nodes": len(tree),
         "deepest": max(tree.depths()),
-        "visited": sum(1 for n, a in tree.G._node.items() if n != HOME and a["visits"] > 0),
+        "visited": sum(1 for n, a in tree.items() if n != HOME and a["visits"] > 0),
         "safe": len(safe(tree)),
         "irreversible": len(irreversible(tree)),
         **counts,

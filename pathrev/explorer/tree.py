@@ -245,21 +245,55 @@ class SequenceTree:
     def __init__(self) -> None:
         self.G = nx.DiGraph(kind=KIND, version=VERSION, rule=RULE)
         self.G.add_node(HOME, **_root_attributes())
+        # Indexes by node id (ids are 0..n-1), kept beside the graph because walking the tree
+        # through networkx's public views costs a wrapper object per step: ``_attrs[n]`` is
+        # the live attribute dict ``G.nodes[n]`` (the same object), ``_parent[n]`` the parent
+        # (-1 for HOME), ``_kids[n]`` the children in creation order (``()`` for a leaf).
+        # Only this class adds nodes, and it updates both (see ``_index``).
+        self._attrs: list[dict] = [self.G.nodes[HOME]]
+        self._parent: list[int] = [-1]
+        self._kids: list[list[int] | tuple[()]] = [()]
+
+    def _index(self, parents: list[int]) -> None:
+        """Rebuild the indexes after a bulk build of ``G`` (nodes added in id order)."""
+        self._attrs = [attrs for _, attrs in self.G.nodes(data=True)]
+        self._parent = parents
+        kids: list[list[int] | tuple[()]] = [()] * len(parents)
+        for child in range(1, len(parents)):
+            p = parents[child]
+            k = kids[p]
+            if k:
+                k.append(child)
+            else:
+                kids[p] = [child]
+        self._kids = kids
 
     # -- structure -----------------------------------------------------------------------------
 
     def __len__(self) -> int:
-        return self.G.number_of_nodes()
+        return len(self._attrs)
 
     def __contains__(self, node: object) -> bool:
-        return node in self.G._node
+        return node in self.G
 
     def __getitem__(self, node: int) -> dict:
-        return self.G._node[self._check(node)]
+        return self._attrs[self._check(node)]
 
     def attrs(self, node: int) -> dict:
         """The node's live attribute dict (``tree[node]``): read it, do not write to it."""
-        return self.G._node[self._check(node)]
+        return self._attrs[self._check(node)]
+
+    def items(self):
+        """``(id, attributes)`` of every node, by id (the live dicts: read them only)."""
+        return enumerate(self._attrs)
+
+    def values(self):
+        """Every node's attributes, by id (the live dicts: read them only)."""
+        return iter(self._attrs)
+
+    def parents(self) -> list[int]:
+        """Every node's parent, indexed by id (``-1`` for HOME); a new list."""
+        return list(self._parent)
 
     @property
     def root(self) -> int:
@@ -273,20 +307,20 @@ class SequenceTree:
         if (
             isinstance(node, bool)
             or not isinstance(node, int | np.integer)
-            or node not in self.G._node
+            or not 0 <= node < len(self._attrs)
         ):
             raise ValueError(f"no node {node!r} in the tree (ids are 0..{len(self) - 1})")
         return int(node)
 
     def parent(self, node: int) -> int | None:
         """The node's parent, ``None`` for HOME."""
-        pred = self.G._pred[self._check(node)]
-        return next(iter(pred)) if pred else None
+        p = self._parent[self._check(node)]
+        return None if p < 0 else p
 
     def children(self, node: int) -> dict[str, int]:
         """The node's known extensions: ``{action: child}``, in creation order."""
-        nodes = self.G._node
-        return {nodes[c]["action"]: c for c in self.G._succ[self._check(node)]}
+        nodes = self._attrs
+        return {nodes[c]["action"]: c for c in self._kids[self._check(node)]}
 
     def child(self, node: int, action: str) -> int:
         """The node reached by doing ``action`` after ``node``'s sequence, created if absent.
@@ -295,8 +329,8 @@ class SequenceTree:
         actions (8 in the thesis).
         """
         node = self._check(node)
-        nodes = self.G._node
-        for c in self.G._succ[node]:
+        nodes = self._attrs
+        for c in self._kids[node]:
             if nodes[c]["action"] == action:
                 return c
         if not isinstance(action, str) or not action:
@@ -307,6 +341,14 @@ class SequenceTree:
             d_local=None, d_back_path=None, visits=0, pose=None, observations=[],
         )  # fmt: skip
         self.G.add_edge(node, new)
+        self._attrs.append(self.G.nodes[new])
+        self._parent.append(node)
+        self._kids.append(())
+        kids = self._kids[node]
+        if kids:
+            kids.append(new)
+        else:
+            self._kids[node] = [new]
         return new
 
     def extend(self, sequence: Iterable[str], node: int = HOME) -> int:
@@ -322,10 +364,10 @@ class SequenceTree:
         >>> t.find([]), t.find(["a5", "a6"]), t.find(["a6"])
         (0, 2, None)
         """
-        nodes, succ = self.G._node, self.G._succ
+        nodes, kids = self._attrs, self._kids
         node = HOME
         for action in sequence:
-            for c in succ[node]:
+            for c in kids[node]:
                 if nodes[c]["action"] == action:
                     node = c
                     break
@@ -335,17 +377,17 @@ class SequenceTree:
 
     def path(self, node: int) -> list[int]:
         """The nodes from HOME to ``node``, both included (iterative: any depth)."""
-        pred = self.G._pred
+        parent = self._parent
         out = [self._check(node)]
-        while pred[node]:
-            node = next(iter(pred[node]))
+        while parent[node] >= 0:
+            node = parent[node]
             out.append(node)
         out.reverse()
         return out
 
     def sequence(self, node: int) -> list[str]:
         """The actions from HOME to ``node``: ``[]`` for HOME."""
-        nodes = self.G._node
+        nodes = self._attrs
         return [nodes[n]["action"] for n in self.path(node)[1:]]
 
     def depth(self, node: int) -> int:
@@ -355,19 +397,17 @@ class SequenceTree:
     def depths(self) -> list[int]:
         """Every node's depth, indexed by id (one pass: parents come before children)."""
         out = [0] * len(self)
-        pred = self.G._pred
-        for n in self.G:
-            if n != HOME:
-                out[n] = out[next(iter(pred[n]))] + 1
+        parent = self._parent
+        for n in range(1, len(out)):
+            out[n] = out[parent[n]] + 1
         return out
 
     def sequences(self) -> list[list[str]]:
         """Every node's sequence, indexed by id (one pass; memory is the sum of the depths)."""
-        nodes, pred = self.G._node, self.G._pred
+        nodes, parent = self._attrs, self._parent
         out: list[list[str]] = [[] for _ in range(len(self))]
-        for n in self.G:
-            if n != HOME:
-                out[n] = [*out[next(iter(pred[n]))], nodes[n]["action"]]
+        for n in range(1, len(out)):
+            out[n] = [*out[parent[n]], nodes[n]["action"]]
         return out
 
     # -- verdicts ------------------------------------------------------------------------------
@@ -391,7 +431,7 @@ class SequenceTree:
         if node == HOME:
             raise ValueError("HOME is reversible by definition; it takes no observations")
         obs = _observation(observation, f"node {node}")
-        attrs = self.G._node[node]
+        attrs = self._attrs[node]
         attrs["observations"].append(obs)
         attrs["visits"] = len(attrs["observations"])
         if obs.get("pose") is not None:
@@ -418,7 +458,7 @@ class SequenceTree:
         verdicts come from them.
         """
         node = self._check(node)
-        attrs = self.G._node[node]
+        attrs = self._attrs[node]
         if node == HOME:
             raise ValueError("HOME is reversible by definition; its verdicts cannot be planted")
         if attrs["observations"]:
@@ -431,9 +471,9 @@ class SequenceTree:
 
     def _update(self, node: int) -> list[int]:
         """Recompute ``recursive`` from ``node`` down, stopping where nothing changes."""
-        nodes, succ, pred = self.G._node, self.G._succ, self.G._pred
+        nodes, kids = self._attrs, self._kids
         attrs = nodes[node]
-        new = kleene_and(attrs["local"], nodes[next(iter(pred[node]))]["recursive"])
+        new = kleene_and(attrs["local"], nodes[self._parent[node]]["recursive"])
         if new is attrs["recursive"]:
             return []
         attrs["recursive"] = new
@@ -442,7 +482,7 @@ class SequenceTree:
         while queue:
             n = queue.popleft()
             rec = nodes[n]["recursive"]
-            for c in succ[n]:
+            for c in kids[n]:
                 ca = nodes[c]
                 value = kleene_and(ca["local"], rec)
                 if value is not ca["recursive"]:
@@ -456,21 +496,29 @@ class SequenceTree:
         recursion); returns how many nodes changed. :meth:`observe` keeps it current already:
         this is the full recomputation that the incremental update must equal.
         """
-        nodes, succ, pred = self.G._node, self.G._succ, self.G._pred
+        nodes, kids, parent = self._attrs, self._kids, self._parent
         node = self._check(node)
         changed = 0
         if node == HOME:
             value: Verdict = True
         else:
-            value = kleene_and(nodes[node]["local"], nodes[next(iter(pred[node]))]["recursive"])
+            value = kleene_and(nodes[node]["local"], nodes[parent[node]]["recursive"])
         if value is not nodes[node]["recursive"]:
             nodes[node]["recursive"] = value
             changed += 1
+        if node == HOME:  # the whole tree: in id order, every parent comes before its children
+            for n in range(1, len(nodes)):
+                a = nodes[n]
+                value = kleene_and(a["local"], nodes[parent[n]]["recursive"])
+                if value is not a["recursive"]:
+                    a["recursive"] = value
+                    changed += 1
+            return changed
         queue = deque([node])
         while queue:
             n = queue.popleft()
             rec = nodes[n]["recursive"]
-            for c in succ[n]:
+            for c in kids[n]:
                 ca = nodes[c]
                 value = kleene_and(ca["local"], rec)
                 if value is not ca["recursive"]:
@@ -563,6 +611,7 @@ class SequenceTree:
             for i in range(1, n)
         )  # fmt: skip
         tree.G.add_edges_from(zip(plist[1:], range(1, n), strict=True))
+        tree._index(plist)
         return tree
 
     # -- serialization -------------------------------------------------------------------------
@@ -571,7 +620,7 @@ class SequenceTree:
         """The node as ``tree.json`` writes it: ``id``, ``sequence``, then its attributes."""
         node = self._check(node)
         seq = self.sequence(node) if sequence is None else sequence
-        return {"id": node, "sequence": seq, **self.G._node[node]}
+        return {"id": node, "sequence": seq, **self._attrs[node]}
 
     def to_json(self) -> dict:
         """The tree as JSON-ready ``networkx.node_link_data`` (``edges="edges"``), with each
@@ -689,7 +738,7 @@ class SequenceTree:
                     raise ValueError(
                         "node 0 must be HOME: the empty sequence, reversible by definition"
                     )
-                tree.G._node[HOME].update(attrs)
+                tree.G.nodes[HOME].update(attrs)
                 continue
             if parents[i] == -1:
                 raise ValueError(f"node {i}: no parent (every node but HOME has one)")
@@ -711,6 +760,7 @@ class SequenceTree:
             nodes.append(attrs)
         tree.G.add_nodes_from(zip(range(1, n), nodes, strict=True))
         tree.G.add_edges_from((parents[i], i) for i in range(1, n))
+        tree._index(parents)
         seen: dict[tuple[int, str], int] = {}
         for i in range(1, n):
             key = (parents[i], nodes[i - 1]["action"])

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pathrev.errors import RecordingError
+from pathrev.explorer import synthetic
 from pathrev.explorer.tree import HOME, SequenceTree, kleene_and, majority, upper_median
 
 ACTIONS = ["a5", "a6", "a7", "a8"]
@@ -549,3 +550,43 @@ def test_load_needs_only_the_contract_keys():
         again[2]["visits"] == 1 and again[2]["observations"] == [] and again[2]["colour"] == "blue"
     )
     assert again[2]["local"] is True and again[2]["pose"] == [1.0, 2.0, 0.0]
+
+
+def _built_three_ways(seed: int, n: int) -> list[SequenceTree]:
+    """The same random tree grown node by node, built in bulk, and read back from JSON."""
+    bulk = synthetic.random_tree(n, seed=seed, p_false=0.2)
+    grown = SequenceTree()
+    for node in range(1, len(bulk)):
+        grown.observe(grown.extend(bulk.sequence(node)), {"local": bulk[node]["local"]})
+    return [grown, bulk, SequenceTree.from_node_link(bulk.to_json())]
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 1000), n=st.integers(1, 200))
+def test_the_tree_walks_what_networkx_holds(seed, n):
+    """The tree's own walks (parents, children, attributes by id) agree with its networkx
+    graph, read through the public API only, however the tree was built. Pinned networkx
+    behaviour: ``G.nodes[n]`` is the live attribute dict, and nodes and successors iterate in
+    insertion order (ids ascending)."""
+    for tree in _built_three_ways(seed, n):
+        G = tree.G
+        assert list(G) == list(range(len(tree)))
+        assert [a for _, a in G.nodes(data=True)] == list(tree.values())
+        for node in G:
+            assert G.nodes[node] is tree[node]
+            assert list(G.predecessors(node)) == ([] if node == 0 else [tree.parent(node)])
+            assert list(G.successors(node)) == list(tree.children(node).values())
+        assert tree.parents() == [-1] + [tree.parent(m) for m in range(1, len(tree))]
+
+
+def test_no_private_networkx_names():
+    """The tree and its queries use networkx's public API only."""
+    import re
+    from pathlib import Path
+
+    import pathrev.explorer.queries as q
+    import pathrev.explorer.tree as t
+
+    for module in (t, q):
+        text = Path(module.__file__).read_text()
+        assert not re.search(r"\._(node|succ|pred|adj)\b", text), module.__name__
