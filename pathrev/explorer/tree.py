@@ -28,8 +28,10 @@ Each node carries the attributes of ``tree.json`` (DESIGN.md):
 
 In memory a node stores only its last ``action``; its ``sequence`` is derived by walking to the
 root (:meth:`SequenceTree.sequence`) and written out in full in ``tree.json``. That keeps a node's
-memory constant instead of proportional to its depth: about 1.1 kB a node in all, of which the
-DiGraph's own adjacency dicts take about 0.8 kB (a million nodes: about 1.2 GB).
+memory constant instead of proportional to its depth: about 1.2 kB a node in all, of which the
+DiGraph's own adjacency dicts take about 0.8 kB and the tree's id indexes (attribute dicts,
+parents and children by id, which let it walk the tree without networkx's per-step view
+objects or its private names) about 0.1 kB (a million nodes: about 1.3 GB).
 
 **The rule** (the thesis is silent; decided here). A verdict is the *majority* of the verdicts
 of the visits that tested it, and a tie is ``False``: a sequence that failed as often as it
