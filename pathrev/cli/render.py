@@ -89,8 +89,11 @@ def stopped_at(directory: Path, header: dict, events: list[dict]) -> str | None:
 
     path = directory / EVENTS
     with open(path, "rb") as f:
-        f.seek(0, 2)
-        cut = f.tell() > 0 and (f.seek(-1, 2) or f.read(1)) != b"\n"
+        size = f.seek(0, 2)
+        cut = False
+        if size:
+            f.seek(size - 1)
+            cut = f.read(1) != b"\n"
     unfinished = header.get("kind") == "explore" and (not events or events[-1].get("type") != "end")
     if not (cut or unfinished):
         return None

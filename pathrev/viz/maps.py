@@ -504,7 +504,7 @@ class MapSink:
         frontier = [self.paths[n][-1] for n in sorted(self.frontier) if n in self.paths]
         rec.log(
             "/map/reversible/frontier",
-            rr.Points2D(_points(frontier), colors=[FRONTIER], radii=[4.0], draw_order=35.0),
+            rr.Points2D(_points(frontier), colors=[FRONTIER], radii=[4.0], draw_order=15.0),
         )
 
     def _send_found(self) -> None:

@@ -40,7 +40,7 @@ COLOURS = {"home": HOME, "safe": GREEN, "irreversible": RED, "back_path_fails": 
 #: Nodes drawn at most (beyond it, subtrees below a depth are folded whatever they hold).
 BUDGET = 400
 #: Labels are drawn when at most this many nodes are shown (the viewer shows them on hover).
-LABELS_UP_TO = 400
+LABELS_UP_TO = 60
 
 
 def verdict_class(attrs: dict, root: bool = False) -> str:

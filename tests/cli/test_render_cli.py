@@ -34,7 +34,9 @@ def test_render_rebuilds_the_maps_of_an_exploration(explored, capsys):
     before = entities(rrd)
     rrd.unlink()
     assert cli.main(["render", str(explored)]) == 0
-    assert f"rerun {rrd}" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert f"rerun {rrd}" in captured.out
+    assert captured.err == ""  # a whole recording: nothing to say about where it stops
     after = entities(rrd)
     assert after == before
     for path in (
