@@ -11,9 +11,9 @@ A :class:`MapSink` is an observer of the explorer: it is handed every event of a
   the scenario, ``home`` the HOME pose, ``territory`` the safe territory: a disc of the
   robot's size around the end of every safe sequence (recursively and back-path reversible).
   ``frontier`` (reversible view): the end points of the safe sequences from which an action
-  of the session's set is still untried. ``walls_found`` (irreversible view): the end point
-  of every visit whose local test failed, accumulating; ``refusals``: where the predictor
-  refused a novel action (``refusal`` events: ``{"type": "refusal", "run": r, "node": n,
+  of the session's set is still untried (a light green ring under the end point).
+  ``walls_found`` (irreversible view): the end point of every visit whose local test failed,
+  accumulating (an orange ring); ``refusals``: where the predictor refused a novel action (``refusal`` events: ``{"type": "refusal", "run": r, "node": n,
   "action": "a5", "pose": [x, y, heading] | null, "true_pose": [...] | null}``; one with
   neither pose is counted, not drawn).
 - ``/tree`` — the sequence tree as a graph, folded so that it stays readable at 10^4 nodes
@@ -593,7 +593,7 @@ def render(
 
 
 def snapshot_every(runs: int, snapshots: int = 200) -> int:
-    """How many runs apart full map snapshots are taken so a session has at most ``snapshots``.
+    """How many runs apart the sink flushes so that a session has at most ``snapshots`` flushes.
 
     >>> snapshot_every(150), snapshot_every(1000)
     (1, 5)
