@@ -200,6 +200,9 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
     f = fold(tree, front)
     kids = f.children()
     pos = layout(tree.root, lambda n: sorted(kids[n], key=lambda c: tree[c]["action"]))
+    width = max(x for x, _ in pos.values()) * 14.0
+    deepest = max(y for _, y in pos.values())
+    step = max(30.0, width / (1.5 * deepest)) if deepest else 30.0  # about 3:2, not a thin strip
     ids, labels, colours, radii, xy = [], [], [], [], []
     for n in f.shown:
         a = tree[n]
@@ -219,7 +222,7 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
         colours.append(colour)
         radii.append(6.0 + 3.0 * math.log2(f.size[n]))
         x, y = pos[n]
-        xy.append([x * 14.0, y * 30.0])
+        xy.append([x * 14.0, y * step])
     edges = [(str(f.parent[n]), str(n)) for n in f.shown if f.parent[n] is not None]
     rec.log(
         "/tree",
