@@ -7,6 +7,11 @@ from HOME and the history of its visits, ``--depth N`` the nodes whose sequences
 actions. ``--json`` prints a JSON list of node records instead (each with ``id``, ``depth``,
 ``sequence`` and the node's attributes; with ``--node``, also ``path``).
 A folder without a tree, an unknown node or an impossible depth exits with status 2.
+
+What is counted: HOME, the empty sequence, is the tree's root and reversible by definition;
+it is listed in the table of every node but never counted, so the summary's nodes and safe
+nodes are the ``nodes`` and ``safe`` of ``pathrev explore`` and ``summary.json``, and
+``--safe`` lists the safe sequences of at least one action.
 """
 
 from __future__ import annotations
@@ -77,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
         info = queries.node_info(tree, args.node)
         return _emit(format_json([info]) if args.json else format_node(info))
     if args.safe:
-        title, nodes = "safe (recursively and back-path reversible)", queries.safe(tree)
+        title = "safe (recursively and back-path reversible; HOME not counted)"
+        nodes = [n for n in queries.safe(tree) if n != tree.root]
     elif args.irreversible:
         title, nodes = "irreversible (first failure along each path)", queries.irreversible(tree)
     elif args.depth is not None:
@@ -88,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         return _emit(format_json(recs))
     if title is None:
-        head = format_summary(queries.summary(tree)) + "\n"
+        head = format_summary(summary_without_home(tree)) + "\n"
     else:
         head = f"{len(recs)} node{'s' if len(recs) != 1 else ''} {title}"
     return _emit(head + ("\n" + format_table(recs) if recs else ""))
@@ -117,6 +123,12 @@ def _number(v: Any, digits: int = 1) -> str:
     if isinstance(v, float) and math.isinf(v):
         return "inf"
     return f"{v:.{digits}f}"
+
+
+def _collisions(obs: dict) -> str:
+    """The collisions of one visit (the explorer records their number as ``collisions``)."""
+    n = obs.get("collisions")
+    return "-" if n is None else str(int(n))
 
 
 def _pose(p: Any) -> str:
@@ -174,10 +186,28 @@ def format_table(recs: list[dict]) -> str:
     return _table(COLUMNS, [_row(r) for r in recs])
 
 
+def summary_without_home(tree) -> dict:
+    """:func:`~pathrev.explorer.queries.summary` of ``tree`` with HOME left out of every count
+    (as ``pathrev explore`` and ``summary.json`` count)."""
+    from pathrev.explorer import queries
+
+    s = queries.summary(tree)
+    home = tree[tree.root]
+    out = {**s, "nodes": s["nodes"] - 1}
+    out["safe"] = len([n for n in queries.safe(tree) if n != tree.root])
+    for key in ("local", "back_path", "recursive"):
+        v = home[key]
+        tally = dict(s[key])
+        tally["untested" if v is None else "true" if v else "false"] -= 1
+        out[key] = tally
+    return out
+
+
 def format_summary(s: dict) -> str:
-    """The tree's counts, a few lines."""
+    """The tree's counts, a few lines (``s`` as :func:`summary_without_home` gives it)."""
     lines = [
-        f"{s['nodes']} nodes, deepest {s['deepest']}, {s['visited']} visited; "
+        f"{s['nodes']} node{'s' if s['nodes'] != 1 else ''} besides HOME, deepest "
+        f"{s['deepest']}, {s['visited']} visited; "
         f"{s['safe']} safe, {s['irreversible']} irreversible (first failures)"
     ]
     for key in ("local", "back_path", "recursive"):
@@ -195,7 +225,7 @@ def format_node(info: dict) -> str:
     obs = info["observations"]
     lines += ["", f"history: {len(obs)} visit{'s' if len(obs) != 1 else ''}"]
     if obs:
-        header = ("run", "local", "d_local", "back_path", "d_back_path", "collided", "pose")
+        header = ("run", "local", "d_local", "back_path", "d_back_path", "collisions", "pose")
         rows = [
             [
                 str(o.get("run", "-")),
@@ -203,7 +233,7 @@ def format_node(info: dict) -> str:
                 _number(o.get("d_local")),
                 _verdict(o.get("back_path")),
                 _number(o.get("d_back_path")),
-                _verdict(o.get("collided")),
+                _collisions(o),
                 _pose(o.get("pose")),
             ]  # fmt: skip
             for o in obs

@@ -26,7 +26,7 @@ def run_dir(tmp_path):
             "back_path": True,
             "d_back_path": 9.0,
             "pose": [40.0, 0.0, 0.0],
-            "collided": False,
+            "collisions": 0,
         },
     )
     tree.observe(
@@ -35,7 +35,7 @@ def run_dir(tmp_path):
     )
     tree.observe(
         tree.extend(["a5", "a6", "a7"]),
-        {"run": 2, "local": False, "d_local": 800.0, "collided": True},
+        {"run": 2, "local": False, "d_local": 800.0, "collisions": 2},
     )
     tree.observe(tree.extend(["a7"]), {"run": 3, "local": False, "back_path": False})
     tree.extend(["a7", "a5"])
@@ -62,10 +62,11 @@ def tree_cli(capsys, *args: str) -> tuple[int, str, str]:
 
 
 def test_no_filter_shows_summary_and_every_node(run_dir, capsys):
-    """Without a filter: a summary line with the counts, then a table of every node."""
+    """Without a filter: a summary line with the counts (HOME not counted, as explore counts),
+    then a table of every node, HOME included."""
     status, out, _ = tree_cli(capsys, run_dir)
     assert status == 0
-    assert out.startswith("6 nodes, deepest 3, 4 visited; 2 safe, 2 irreversible")
+    assert out.startswith("5 nodes besides HOME, deepest 3, 4 visited; 1 safe, 2 irreversible")
     assert table_ids(out) == [0, 1, 2, 3, 4, 5]
     header = next(line for line in out.splitlines() if line.startswith("id "))
     assert header.split() == ["id", "depth", "sequence", "local", "back_path", "recursive",
@@ -88,7 +89,7 @@ def test_no_filter_shows_summary_and_every_node(run_dir, capsys):
 @pytest.mark.parametrize(
     ("flag", "expected"),
     [
-        (["--safe"], [0, 1]),
+        (["--safe"], [1]),
         (["--irreversible"], [3, 4]),
         (["--depth", "1"], [1, 4]),
         (["--depth", "3"], [3]),
@@ -130,7 +131,7 @@ def test_json_is_a_list_of_node_records(run_dir, capsys, flag):
     }
     assert all(keys <= set(r) for r in recs)
     if flag == ["--safe"]:
-        assert [r["id"] for r in recs] == queries.safe(tree)
+        assert [r["id"] for r in recs] == [n for n in queries.safe(tree) if n != tree.root]
 
 
 def test_node_shows_path_and_history(run_dir, capsys):
@@ -144,6 +145,8 @@ def test_node_shows_path_and_history(run_dir, capsys):
     history = out.split("history: 1 visit")[1].splitlines()
     assert history[1].split()[:3] == ["run", "local", "d_local"]
     assert history[2].split()[:3] == ["2", "false", "800.0"]
+    columns = history[1].split()
+    assert columns[5] == "collisions" and history[2].split()[5] == "2"  # the recorded count
 
 
 def test_node_json_has_path_and_observations(run_dir, capsys):
@@ -221,10 +224,24 @@ def test_as_a_process(run_dir):
         capture_output=True,
         text=True,
     )
-    assert ok.returncode == 0 and table_ids(ok.stdout) == [0, 1]
+    assert ok.returncode == 0 and table_ids(ok.stdout) == [1]
     assert (
         bad.returncode == 2
         and bad.stdout == ""
         and "Traceback" not in bad.stderr
         and "no node 9" in bad.stderr
     )
+
+
+def test_counts_agree_with_the_explore_summary(tmp_path, capsys):
+    """A real exploration: the tree's summary line says the nodes and safe nodes that
+    summary.json says (HOME counted by neither), and --safe lists as many."""
+    from pathrev.explorer import session
+    from pathrev.scenarios import load
+
+    summary = session.run(load(None), out=tmp_path, seed=1, runs=12)
+    _, out, _ = tree_cli(capsys, tmp_path)
+    assert out.startswith(f"{summary['nodes']} nodes besides HOME,")
+    assert f"; {summary['safe']} safe," in out.splitlines()[0]
+    _, out, _ = tree_cli(capsys, tmp_path, "--safe", "--json")
+    assert len(json.loads(out)) == summary["safe"]
