@@ -23,10 +23,12 @@ to a temporary file beside the target, then renamed over it.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
 import tempfile
+import time
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -40,6 +42,26 @@ EVENTS = "events.jsonl"
 SUMMARY = "summary.json"
 TREE = "tree.json"
 RRD = "session.rrd"
+
+
+def new_folder(root: Path | str = "recordings") -> Path:
+    """Create and return a new, empty recording folder ``root/<YYYYmmdd-HHMMSS>``.
+
+    The folder is made with one ``mkdir`` that fails if the name is taken, so two sessions
+    started in the same second get two folders (the later one ``<stamp>-2``, ``-3``...)
+    and never share one.
+    """
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    for n in itertools.count(1):
+        out = root / (stamp if n == 1 else f"{stamp}-{n}")
+        try:
+            out.mkdir()
+        except FileExistsError:
+            continue
+        return out
+    raise AssertionError("unreachable")
 
 
 def finite_json(value: Any) -> Any:
@@ -79,9 +101,15 @@ class EventLog:
     def create(cls, path: Path | str, header: dict, fsync: bool = False) -> EventLog:
         """Start a new recording at ``path`` with a session header; refuses to overwrite one."""
         path = Path(path)
+        taken = RecordingError(f"{path}: a recording is already there (use --resume or another --out)")
         if path.exists() and path.stat().st_size > 0:
-            raise RecordingError(f"{path}: a recording is already there (use --resume or another --out)")
+            raise taken
         path.parent.mkdir(parents=True, exist_ok=True)
+        path.unlink(missing_ok=True)  # an empty file recorded nothing
+        try:  # exclusive: of two sessions started on one folder at once, one gets it
+            open(path, "x", encoding="utf-8").close()
+        except FileExistsError:
+            raise taken from None
         log = cls(path, 0, fsync)
         log._write({"type": "session", "version": FORMAT_VERSION, **header})
         return log

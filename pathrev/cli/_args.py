@@ -44,3 +44,26 @@ def threshold(text: str) -> float:
     if math.isnan(value) or value < 0:
         raise argparse.ArgumentTypeError(f"expected a threshold >= 0 or 'inf', got {text!r}")
     return value
+
+
+def address(text: str) -> str:
+    """A running Rerun viewer's address (``--connect``): ``HOST:PORT`` or a ``rerun+http://`` URL,
+    normalised by :func:`pathrev.viz.stream.viewer_address`.
+
+    >>> address("127.0.0.1:9876")
+    'rerun+http://127.0.0.1:9876/proxy'
+    """
+    from pathrev.errors import PathrevError
+    from pathrev.viz.stream import viewer_address
+
+    try:
+        return viewer_address(text)
+    except PathrevError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--connect {text!r}: ")) from None
+
+
+#: ``--connect``'s help, shared by the commands that stream live.
+CONNECT_HELP = (
+    "stream live to a running Rerun viewer at ADDR: HOST:PORT (read as "
+    "rerun+http://HOST:PORT/proxy) or a rerun+http:// address"
+)

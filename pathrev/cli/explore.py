@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-from pathrev.cli._args import count, seed
+from pathrev.cli._args import CONNECT_HELP, address, count, seed
 from pathrev.cli._env import LineEvents, add_environment_args, open_environment
 
 DESCRIPTION = """\
@@ -62,26 +61,23 @@ def register(subparsers) -> None:
     p.add_argument(
         "--viewer", action="store_true", help="open the Rerun viewer and stream the maps live"
     )
+    p.add_argument("--connect", type=address, metavar="ADDR", help=CONNECT_HELP)
     p.add_argument(
-        "--connect",
-        metavar="ADDR",
-        help="stream the maps to a running Rerun viewer (e.g. rerun+http://127.0.0.1:9876/proxy)",
+        "--no-progress",
+        action="store_true",
+        help="no progress bar (it shows on a terminal only)",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_environment_args(p, home_modes=True)
     p.set_defaults(func=run)
 
 
 def default_out(root: Path | str = "recordings") -> Path:
-    """A new folder name ``recordings/<YYYYmmdd-HHMMSS>`` (with ``-2``, ``-3``… if taken)."""
-    root = Path(root)
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    out = root / stamp
-    n = 2
-    while out.exists():
-        out = root / f"{stamp}-{n}"
-        n += 1
-    return out
+    """A new folder ``recordings/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``… if taken), created
+    here at once so that a session started in the same second gets another
+    (:func:`pathrev.recording.new_folder`)."""
+    from pathrev.recording import new_folder
+
+    return new_folder(root)
 
 
 def _check_same(args: argparse.Namespace, header: dict, load) -> None:
@@ -103,6 +99,21 @@ def _check_same(args: argparse.Namespace, header: dict, load) -> None:
             "--resume continues the recorded session: its scenario, seed and --territorial "
             f"cannot be changed ({'; '.join(changed)})"
         )
+
+
+def _finished(out: Path, events: list[dict], runs: int, scenario) -> bool:
+    """Whether a resumed session has nothing left to do: it ended, every planned run is done,
+    and its derived files are all there (a missing one is rebuilt by resuming)."""
+    from pathrev.explorer.explorer import plan
+    from pathrev.explorer.session import completed_runs
+    from pathrev.recording import RRD, SUMMARY, TREE
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if not any(e.get("type") == "end" for e in events):
+        return False
+    if completed_runs(events) < len(plan(scenario.explore or ExploreSpec(), runs)):
+        return False
+    return all((out / name).is_file() for name in (TREE, SUMMARY, RRD))
 
 
 class _Live:
@@ -158,6 +169,7 @@ def run(args: argparse.Namespace) -> int:
         and (args.scenario or args.seed is not None)
     )
     resuming = bool(args.resume and not afresh)
+    created = False
     if resuming:
         out = Path(args.out)
         header, events = ses.read_session(out)
@@ -166,23 +178,32 @@ def run(args: argparse.Namespace) -> int:
         seed_value = int(header["seed"])
         territorial = bool(header.get("options", {}).get("territorial", False))
         runs = args.runs if args.runs is not None else int(header["runs"])
+        if _finished(out, events, runs, scenario):
+            print(
+                f"nothing to do: the session in {out}/ is finished "
+                f"({ses.completed_runs(events)} runs); its {TREE}, {SUMMARY} and {RRD} are there"
+            )
+            return 0
     else:
         scenario = load(args.scenario)
         seed_value = 0 if args.seed is None else args.seed
         spec0 = scenario.explore or ExploreSpec()
         territorial = spec0.territorial if args.territorial is None else True
         runs = args.runs if args.runs is not None else spec0.runs
-        out = Path(args.out) if args.out else default_out()
+        out = Path(args.out) if args.out else None
         if afresh:
             (out / EVENTS).unlink(missing_ok=True)
-        elif (out / EVENTS).exists():
+        elif out is not None and (out / EVENTS).exists():
             raise UsageError(f"{out}: a recording is already there (use --resume or another --out)")
         header, events = None, []
+        if out is None:  # made now, empty: removed below if nothing gets recorded
+            out = default_out()
+            created = True
     planned = plan(scenario.explore or ExploreSpec(), runs)
     start = ses.completed_runs(events)
 
     arena = maps.Arena.from_world(scenario.world)
-    created = not out.exists()
+    created = created or not out.exists()
     env = stream = live = bar = None
     line = LineEvents()
     interrupted = False
@@ -219,7 +240,8 @@ def run(args: argparse.Namespace) -> int:
             unit="run",
             desc="explore",
             file=sys.stderr,
-            disable=args.no_progress,
+            disable=args.no_progress or not sys.stderr.isatty(),
+            dynamic_ncols=True,
             leave=False,
         )
         live = _Live(bar, sink, stream)

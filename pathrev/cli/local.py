@@ -14,10 +14,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-from pathrev.cli._args import count, seed
+from pathrev.cli._args import CONNECT_HELP, address, count, seed
 from pathrev.cli._env import LineEvents, add_environment_args, open_environment
 from pathrev.errors import RecordingError, UsageError
 
@@ -65,11 +64,11 @@ def register(subparsers) -> None:
     p.add_argument(
         "--viewer", action="store_true", help="open the Rerun viewer and stream to it live"
     )
+    p.add_argument("--connect", type=address, metavar="ADDR", help=CONNECT_HELP)
     p.add_argument(
-        "--connect",
-        metavar="ADDR",
-        help="stream live to a running Rerun viewer at ADDR "
-        "(e.g. rerun+http://127.0.0.1:9876/proxy)",
+        "--no-progress",
+        action="store_true",
+        help="no progress bar (it shows on a terminal only)",
     )
     add_environment_args(p)
     p.set_defaults(func=run)
@@ -84,16 +83,18 @@ def _names(text: str | None) -> tuple[str, ...] | None:
 
 
 class Progress:
-    """A tqdm bar over executed actions, on stderr, shown only on a terminal."""
+    """A tqdm bar over executed actions, on stderr, shown only on a terminal (and not with
+    ``--no-progress``)."""
 
-    def __init__(self, total: int) -> None:
+    def __init__(self, total: int, enabled: bool = True) -> None:
         from tqdm import tqdm
 
         self.bar = tqdm(
             total=total,
+            desc="local",
             unit="action",
             file=sys.stderr,
-            disable=not sys.stderr.isatty(),
+            disable=not enabled or not sys.stderr.isatty(),
             dynamic_ncols=True,
             leave=False,
         )
@@ -106,21 +107,31 @@ class Progress:
         self.bar.close()
 
 
-def _default_out() -> Path:
-    return Path("recordings") / time.strftime("%Y%m%d-%H%M%S")
+def plural(n: int, word: str) -> str:
+    """``"1 run"``, ``"2 runs"``.
+
+    >>> plural(1, "abstention"), plural(0, "run")
+    ('1 abstention', '0 runs')
+    """
+    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
-def _print_summary(summary: dict, out: Path, stream=None) -> None:
+def _print_summary(
+    summary: dict, out: Path, stream=None, files: tuple[str, ...] | list[str] | None = None
+) -> None:
+    """The run's figures, then the recording's folder with the files written there."""
     stream = stream or sys.stdout
+    files = files or ("events.jsonl", "summary.json", "session.rrd")
     width = max((len(n) for n in summary["predictors"]), default=4)
     for name, p in summary["predictors"].items():
         print(
             f"{name:<{width}}  success {p['success_rate']:.3f}  "
-            f"({p['predictions']} predictions, {p['abstentions']} abstentions)",
+            f"({plural(p['predictions'], 'prediction')}, "
+            f"{plural(p['abstentions'], 'abstention')})",
             file=stream,
         )
     print(
-        f"collisions: {summary['collisions']} of {summary['steps']} actions "
+        f"collisions: {summary['collisions']} of {plural(summary['steps'], 'action')} "
         f"({summary['collisions_per_1000']:.1f} per 1000)"
         + (
             f"; censor {summary['censor']} refused {summary['refused']}"
@@ -129,7 +140,7 @@ def _print_summary(summary: dict, out: Path, stream=None) -> None:
         ),
         file=stream,
     )
-    print(f"recording: {out}/ (events.jsonl, summary.json, session.rrd)", file=stream)
+    print(f"recording: {out}/ ({', '.join(files)})", file=stream)
     print(f"open it with: rerun {out / 'session.rrd'}", file=stream)
 
 
@@ -186,17 +197,17 @@ def run(args: argparse.Namespace) -> int:
         environment_name = f"khepera:{args.port}" if args.port else "simbox"
         header = local.make_header(config, environment_name)
         local.spec_of(header)  # the recorded table must read back
-        out = Path(args.out) if args.out else _default_out()
+        out = Path(args.out) if args.out else None  # the default folder is made below
         if afresh:
             (out / EVENTS).unlink(missing_ok=True)
-        elif (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
+        elif out is not None and (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
             raise RecordingError(
                 f"{out / EVENTS}: a recording is already there (use --resume or another --out)"
             )
         recorded = []
 
     connect = args.connect
-    if args.viewer and not connect:  # before anything is written: a viewer that fails leaves no folder
+    if args.viewer and not connect:  # before anything is written: a failed viewer leaves no folder
         from pathrev.viz.stream import spawn_viewer, viewer_binary
 
         connect = spawn_viewer(viewer_binary())
@@ -210,6 +221,10 @@ def run(args: argparse.Namespace) -> int:
         from pathrev.viz.local import LocalSink, blueprint, log_walls
         from pathrev.viz.stream import open_stream
 
+        if out is None:
+            from pathrev.recording import new_folder
+
+            out = new_folder()  # a new folder of its own, even for runs started together
         out.mkdir(parents=True, exist_ok=True)
         if resuming:
             log, _, recorded = EventLog.resume(out / EVENTS)
@@ -221,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
             blueprint=blueprint(header["predictors"]),
             connect=connect,
         )
-        progress = Progress(int(header["steps"]))
+        progress = Progress(int(header["steps"]), enabled=not args.no_progress)
         try:
             log_walls(stream.rec, header)
             sink = LocalSink(

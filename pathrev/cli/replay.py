@@ -2,8 +2,17 @@
 
 The recorded transitions are fed, in order, to freshly built predictors — the run's own or
 others (``--predictors``), with the run's parameters or changed ones (``--set eps_rev=50``) —
-and ``summary.json`` and ``session.rrd`` are written for what they predict. ``events.jsonl``
+and ``summary.json`` and ``session.rrd`` are written for what they predict. ``DIR/events.jsonl``
 is only read.
+
+Without ``--out`` the two files go beside the recording, in ``DIR``. With ``--out DIR2`` the
+replay is a recording of its own: ``DIR2/events.jsonl`` holds the run as these predictors
+score it — the recorded actions and outcomes, each scored action's ``predictions`` the
+replay's — under a header whose ``[local]`` table, ``predictors`` and ``params`` are the
+replay's, plus ``replay_of`` (the source folder, the ``--set`` values and ``--predictors``).
+So ``pathrev render DIR2`` and ``pathrev replay DIR2`` give DIR2's ``session.rrd`` and
+``summary.json`` again. A DIR2 that already holds a recording is refused (exit 2, nothing
+written) unless ``--overwrite`` is given; every file is written atomically.
 """
 
 from __future__ import annotations
@@ -15,8 +24,9 @@ from pathrev.errors import ScenarioError, UsageError
 
 DESCRIPTION = """\
 Replay a recorded local run (pathrev local) through predictors, with the same or other
-parameters, without the environment. Writes summary.json and session.rrd to --out (default:
-the recording's folder; events.jsonl is never touched).
+parameters, without the environment. Writes summary.json and session.rrd beside the recording
+(its events.jsonl is never touched), or with --out DIR2 a recording of its own: DIR2 gets
+events.jsonl (the run as the replay scores it), summary.json and session.rrd.
 
 Parameters use the thesis' names, as in a scenario's [local] table, e.g.
   --set eps_rev=50 --set eps_orig=800 --set join=mean --set components=[0,1]
@@ -44,7 +54,15 @@ def register(subparsers) -> None:
         "d_rev, select, k, join, percentile, window, ...); repeatable",
     )
     p.add_argument(
-        "--out", metavar="DIR2", help="write summary.json and session.rrd here (default DIR)"
+        "--out",
+        metavar="DIR2",
+        help="write the replay as a recording of its own here: events.jsonl, summary.json, "
+        "session.rrd (default: summary.json and session.rrd in DIR)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the recording already in --out DIR2 (refused without it)",
     )
     p.set_defaults(func=run)
 
@@ -76,26 +94,82 @@ def parse_overrides(items: list[str]) -> dict:
     return out
 
 
+def replayed_header(
+    header: dict, summary: dict, names: tuple[str, ...] | None, overrides: dict, source: Path
+) -> dict:
+    """The header of a replay's own recording: the source's, with the replay's ``[local]``
+    table, predictors, parameters and window, and ``replay_of`` saying where it came from."""
+    import copy
+
+    from pathrev.recording import finite_json
+
+    scenario = copy.deepcopy(header.get("scenario") or {})
+    scenario.setdefault("local", {}).update(finite_json(overrides))
+    out = {k: v for k, v in header.items() if k not in ("type", "version")}
+    out.update(
+        scenario=scenario,
+        predictors=list(summary["predictors"]),
+        params=summary["params"],
+        window=summary["window"],
+        replay_of={
+            "source": str(source),
+            "overrides": finite_json(overrides),
+            "predictors": list(names) if names else None,
+        },
+    )
+    return out
+
+
+def _taken(out: Path) -> list[str]:
+    from pathrev.recording import EVENTS, RRD, SUMMARY
+
+    return [name for name in (EVENTS, SUMMARY, RRD) if (out / name).exists()]
+
+
 def run(args: argparse.Namespace) -> int:
     from pathrev.cli.local import _names, _print_summary
     from pathrev.experiments.local import replay
-    from pathrev.recording import EVENTS, RRD, SUMMARY, atomic_write_json, read_events
+    from pathrev.recording import (
+        EVENTS,
+        FORMAT_VERSION,
+        RRD,
+        SUMMARY,
+        atomic_write_bytes,
+        atomic_write_json,
+        dumps,
+        read_events,
+    )
     from pathrev.viz.local import render
 
     directory = Path(args.dir)
     overrides = parse_overrides(args.overrides)
     names = _names(args.predictors)
     header, events = read_events(directory / EVENTS)
+    out = Path(args.out) if args.out else directory
+    own = out.resolve() != directory.resolve()  # DIR2: a recording of its own
+    if own and out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: not a folder")
+    if own and not args.overwrite and (taken := _taken(out)):
+        raise UsageError(
+            f"--out {out}: a recording is already there ({', '.join(taken)}); "
+            "choose another folder or add --overwrite"
+        )
     try:
         summary, rescored = replay(header, events, names, overrides)
     except ScenarioError as exc:
         if overrides:
             raise UsageError(f"--set: {exc}") from None
         raise
-    out = Path(args.out) if args.out else directory
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(out / SUMMARY, summary)
     shown = {**header, "predictors": list(summary["predictors"]), "window": summary["window"]}
+    written = [SUMMARY, RRD]
+    out.mkdir(parents=True, exist_ok=True)
+    if own:
+        shown = replayed_header(header, summary, names, overrides, directory)
+        lines = [dumps({"type": "session", "version": FORMAT_VERSION, **shown})]
+        lines += [dumps(e) for e in rescored]
+        atomic_write_bytes(out / EVENTS, ("\n".join(lines) + "\n").encode())
+        written.insert(0, EVENTS)
+    atomic_write_json(out / SUMMARY, summary)
     render(shown, rescored, out / RRD)
-    _print_summary(summary, out)
+    _print_summary(summary, out, files=written)
     return 0

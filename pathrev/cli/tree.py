@@ -205,9 +205,9 @@ def summary_without_home(tree) -> dict:
 
 def format_summary(s: dict) -> str:
     """The tree's counts, a few lines (``s`` as :func:`summary_without_home` gives it)."""
+    nodes = f"{s['nodes']} node{'s' if s['nodes'] != 1 else ''} besides HOME"
     lines = [
-        f"{s['nodes']} node{'s' if s['nodes'] != 1 else ''} besides HOME, deepest "
-        f"{s['deepest']}, {s['visited']} visited; "
+        f"{nodes}, deepest {s['deepest']}, {s['visited']} visited; "
         f"{s['safe']} safe, {s['irreversible']} irreversible (first failures)"
     ]
     for key in ("local", "back_path", "recursive"):

@@ -6,12 +6,19 @@ events give the same recording. Rerun is imported here, not at CLI start-up.
 
 Live viewing: ``viewer=True`` starts the native viewer on a free loopback port (Rerun's own
 ``spawn`` would listen on every interface) and streams to it; ``connect="rerun+http://127.0.0.1:9876/proxy"`` streams to a viewer that is already
-running. Nothing here serves on other interfaces.
+running. Nothing here serves on other interfaces. :func:`viewer_address` reads the address a
+user gives: ``HOST:PORT`` (no scheme) means ``rerun+http://HOST:PORT/proxy``.
+
+Rerun's own (Rust) log lines, e.g. ``WARN re_chunk::batcher: ...`` in colour, would go to
+stderr between pathrev's lines; :func:`quiet_rust_logs` keeps them to errors unless the user
+set ``RUST_LOG`` (Rerun reads it once, when ``rerun`` is first imported: the command line and
+the Python API call it before that).
 """
 
 from __future__ import annotations
 
 import os
+import secrets
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +28,64 @@ from pathrev.errors import PathrevError
 
 #: The viewer's default gRPC address on loopback.
 DEFAULT_VIEWER = "rerun+http://127.0.0.1:9876/proxy"
+#: ``RUST_LOG`` for Rerun when the user has not set one: errors only.
+RUST_LOG = "error"
+
+
+def quiet_rust_logs() -> None:
+    """Keep Rerun's Rust logging to errors, unless ``RUST_LOG`` is set (then it is the user's).
+
+    Effective only before ``rerun`` is first imported in the process (and for the processes
+    started after it: sweep workers, the viewer).
+    """
+    os.environ.setdefault("RUST_LOG", RUST_LOG)
+
+
+quiet_rust_logs()
+
+
+def viewer_address(text: str) -> str:
+    """The gRPC address of a running Rerun viewer, from what a user typed.
+
+    ``rerun+http://``, ``rerun+https://`` and ``rerun://`` addresses are taken as given (with
+    ``/proxy`` added when the path is missing); ``http://``/``https://`` get Rerun's
+    ``rerun+`` prefix; ``HOST:PORT`` without a scheme is read as ``rerun+http://HOST:PORT/proxy``
+    (the viewer's own form of the address). Anything else is a :class:`PathrevError`.
+
+    >>> viewer_address("localhost:9876")
+    'rerun+http://localhost:9876/proxy'
+    >>> viewer_address("rerun+http://127.0.0.1:9876/proxy")
+    'rerun+http://127.0.0.1:9876/proxy'
+    >>> viewer_address("http://[::1]:9877")
+    'rerun+http://[::1]:9877/proxy'
+    >>> viewer_address("localhost")
+    Traceback (most recent call last):
+    pathrev.errors.PathrevError: --connect 'localhost': expected HOST:PORT or rerun+http://HOST:PORT/proxy
+    """
+    from urllib.parse import urlsplit
+
+    given = text
+    text = text.strip()
+    bad = PathrevError(
+        f"--connect {given!r}: expected HOST:PORT or rerun+http://HOST:PORT/proxy"
+    )
+    if "://" not in text:
+        text = f"rerun+http://{text}"
+    scheme, _, rest = text.partition("://")
+    scheme = scheme.lower()
+    if scheme in ("http", "https"):
+        scheme = f"rerun+{scheme}"
+    if scheme not in ("rerun+http", "rerun+https", "rerun") or any(c.isspace() for c in rest):
+        raise bad
+    try:
+        parts = urlsplit(f"http://{rest}")
+        port = parts.port
+    except ValueError:
+        raise bad from None
+    if not parts.hostname or port is None or not 0 < port < 65536 or parts.query or parts.fragment:
+        raise bad
+    path = parts.path.rstrip("/") or "/proxy"
+    return f"{scheme}://{parts.netloc}{path}"
 
 
 @dataclass
@@ -68,7 +133,8 @@ def open_stream(
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
+    # One temporary name per stream: another session on the same folder never shares it.
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.partial")
     rec = rr.RecordingStream(application, recording_id=recording_id, send_properties=False)
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
@@ -76,7 +142,11 @@ def open_stream(
     if viewer and not connect:
         connect = spawn_viewer(viewer_binary())
     if connect:
-        sinks.append(rr.GrpcSink(connect))
+        address = viewer_address(connect)
+        try:
+            sinks.append(rr.GrpcSink(address))
+        except RuntimeError as exc:  # Rerun's own check of the address
+            raise PathrevError(f"--connect {connect!r}: {exc}") from None
     rec.set_sinks(*sinks, default_blueprint=blueprint)
     return Stream(rec=rec, path=path, tmp=tmp)
 

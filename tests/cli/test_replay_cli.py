@@ -61,7 +61,50 @@ def test_replay_with_other_parameters_elsewhere(recording, tmp_path):
     new = json.loads((out / "summary.json").read_text())
     assert new["overrides"] == {"eps_rev": 5, "k": 1} and new["params"]["eps_rev"] == 5.0
     assert new["predictors"]["IRR"] != old["predictors"]["IRR"]
-    assert sorted(p.name for p in out.iterdir()) == ["session.rrd", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "session.rrd", "summary.json"]
+
+
+def test_out_is_a_recording_of_its_own(recording, tmp_path, capsys):
+    """DIR2 holds its own events.jsonl: replaying DIR2 gives DIR2's predictions again, render
+    rebuilds its session.rrd, and the header says what it replays."""
+    from pathrev.recording import read_events
+
+    out = tmp_path / "own"
+    assert (
+        replay(str(recording), "--set", "eps_rev=5", "--predictors", "IRR,MAJ", "--out", str(out))
+        == 0
+    )
+    assert "recording: " + str(out) + "/ (events.jsonl, summary.json, session.rrd)" in (
+        capsys.readouterr().out
+    )
+    first = json.loads((out / "summary.json").read_text())
+    header, events = read_events(out)
+    assert header["replay_of"] == {
+        "source": str(recording), "overrides": {"eps_rev": 5}, "predictors": ["IRR", "MAJ"]
+    }  # fmt: skip
+    assert header["predictors"] == ["IRR", "MAJ"] and header["scenario"]["local"]["eps_rev"] == 5
+    _, recorded = read_events(recording)
+    assert len(events) == len(recorded)
+    assert [e.get("collided") for e in events] == [e.get("collided") for e in recorded]
+    again = tmp_path / "again"
+    assert replay(str(out), "--out", str(again)) == 0
+    second = json.loads((again / "summary.json").read_text())
+    assert second["predictors"] == first["predictors"] and second["params"] == first["params"]
+    assert cli.main(["render", str(out)]) == 0
+
+
+def test_existing_out_is_refused_unless_overwrite(recording, tmp_path, capsys):
+    """An --out that holds a recording: one line, exit 2, nothing changed; --overwrite replaces it."""
+    out = tmp_path / "taken"
+    assert replay(str(recording), "--out", str(out)) == 0
+    capsys.readouterr()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert replay(str(recording), "--set", "eps_rev=5", "--out", str(out)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "already there" in err and "--overwrite" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert replay(str(recording), "--set", "eps_rev=5", "--out", str(out), "--overwrite") == 0
+    assert json.loads((out / "summary.json").read_text())["overrides"] == {"eps_rev": 5}
 
 
 def test_replay_with_other_predictors(recording, tmp_path):
