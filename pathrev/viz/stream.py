@@ -28,6 +28,11 @@ from pathrev.errors import PathrevError
 
 #: The viewer's default gRPC address on loopback.
 DEFAULT_VIEWER = "rerun+http://127.0.0.1:9876/proxy"
+#: What to do when the native viewer cannot open (no display): the web viewer, on loopback.
+WEB_HINT = (
+    "without a display, serve the web viewer with 'rerun --serve-web --bind 127.0.0.1', "
+    "open http://127.0.0.1:9090 in a browser and use --connect 127.0.0.1:9876 instead of --viewer"
+)
 #: ``RUST_LOG`` for Rerun when the user has not set one: errors only.
 RUST_LOG = "error"
 
@@ -199,7 +204,7 @@ def spawn_viewer(binary, wait: float = 10.0) -> str:
             why = lines[-1].strip() if lines else f"exit status {proc.returncode}"
             if len(why) > 160:  # a long error names its source file first: keep its cause
                 why = why.rsplit(": ", 1)[-1][-160:]
-            raise PathrevError(f"cannot open the viewer: {why}")
+            raise PathrevError(f"cannot open the viewer: {why}; {WEB_HINT}")
         with socket.socket() as s:
             if s.connect_ex(("127.0.0.1", port)) == 0:
                 proc.stderr.close()

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
+import subprocess
+import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -46,7 +50,7 @@ def test_default_explore_writes_the_recording(tmp_path, monkeypatch, capsys):
         assert (folder / name).stat().st_size > 0, name
     captured = capsys.readouterr()
     out = captured.out
-    assert "run" in captured.err  # the progress bar goes to stderr, not stdout
+    assert "\r" not in captured.err  # stderr is no terminal here: no progress bar frames
     assert len(out.splitlines()) == 3
     assert f"rerun {Path('recordings') / folder.name / 'session.rrd'}" in out
     assert "12 runs" in out and "nodes" in out and "safe" in out and "irreversible frontier" in out
@@ -218,3 +222,74 @@ def test_missing_port_exits_2_and_records_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "no-such-tty" in err and err.count("\n") == 1
     assert not (tmp_path / "p").exists()
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_shows_on_a_terminal_only(tmp_path, monkeypatch):
+    """On a terminal the bar is drawn on stderr, labelled 'explore'; --no-progress hides it."""
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert cli.main(["explore", "--runs", "3", "--out", str(tmp_path / "a")]) == 0
+    assert "explore" in term.getvalue() and "\r" in term.getvalue()
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert explore("--runs", "3", "--out", str(tmp_path / "b")) == 0
+    assert term.getvalue() == ""
+
+
+@pytest.mark.parametrize("address", ["localhost", "localhost:99999", "ftp://h:1", "a b:1"])
+def test_malformed_connect_address_is_one_line_exit_2(tmp_path, capsys, address):
+    """--connect with an address that is no viewer's: one line, exit 2, nothing recorded."""
+    with pytest.raises(SystemExit) as info:
+        explore("--runs", "2", "--connect", address, "--out", str(tmp_path / "c"))
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "HOST:PORT" in err and not (tmp_path / "c").exists()
+
+
+def test_two_sessions_in_the_same_second_get_two_folders(tmp_path, monkeypatch, capsys):
+    """Default folders are named by the second; a second session in that second gets '-2'."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(time, "strftime", lambda fmt, *a: "20260101-000000")
+    assert explore("--runs", "3") == 0 and explore("--runs", "4") == 0
+    folders = sorted(p.name for p in (tmp_path / "recordings").iterdir())
+    assert folders == ["20260101-000000", "20260101-000000-2"]
+    for name, runs in zip(folders, (3, 4), strict=True):
+        assert read_events(tmp_path / "recordings" / name)[0]["runs"] == runs
+        assert (tmp_path / "recordings" / name / "session.rrd").stat().st_size > 0
+
+
+def test_concurrent_default_sessions_both_complete(tmp_path):
+    """Two processes started together without --out: each completes its own recording."""
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "pathrev", "explore", "--runs", "5", "--seed", str(seed)],
+            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        for seed in (1, 2)
+    ]  # fmt: skip
+    results = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], results
+    folders = list((tmp_path / "recordings").iterdir())
+    assert len(folders) == 2
+    assert sorted(read_events(f)[0]["seed"] for f in folders) == [1, 2]
+    for f in folders:
+        assert sorted(p.name for p in f.iterdir()) == [
+            "events.jsonl", "session.rrd", "summary.json", "tree.json"
+        ]  # fmt: skip
+        assert "WARN" not in results[0][1] + results[1][1]  # Rerun's Rust logging stays quiet
+
+
+def test_resume_of_a_finished_session_says_so_at_once(session, tmp_path, capsys):
+    """--resume on a finished session: 'nothing to do', exit 0, the recording untouched."""
+    copy = tmp_path / "done"
+    shutil.copytree(session, copy)
+    before = {p.name: p.read_bytes() for p in copy.iterdir()}
+    assert explore("--resume", "--out", str(copy)) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("nothing to do: the session in") and "finished (30 runs)" in out
+    assert {p.name: p.read_bytes() for p in copy.iterdir()} == before
