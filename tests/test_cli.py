@@ -35,7 +35,9 @@ def test_pathrev_error_is_one_line_and_exit_2(monkeypatch, capsys):
 
 def test_unknown_command_exits_2():
     """An unknown subcommand is a usage error: exit 2."""
-    proc = subprocess.run([sys.executable, "-m", "pathrev", "no-such-command"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pathrev", "no-such-command"], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert "invalid choice" in proc.stderr
 
@@ -49,3 +51,33 @@ def test_count_rejects_non_positive(text):
 
     with pytest.raises(argparse.ArgumentTypeError, match=repr(text)):
         count(text)
+
+
+@pytest.mark.parametrize(
+    ("argv", "suggestion"),
+    [
+        (["explor"], "did you mean 'explore'?"),
+        (["explore", "--runz", "3"], "did you mean '--runs'?"),
+    ],
+    ids=["command", "option"],
+)
+def test_misspelt_command_or_option_suggests_the_nearest(capsys, argv, suggestion):
+    """A misspelt subcommand or option: one line, exit 2, with the nearest known one."""
+    with pytest.raises(SystemExit) as info:
+        cli.main(argv)
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1 and suggestion in err
+
+
+def test_rust_logging_is_quiet_unless_the_user_set_it(monkeypatch):
+    """Rerun's Rust log level defaults to errors; a RUST_LOG the user set is kept."""
+    import os
+
+    from pathrev.viz.stream import quiet_rust_logs
+
+    monkeypatch.delenv("RUST_LOG", raising=False)
+    quiet_rust_logs()
+    assert os.environ["RUST_LOG"] == "error"
+    monkeypatch.setenv("RUST_LOG", "debug")
+    quiet_rust_logs()
+    assert os.environ["RUST_LOG"] == "debug"

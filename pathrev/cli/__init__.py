@@ -13,8 +13,10 @@ argparse's own usage errors also exit 2. Anything else is a bug and shows its tr
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import pkgutil
+import re
 import sys
 import warnings
 from collections.abc import Sequence
@@ -40,8 +42,35 @@ class Parser(argparse.ArgumentParser):
     """
 
     def error(self, message: str):
-        print(f"{self.prog}: error: {message} (see '{self.prog} --help')", file=sys.stderr)
+        print(f"{self.prog}: error: {message}{_did_you_mean(message)} (see '{self.prog} --help')",
+              file=sys.stderr)  # fmt: skip
         raise SystemExit(2)
+
+
+def _did_you_mean(message: str) -> str:
+    """``"; did you mean 'explore'?"`` for argparse's "invalid choice" of a subcommand.
+
+    >>> _did_you_mean("argument COMMAND: invalid choice: 'explor' (choose from 'explore', 'tree')")
+    "; did you mean 'explore'?"
+    """
+    found = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+    if not found:
+        return ""
+    choices = re.findall(r"'([^']*)'", found.group(2))
+    close = difflib.get_close_matches(found.group(1), choices, n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _unknown_options(parser: argparse.ArgumentParser, extras: list[str]) -> str:
+    """argparse's "unrecognized arguments" line, with the nearest option of the command."""
+    options = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+    message = f"unrecognized arguments: {' '.join(extras)}"
+    for word in extras:
+        if word.startswith("--"):
+            close = difflib.get_close_matches(word.split("=")[0], options, n=1)
+            if close:
+                return f"{message}; did you mean '{close[0]}'?"
+    return message
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -61,6 +90,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser | None:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices.get(command)
+    return None
+
+
 def _one_line_warnings(command: str):
     """A ``warnings.showwarning`` that prints each pathrev warning once, as one stderr line
     (``pathrev explore: warning: ... line 7 is cut (an interrupted write); dropped``)."""
@@ -77,8 +113,15 @@ def _one_line_warnings(command: str):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``pathrev`` console script; returns the exit status."""
+    from pathrev.viz.stream import quiet_rust_logs
+
+    quiet_rust_logs()  # before anything imports rerun
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        command = getattr(args, "command", None)
+        sub = _subparser(parser, command) if command else None
+        (sub or parser).error(_unknown_options(sub or parser, extras))
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 0

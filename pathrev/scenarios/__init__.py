@@ -10,13 +10,20 @@ Its top-level tables, each parsed by a module of this package:
 - ``[explore]`` (:mod:`.explore`) — the global explorer: branch probabilities, depth bounds,
   thresholds, predefined runs.
 
-The format is documented in ``scenarios/README.md``. Errors name the file and the key. The
-parsed TOML is kept as ``raw`` so that sweeps can override dotted keys and parse again.
+The format is documented in ``scenarios/README.md``. Errors name the file and the key (with a
+"did you mean" for a misspelt one). The parsed TOML is kept as ``raw`` so that sweeps can
+override dotted keys and parse again.
+
+Shipped scenarios: the files of the repository's ``scenarios/`` folder are also package data
+(``pathrev/data/``), so an installed pathrev finds them by name: ``load("wall-run")`` (or
+``--scenario wall-run``). A path that names a file always wins over a name; :func:`shipped`
+lists the names. The tests check that the two copies are the same files.
 """
 
 from __future__ import annotations
 
 import copy
+import difflib
 import importlib
 import tomllib
 from dataclasses import dataclass
@@ -100,16 +107,45 @@ def loads(text: str, source: str = "<string>") -> Scenario:
     return from_dict(data, source)
 
 
+def shipped() -> list[str]:
+    """The names of the scenarios that ship with pathrev (``box``, ``wall-run``, ...).
+
+    >>> {"box", "local-1d", "wall-run"} <= set(shipped())
+    True
+    """
+    data = resources.files("pathrev.data")
+    return sorted(f.name.removesuffix(".toml") for f in data.iterdir() if f.name.endswith(".toml"))
+
+
+def _shipped_name(path: str | Path) -> str | None:
+    """The shipped scenario that ``path`` names (``wall-run`` or ``wall-run.toml``), if any."""
+    text = str(path)
+    if "/" in text or "\\" in text:
+        return None
+    name = text.removesuffix(".toml")
+    return name if name in shipped() else None
+
+
 def load(path: str | Path | None = None) -> Scenario:
-    """Load a scenario file; ``None`` loads the embedded default (the thesis' box)."""
+    """Load a scenario file, or a shipped scenario by name (``"wall-run"``); ``None`` loads
+    the embedded default (the thesis' box). A file at ``path`` wins over a shipped name."""
     if path is None:
         text = resources.files("pathrev.data").joinpath(DEFAULT).read_text(encoding="utf-8")
         return loads(text, f"<default {DEFAULT}>")
+    name = None if Path(path).exists() else _shipped_name(path)
+    if name is not None:
+        text = resources.files("pathrev.data").joinpath(f"{name}.toml").read_text(encoding="utf-8")
+        return loads(text, f"<shipped {name}.toml>")
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
+        names = shipped()
+        close = difflib.get_close_matches(str(path).removesuffix(".toml"), names, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ScenarioError(
+            f"{path}: no such scenario file, nor a shipped scenario ({', '.join(names)}){hint}"
+        ) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read the scenario file ({exc})") from None
     return loads(text, str(path))

@@ -15,6 +15,7 @@ pathrev.errors.ScenarioError: box.toml: unknown key 'arena.sise'
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -174,4 +175,6 @@ class Table:
         """Raise on the first key that nothing read: a typo, or a key pathrev does not know."""
         for name in self.data:
             if name not in self._used:
-                raise ScenarioError(f"{self.source}: unknown key '{self.key(name)}'")
+                close = difflib.get_close_matches(name, sorted(self._used), n=1)
+                hint = f"; did you mean '{self.key(close[0])}'?" if close else ""
+                raise ScenarioError(f"{self.source}: unknown key '{self.key(name)}'{hint}")
