@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from pathrev.cli._args import count
+from pathrev.cli.local import plural
 
 EXAMPLE = """\
 examples:
@@ -82,7 +83,8 @@ def register(subparsers) -> None:
     p.add_argument(
         "--keep-runs",
         action="store_true",
-        help="keep every run's recording under OUT/runs/<key>/ (default: a temporary folder)",
+        help="keep every run's recording under OUT/runs/<its grid values and seed>/ "
+        "(default: a temporary folder)",
     )
     p.add_argument(
         "--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)"
@@ -99,7 +101,7 @@ def _fmt(params: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     from pathrev.scenarios import load
     from pathrev.sweep.engines import make_engine
-    from pathrev.sweep.plan import best, group_means, plan, run_sweep
+    from pathrev.sweep.plan import plan, run_sweep
     from pathrev.sweep.results import CSV, RRD, SweepStore
 
     engine = make_engine(args.engine, address=args.address, workers=args.workers)
@@ -117,18 +119,56 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         raise
-    print(f"{len(results)} runs: {out / CSV}, {out / RRD}")
-    rates = [f for f in (results[0]["figures"] if results else {}) if f.endswith(".success_rate")]
-    for figure in rates:
-        means = group_means(results, figure)
-        top = best(results, figure)
-        if top is None:
-            continue
-        params, mean, n = top
-        if len(means) > 1 and all(m == mean for _, m, _ in means):
-            print(f"{figure} = {mean:.4f} for every combination of the grid")
-        else:
-            print(
-                f"best {figure} = {mean:.4f} (mean of {n} run{'s' if n != 1 else ''}): {_fmt(params)}"
-            )
+    print(f"{plural(len(results), 'run')}: {out / CSV}, {out / RRD}")
+    for line in report(results):
+        print(line)
     return 0
+
+
+#: The figures of an explorer sweep that get a "best" line, and which way is better: the
+#: most safe nodes (the most of the space known to be undoable), the fewest collisions.
+EXPLORE_BEST = (("explore.safe", max), ("explore.collisions", min))
+
+
+def report(results: list[dict]) -> list[str]:
+    """The lines after the table's name: per predictor, the combination of the grid with the
+    best mean success rate over the seeds; for an explorer sweep, a line of the means over
+    every run and the combinations with the most safe nodes and the fewest collisions. A
+    figure the grid does not change is said to be the same for every combination.
+
+    >>> rows = [{"params": {"e": e}, "seed": 0, "figures": {"explore.safe": v,
+    ...          "explore.nodes": 9, "explore.collisions": c}} for e, v, c in [(1, 4, 2), (2, 6, 2)]]
+    >>> for line in report(rows): print(line)
+    explore, mean of 2 runs: 9.0 nodes, 5.0 safe, 2.0 collisions
+    most explore.safe = 6.0000 (mean of 1 run): e=2
+    explore.collisions = 2.0000 for every combination of the grid
+    """
+    from pathrev.sweep.plan import group_means
+
+    figures = list(results[0]["figures"]) if results else []
+    lines = []
+    if any(f.startswith("explore.") for f in figures):
+        means = []
+        for name in ("nodes", "safe", "irreversible_frontier", "collisions"):
+            values = [r["figures"].get(f"explore.{name}") for r in results]
+            values = [v for v in values if isinstance(v, int | float)]
+            if values:
+                label = name.replace("_", " ")
+                means.append(f"{sum(values) / len(values):.1f} {label}")
+        lines.append(f"explore, mean of {plural(len(results), 'run')}: {', '.join(means)}")
+    goals = [(f, max, "best") for f in figures if f.endswith(".success_rate")]
+    goals += [
+        (f, how, "most" if how is max else "fewest") for f, how in EXPLORE_BEST if f in figures
+    ]
+    for figure, how, word in goals:
+        means = group_means(results, figure)
+        if not means:
+            continue
+        params, mean, n = how(means, key=lambda m: m[1])  # ties: the first in the grid
+        if len(means) > 1 and all(m == mean for _, m, _ in means):
+            lines.append(f"{figure} = {mean:.4f} for every combination of the grid")
+        else:
+            lines.append(
+                f"{word} {figure} = {mean:.4f} (mean of {plural(n, 'run')}): {_fmt(params)}"
+            )
+    return lines

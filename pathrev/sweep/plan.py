@@ -12,6 +12,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
+from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,7 +60,9 @@ class SweepPlan:
         }
 
     def tasks(self, keep: Path | None = None) -> list[Task]:
-        """One :class:`Task` per run; ``keep`` is the folder under which to keep recordings."""
+        """One :class:`Task` per run; ``keep`` is the folder under which to keep recordings
+        (one sub-folder per run, named by :meth:`folders`)."""
+        folders = self.folders()
         return [
             Task(
                 scenario=self.scenario.raw,
@@ -68,11 +72,38 @@ class SweepPlan:
                 steps=self.steps,
                 runs=self.runs,
                 kinds=self.kinds,
-                keep=None if keep is None else str(keep / p.key),
+                keep=None if keep is None else str(keep / folders[p.key]),
                 key=p.key,
             )
             for p in self.points
         ]
+
+
+    def folders(self) -> dict[str, str]:
+        """Each run's folder name under ``runs/`` with ``--keep-runs``, by its key: its grid
+        values as typed and its seed, e.g. ``eps_rev=50,eps_orig=inf,seed=3``.
+
+        Characters other than letters, digits and ``._=,+-`` become ``_``; where two runs
+        would then share a name, or a name is longer than 120 characters, the run's key
+        (its seed and a hash of its values) is added, so names are unique and stable.
+
+        >>> from pathrev.scenarios import load
+        >>> sweep = plan(load("local-1d"), ["eps_rev=50,inf", "local.join=mean"], "0-1")
+        >>> list(sweep.folders().values())[:2]
+        ['eps_rev=50,local.join=mean,seed=0', 'eps_rev=50,local.join=mean,seed=1']
+        """
+        from pathrev.sweep.results import cell
+
+        given = {a.key: a.given for a in self.axes}
+        names = {}
+        for p in self.points:
+            parts = [f"{given.get(k, k)}={cell(v)}" for k, v in p.params] + [f"seed={p.seed}"]
+            names[p.key] = re.sub(r"[^A-Za-z0-9._=,+-]", "_", ",".join(parts))
+        taken = Counter(names.values())
+        return {
+            key: name if taken[name] == 1 and len(name) <= 120 else f"{name[:120]}-{key}"
+            for key, name in names.items()
+        }
 
 
 def _check(scenario, overrides: Mapping[str, Any], where: str) -> None:

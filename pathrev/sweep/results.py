@@ -4,7 +4,7 @@
 
     DIR/sweep.json          the sweep's parameters (a resumed sweep must match them)
     DIR/runs/<key>.json     one finished run: its parameters, seed and figures (atomic)
-    DIR/runs/<key>/         the run's recordings, with --keep-runs only
+    DIR/runs/<values,seed>/ the run's recordings, with --keep-runs only (SweepPlan.folders)
     DIR/results.csv         one row per run, rebuilt from runs/ when the sweep is complete
     DIR/sweep.rrd           success rate against each parameter (Rerun)
 

@@ -193,12 +193,28 @@ def test_explorer_scenario_sweep(tmp_path, capsys):
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     assert [r["explore.eps_local"] for r in rows] == ["100", "200"]
     assert all(r["explore.runs"] == "3" for r in rows)
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("2 runs: ")
+    safe = [float(r["explore.safe"]) for r in rows]
+    assert lines[1] == (
+        f"explore, mean of 2 runs: {sum(float(r['explore.nodes']) for r in rows) / 2:.1f} nodes, "
+        f"{sum(safe) / 2:.1f} safe, "
+        f"{sum(float(r['explore.irreversible_frontier']) for r in rows) / 2:.1f} "
+        f"irreversible frontier, {sum(float(r['explore.collisions']) for r in rows) / 2:.1f} "
+        "collisions"
+    )
+    best = [line for line in lines if "explore.safe" in line]
+    assert len(best) == 1
+    if safe[0] != safe[1]:
+        top = rows[safe.index(max(safe))]["explore.eps_local"]
+        assert best[0].startswith("most explore.safe") and f"explore.eps_local={top}" in best[0]
 
 
 def test_keep_runs_keeps_recordings_and_only_them(tmp_path):
-    """--keep-runs leaves each run's recording under runs/<key>/, without a session.rrd."""
+    """--keep-runs leaves each run's recording under runs/<grid values and seed>/, without a
+    session.rrd."""
     assert _sweep(tmp_path, "--keep-runs", grid=("eps_rev=50",), seeds="0-1") == 0
     kept = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir())
-    assert len(kept) == 2
+    assert kept == ["eps_rev=50,seed=0", "eps_rev=50,seed=1"]
     assert all((tmp_path / "runs" / k / "local" / "events.jsonl").exists() for k in kept)
     assert not list((tmp_path / "runs").rglob("*.rrd"))

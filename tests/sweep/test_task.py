@@ -52,7 +52,8 @@ def test_keep_puts_the_recording_in_the_run_folder(scenario, tmp_path):
     """With keep the recording stays (events.jsonl, summary.json) and no session.rrd is made."""
     task = plan(scenario, [], "0", steps=30).tasks(tmp_path)[0]
     run_one(task)
-    kept = tmp_path / task.key / "local"
+    kept = tmp_path / "seed=0" / "local"  # named by its grid values (none here) and seed
+    assert task.keep == str(kept.parent)
     assert (kept / "events.jsonl").exists() and (kept / "summary.json").exists()
     assert not list(tmp_path.rglob("*.rrd"))
 
