@@ -208,6 +208,7 @@ def test_viewer_that_cannot_start_is_one_line_exit_2(tmp_path, monkeypatch, caps
     assert explore("--runs", "3", "--viewer", "--out", str(tmp_path / "v")) == 2
     err = capsys.readouterr().err
     assert "cannot open the viewer" in err and "DISPLAY" in err and err.count("\n") == 1
+    assert "web viewer" in err and "--connect 127.0.0.1:9876" in err  # what to do instead
     assert not (tmp_path / "v").exists()
 
 

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -281,3 +283,54 @@ def test_viewer_that_cannot_start_exits_2_and_writes_nothing(tmp_path, monkeypat
     err = capsys.readouterr().err
     assert "cannot open the viewer" in err and err.count("\n") == 1
     assert not out.exists()
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_is_labelled_and_can_be_turned_off(tmp_path, monkeypatch):
+    """On a terminal the bar is labelled 'local'; --no-progress hides it; never on a pipe."""
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert local("--scenario", S1D, "--steps", "9", "--out", str(tmp_path / "a")) == 0
+    assert "local:" in term.getvalue() and "action" in term.getvalue()
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    argv = ["--scenario", S1D, "--steps", "9", "--out", str(tmp_path / "b"), "--no-progress"]
+    assert local(*argv) == 0
+    assert term.getvalue() == ""
+
+
+def test_runs_in_the_same_second_get_their_own_folders(tmp_path, monkeypatch, capsys):
+    """Two runs without --out in one second: two folders, the second '-2'."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(time, "strftime", lambda fmt, *a: "20260101-000000")
+    assert local("--scenario", "local-1d", "--steps", "6") == 0
+    assert local("--scenario", "local-1d", "--steps", "9") == 0
+    folders = sorted((tmp_path / "recordings").iterdir())
+    assert [f.name for f in folders] == ["20260101-000000", "20260101-000000-2"]
+    steps = [json.loads((f / "summary.json").read_text())["steps"] for f in folders]
+    assert steps == [6, 9]
+
+
+def test_summary_lines_count_in_the_singular_and_plural(tmp_path, capsys):
+    """'1 abstention', '2 abstentions': numbers agree with their nouns."""
+    from pathrev.cli.local import _print_summary
+
+    summary = {
+        "predictors": {"IRR": {"success_rate": 0.5, "predictions": 1, "abstentions": 2}},
+        "collisions": 1, "steps": 1, "collisions_per_1000": 1000.0,
+    }  # fmt: skip
+    _print_summary(summary, tmp_path)
+    out = capsys.readouterr().out
+    assert "(1 prediction, 2 abstentions)" in out and "1 of 1 action " in out
+
+
+def test_malformed_connect_is_one_line_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        local("--scenario", S1D, "--connect", "localhost", "--out", str(tmp_path / "c"))
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1 and "HOST:PORT" in err
+    assert not (tmp_path / "c").exists()
