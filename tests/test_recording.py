@@ -88,3 +88,30 @@ def test_atomic_write_gives_ordinary_permissions(tmp_path):
     finally:
         os.umask(umask)
     assert (tmp_path / "s.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_new_folders_are_distinct_and_made_at_once(tmp_path, monkeypatch):
+    """Folders asked for in the same second are all distinct, and exist when returned."""
+    import time
+
+    from pathrev.recording import new_folder
+
+    monkeypatch.setattr(time, "strftime", lambda fmt, *a: "20260101-120000")
+    made = [new_folder(tmp_path / "recordings") for _ in range(4)]
+    assert [p.name for p in made] == [
+        "20260101-120000", "20260101-120000-2", "20260101-120000-3", "20260101-120000-4"
+    ]  # fmt: skip
+    assert all(p.is_dir() and not any(p.iterdir()) for p in made)
+
+
+def test_two_logs_on_one_file_the_second_is_refused(tmp_path):
+    """Two sessions creating one events.jsonl: the second is a RecordingError, the first's
+    recording goes on untouched."""
+    path = tmp_path / "events.jsonl"
+    first = EventLog.create(path, {"kind": "local", "seed": 1})
+    with pytest.raises(RecordingError, match="already there"):
+        EventLog.create(path, {"kind": "local", "seed": 2})
+    first.append({"type": "step"})
+    first.close()
+    header, events = read_events(path)
+    assert header["seed"] == 1 and len(events) == 1
