@@ -45,7 +45,9 @@ def register(subparsers) -> None:
     )
     p.add_argument("--seed", type=seed, metavar="S", help="random seed (default 0)")
     p.add_argument(
-        "--out", metavar="DIR", help="recording folder (default recordings/<time-stamp>/)"
+        "--out",
+        metavar="DIR",
+        help="recording folder (default: a new recordings/<time-stamp>/, '-2'... if taken)",
     )
     p.add_argument(
         "--resume",

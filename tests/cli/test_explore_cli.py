@@ -294,3 +294,30 @@ def test_resume_of_a_finished_session_says_so_at_once(session, tmp_path, capsys)
     out = capsys.readouterr().out
     assert out.startswith("nothing to do: the session in") and "finished (30 runs)" in out
     assert {p.name: p.read_bytes() for p in copy.iterdir()} == before
+
+
+def test_two_sessions_on_one_out_folder_one_is_refused(tmp_path):
+    """Two processes started together on the same --out: one records, the other says so in one
+    line with exit 2, and the recording is whole (its session.rrd too)."""
+    out = tmp_path / "shared"
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "pathrev", "explore", "--runs", "20", "--seed", str(seed),
+             "--out", str(out)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        for seed in (1, 2)
+    ]  # fmt: skip
+    results = [p.communicate(timeout=300) for p in procs]
+    assert sorted(p.returncode for p in procs) == [0, 2], results
+    loser = results[[p.returncode for p in procs].index(2)][1]
+    assert loser.count("\n") == 1 and "already there" in loser and "Traceback" not in loser
+    winner = [p.returncode for p in procs].index(0) + 1
+    header, events = read_events(out)
+    assert header["seed"] == winner and sum(e["type"] == "run_end" for e in events) == 20
+    assert sorted(p.name for p in out.iterdir()) == [
+        "events.jsonl", "session.rrd", "summary.json", "tree.json"
+    ]  # fmt: skip
+    from rerun.chunk import RrdReader
+
+    assert RrdReader(str(out / "session.rrd")).stream().collect() is not None
