@@ -152,6 +152,7 @@ class _Live:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from pathrev.cli.local import plural
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
     from pathrev.explorer.explorer import Reseeded, plan, simulator
@@ -183,7 +184,8 @@ def run(args: argparse.Namespace) -> int:
         if _finished(out, events, runs, scenario):
             print(
                 f"nothing to do: the session in {out}/ is finished "
-                f"({ses.completed_runs(events)} runs); its {TREE}, {SUMMARY} and {RRD} are there"
+                f"({plural(ses.completed_runs(events), 'run')}); "
+                f"its {TREE}, {SUMMARY} and {RRD} are there"
             )
             return 0
     else:
@@ -278,15 +280,17 @@ def run(args: argparse.Namespace) -> int:
         maps.render(*read_events(out), out / RRD)
     if interrupted:
         print(
-            f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",
+            f"interrupted after {plural(summary['runs'], 'run')}; "
+            f"continue with: pathrev explore --resume --out {out}",
             file=sys.stderr,
         )
         raise KeyboardInterrupt
     print(f"recorded {out}/ (events.jsonl, {TREE}, {SUMMARY}, {RRD})")
     print(f"open it with: rerun {out / RRD}")
     print(
-        f"{summary['runs']} runs, {summary['nodes']} nodes, {summary['safe']} safe, "
+        f"{plural(summary['runs'], 'run')}, {plural(summary['nodes'], 'node')}, "
+        f"{summary['safe']} safe, "
         f"{summary['irreversible_frontier']} on the irreversible frontier, "
-        f"{summary['collision_runs']} runs with a collision"
+        f"{plural(summary['collision_runs'], 'run')} with a collision"
     )
     return 0

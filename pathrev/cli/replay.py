@@ -105,7 +105,7 @@ def replayed_header(
 
     scenario = copy.deepcopy(header.get("scenario") or {})
     scenario.setdefault("local", {}).update(finite_json(overrides))
-    out = {k: v for k, v in header.items() if k not in ("type", "version")}
+    out = {k: v for k, v in header.items() if k not in ("type", "version", "recording_id")}
     out.update(
         scenario=scenario,
         predictors=list(summary["predictors"]),
