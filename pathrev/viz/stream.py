@@ -1,7 +1,9 @@
 """Open a Rerun recording stream that always writes ``session.rrd``, and optionally streams live.
 
 The file is written beside its target and renamed over it when the stream is closed, so a
-``session.rrd`` is never left half-written. Wall-clock and tick timelines are off, so the same
+``session.rrd`` is never left half-written. The temporary file is each stream's own (named by
+the process and a random token): two sessions on one folder never write to one file, and the
+one a killed stream left is removed by the next stream on that target. Wall-clock and tick timelines are off, so the same
 events give the same recording. Rerun is imported here, not at CLI start-up.
 
 Live viewing: ``viewer=True`` starts the native viewer on a free loopback port (Rerun's own
@@ -138,8 +140,9 @@ def open_stream(
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    _drop_stale_partials(path)
     # One temporary name per stream: another session on the same folder never shares it.
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.partial")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.partial")
     rec = rr.RecordingStream(application, recording_id=recording_id, send_properties=False)
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
@@ -154,6 +157,29 @@ def open_stream(
             raise PathrevError(f"--connect {connect!r}: {exc}") from None
     rec.set_sinks(*sinks, default_blueprint=blueprint)
     return Stream(rec=rec, path=path, tmp=tmp)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def _drop_stale_partials(path: Path) -> None:
+    """Remove the temporary files a killed stream left beside ``path``: those named by a
+    process that is gone (``.session.rrd.<pid>-<token>.partial``, and the older
+    ``.session.rrd.partial``). A live stream's file, another session's, is left alone."""
+    stale = [path.with_name(f".{path.name}.partial")]
+    for tmp in path.parent.glob(f".{path.name}.*.partial"):
+        pid = tmp.name[len(path.name) + 2 :].split("-", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            stale.append(tmp)
+    for tmp in stale:
+        tmp.unlink(missing_ok=True)
 
 
 def viewer_binary() -> Path | None:

@@ -53,3 +53,21 @@ def test_accepted_addresses_are_accepted_by_rerun():
 
     for text in ("localhost:9876", "http://127.0.0.1:9877", "rerun+https://viewer.lan:443/proxy"):
         rr.GrpcSink(viewer_address(text))
+
+
+def test_a_killed_streams_temporary_file_is_removed_by_the_next(tmp_path):
+    """A temporary file named by a process that is gone is dropped when a stream opens on the
+    same target; one of a live process (another session) is kept."""
+    import os
+    import subprocess
+    import sys
+
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    dead = tmp_path / f".session.rrd.{gone.stdout.strip()}-0000.partial"
+    old = tmp_path / ".session.rrd.partial"
+    live = tmp_path / f".session.rrd.{os.getppid()}-0000.partial"
+    for f in (dead, old, live):
+        f.write_bytes(b"x")
+    open_stream(tmp_path / "session.rrd").close()
+    assert not dead.exists() and not old.exists() and live.exists()
