@@ -187,6 +187,14 @@ def run(args: argparse.Namespace) -> int:
                 )
             header = {**header, "steps": args.steps}
         scenario = scenarios.from_dict(header["scenario"], header.get("source", str(out)))
+        done = sum(1 for e in recorded if e.get("type") == "action")
+        derived = ("summary.json", "session.rrd")
+        if done >= int(header["steps"]) and all((out / name).is_file() for name in derived):
+            print(
+                f"nothing to do: the run in {out}/ is finished ({plural(done, 'action')}); "
+                "its summary.json and session.rrd are there"
+            )
+            return 0
     else:
         if not args.scenario:
             raise UsageError("--scenario PATH is required (or --resume --out DIR)")

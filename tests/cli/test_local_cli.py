@@ -334,3 +334,17 @@ def test_malformed_connect_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert info.value.code == 2 and err.count("\n") == 1 and "HOST:PORT" in err
     assert not (tmp_path / "c").exists()
+
+
+def test_resume_of_a_finished_run_says_so_at_once(tmp_path, capsys):
+    """--resume on a finished run: 'nothing to do', exit 0, the recording untouched; with more
+    --steps it goes on."""
+    out = tmp_path / "done"
+    assert local("--scenario", S1D, "--steps", "12", "--out", str(out)) == 0
+    capsys.readouterr()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert local("--resume", "--out", str(out)) == 0
+    assert capsys.readouterr().out.startswith(f"nothing to do: the run in {out}/ is finished")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert local("--resume", "--out", str(out), "--steps", "15") == 0
+    assert json.loads((out / "summary.json").read_text())["steps"] == 15
