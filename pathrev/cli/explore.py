@@ -164,6 +164,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR: the folder of the session to continue")
+    if args.connect and not args.viewer:
+        from pathrev.viz.stream import check_viewer
+
+        check_viewer(args.connect)  # before anything is recorded
     # Killed before its header was whole, a session recorded nothing: the same command with
     # --resume starts the session it describes (a cut header line is all there is to drop).
     afresh = bool(

@@ -154,6 +154,10 @@ def run(args: argparse.Namespace) -> int:
         local.check_predictors([args.censor], "--censor")
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
+    if args.connect and not args.viewer:
+        from pathrev.viz.stream import check_viewer
+
+        check_viewer(args.connect)  # before anything is recorded
     # Killed before its header was whole, a run recorded nothing: the same command with
     # --resume starts the run it describes (a cut header line is all there is to drop).
     afresh = bool(args.resume and args.scenario and not started(Path(args.out) / EVENTS))

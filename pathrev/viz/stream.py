@@ -159,6 +159,29 @@ def open_stream(
     return Stream(rec=rec, path=path, tmp=tmp)
 
 
+def check_viewer(address: str, timeout: float = 3.0) -> None:
+    """Fail now, before anything is recorded, if no viewer listens at ``address`` (else Rerun
+    would record the session, then wait and drop the stream at the end).
+
+    >>> check_viewer("rerun+http://127.0.0.1:9/proxy")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    pathrev.errors.PathrevError: --connect rerun+http://127.0.0.1:9/proxy: no Rerun viewer ...
+    """
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit("http://" + viewer_address(address).partition("://")[2])
+    try:
+        with socket.create_connection((parts.hostname, parts.port), timeout=timeout):
+            return
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+    raise PathrevError(
+        f"--connect {address}: no Rerun viewer answers there ({reason}); start one ('rerun', "
+        "or without a display 'rerun --serve-web --bind 127.0.0.1') or use --viewer"
+    )
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)

@@ -321,3 +321,18 @@ def test_two_sessions_on_one_out_folder_one_is_refused(tmp_path):
     from rerun.chunk import RrdReader
 
     assert RrdReader(str(out / "session.rrd")).stream().collect() is not None
+
+
+def test_connect_to_no_viewer_is_one_line_exit_2_before_recording(tmp_path, capsys):
+    """--connect HOST:PORT where nothing listens: said at once, exit 2, no folder."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    assert (
+        explore("--runs", "2", "--connect", f"127.0.0.1:{port}", "--out", str(tmp_path / "n")) == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no Rerun viewer answers" in err
+    assert not (tmp_path / "n").exists()

@@ -71,3 +71,17 @@ def test_a_killed_streams_temporary_file_is_removed_by_the_next(tmp_path):
         f.write_bytes(b"x")
     open_stream(tmp_path / "session.rrd").close()
     assert not dead.exists() and not old.exists() and live.exists()
+
+
+def test_check_viewer_passes_a_listener_and_names_a_closed_port():
+    import socket
+
+    from pathrev.viz.stream import check_viewer
+
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port = server.getsockname()[1]
+        check_viewer(f"127.0.0.1:{port}")
+    with pytest.raises(PathrevError, match=f"127.0.0.1:{port}: no Rerun viewer answers"):
+        check_viewer(f"127.0.0.1:{port}")
