@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-from pathrev.cli._args import count, seed
+from pathrev.cli._args import CONNECT_HELP, address, count, seed
 from pathrev.cli._env import LineEvents, add_environment_args, open_environment
 
 DESCRIPTION = """\
@@ -46,7 +45,9 @@ def register(subparsers) -> None:
     )
     p.add_argument("--seed", type=seed, metavar="S", help="random seed (default 0)")
     p.add_argument(
-        "--out", metavar="DIR", help="recording folder (default recordings/<time-stamp>/)"
+        "--out",
+        metavar="DIR",
+        help="recording folder (default: a new recordings/<time-stamp>/, '-2'... if taken)",
     )
     p.add_argument(
         "--resume",
@@ -81,26 +82,23 @@ def register(subparsers) -> None:
     p.add_argument(
         "--viewer", action="store_true", help="open the Rerun viewer and stream the maps live"
     )
+    p.add_argument("--connect", type=address, metavar="ADDR", help=CONNECT_HELP)
     p.add_argument(
-        "--connect",
-        metavar="ADDR",
-        help="stream the maps to a running Rerun viewer (e.g. rerun+http://127.0.0.1:9876/proxy)",
+        "--no-progress",
+        action="store_true",
+        help="no progress bar (it shows on a terminal only)",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_environment_args(p, home_modes=True)
     p.set_defaults(func=run)
 
 
 def default_out(root: Path | str = "recordings") -> Path:
-    """A new folder name ``recordings/<YYYYmmdd-HHMMSS>`` (with ``-2``, ``-3``… if taken)."""
-    root = Path(root)
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    out = root / stamp
-    n = 2
-    while out.exists():
-        out = root / f"{stamp}-{n}"
-        n += 1
-    return out
+    """A new folder ``recordings/<YYYYmmdd-HHMMSS>`` (``-2``, ``-3``… if taken), created
+    here at once so that a session started in the same second gets another
+    (:func:`pathrev.recording.new_folder`)."""
+    from pathrev.recording import new_folder
+
+    return new_folder(root)
 
 
 def _check_same(args: argparse.Namespace, header: dict, load) -> None:
@@ -152,6 +150,21 @@ def _predictor(args: argparse.Namespace) -> str | None:
     return args.censor or args.predictor
 
 
+def _finished(out: Path, events: list[dict], runs: int, scenario) -> bool:
+    """Whether a resumed session has nothing left to do: it ended, every planned run is done,
+    and its derived files are all there (a missing one is rebuilt by resuming)."""
+    from pathrev.explorer.explorer import plan
+    from pathrev.explorer.session import completed_runs
+    from pathrev.recording import RRD, SUMMARY, TREE
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if not any(e.get("type") == "end" for e in events):
+        return False
+    if completed_runs(events) < len(plan(scenario.explore or ExploreSpec(), runs)):
+        return False
+    return all((out / name).is_file() for name in (TREE, SUMMARY, RRD))
+
+
 class _Live:
     """The session seen live, as one observer: the progress bar, the maps' sink and its stream.
 
@@ -186,6 +199,7 @@ class _Live:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from pathrev.cli.local import plural
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
     from pathrev.explorer.explorer import Reseeded, plan, simulator
@@ -199,6 +213,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--resume needs --out DIR: the folder of the session to continue")
     predictor = _predictor(args)
     censor = True if args.censor else None
+    if args.connect and not args.viewer:
+        from pathrev.viz.stream import check_viewer
+
+        check_viewer(args.connect)  # before anything is recorded
     # Killed before its header was whole, a session recorded nothing: the same command with
     # --resume starts the session it describes (a cut header line is all there is to drop).
     afresh = bool(
@@ -207,6 +225,7 @@ def run(args: argparse.Namespace) -> int:
         and (args.scenario or args.seed is not None)
     )
     resuming = bool(args.resume and not afresh)
+    created = False
     if resuming:
         out = Path(args.out)
         header, events = ses.read_session(out)
@@ -215,23 +234,33 @@ def run(args: argparse.Namespace) -> int:
         seed_value = int(header["seed"])
         territorial = bool(header.get("options", {}).get("territorial", False))
         runs = args.runs if args.runs is not None else int(header["runs"])
+        if _finished(out, events, runs, scenario):
+            print(
+                f"nothing to do: the session in {out}/ is finished "
+                f"({plural(ses.completed_runs(events), 'run')}); "
+                f"its {TREE}, {SUMMARY} and {RRD} are there"
+            )
+            return 0
     else:
         scenario = load(args.scenario)
         seed_value = 0 if args.seed is None else args.seed
         spec0 = scenario.explore or ExploreSpec()
         territorial = spec0.territorial if args.territorial is None else True
         runs = args.runs if args.runs is not None else spec0.runs
-        out = Path(args.out) if args.out else default_out()
+        out = Path(args.out) if args.out else None
         if afresh:
             (out / EVENTS).unlink(missing_ok=True)
-        elif (out / EVENTS).exists():
+        elif out is not None and (out / EVENTS).exists():
             raise UsageError(f"{out}: a recording is already there (use --resume or another --out)")
         header, events = None, []
+        if out is None:  # made now, empty: removed below if nothing gets recorded
+            out = default_out()
+            created = True
     planned = plan(scenario.explore or ExploreSpec(), runs)
     start = ses.completed_runs(events)
 
     arena = maps.Arena.from_world(scenario.world)
-    created = not out.exists()
+    created = created or not out.exists()
     env = stream = live = bar = None
     line = LineEvents()
     interrupted = False
@@ -269,7 +298,8 @@ def run(args: argparse.Namespace) -> int:
             unit="run",
             desc="explore",
             file=sys.stderr,
-            disable=args.no_progress,
+            disable=args.no_progress or not sys.stderr.isatty(),
+            dynamic_ncols=True,
             leave=False,
         )
         live = _Live(bar, sink, stream)
@@ -307,23 +337,25 @@ def run(args: argparse.Namespace) -> int:
         maps.render(*read_events(out), out / RRD)
     if interrupted:
         print(
-            f"interrupted after {summary['runs']} runs; continue with: pathrev explore --resume --out {out}",
+            f"interrupted after {plural(summary['runs'], 'run')}; "
+            f"continue with: pathrev explore --resume --out {out}",
             file=sys.stderr,
         )
         raise KeyboardInterrupt
     print(f"recorded {out}/ (events.jsonl, {TREE}, {SUMMARY}, {RRD})")
     print(f"open it with: rerun {out / RRD}")
     print(
-        f"{summary['runs']} runs ({summary['strategy']}), {summary['nodes']} nodes, "
-        f"{summary['safe']} safe, {summary['irreversible_frontier']} on the irreversible "
-        f"frontier; {summary['sequence_collision_runs']} runs whose sequence collided, "
+        f"{plural(summary['runs'], 'run')} ({summary['strategy']}), "
+        f"{plural(summary['nodes'], 'node')}, {summary['safe']} safe, "
+        f"{summary['irreversible_frontier']} on the irreversible frontier; "
+        f"{plural(summary['sequence_collision_runs'], 'run')} whose sequence collided, "
         f"{summary['reverse_only_collision_runs']} whose reverse path alone did"
     )
     p = summary["predictor"]
     ba = "-" if p["balanced_accuracy"] is None else f"{p['balanced_accuracy']:.2f}"
     print(
-        f"predictor {p['name']}: balanced accuracy {ba} over {p['scored']} local tests "
-        f"({p['abstentions']} abstained)"
+        f"predictor {p['name']}: balanced accuracy {ba} over "
+        f"{plural(p['scored'], 'local test')} ({p['abstentions']} abstained)"
         + (f"; censor refused {p['refused']}" if p["censor"] else "")
     )
     return 0
