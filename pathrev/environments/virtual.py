@@ -54,12 +54,15 @@ box (:data:`DEFAULT_WORLD`, the world of the embedded default scenario):
 
 from __future__ import annotations
 
+import math
 import os
 import select
 import termios
 import threading
 import time
 import tty
+import zlib
+from dataclasses import dataclass
 from typing import Self
 
 import numpy as np
@@ -78,7 +81,13 @@ VERSIONS = (5, 1)
 #: Defaults a reboot restores.
 DEFAULT_SPEED_PID = (3800, 800, 100)
 DEFAULT_POSITION_PID = (3000, 20, 4000)
-DEFAULT_PROFILE = (20, 64, 20, 64)
+DEFAULT_PROFILE = protocol.DEFAULT_PROFILE
+#: What ``I`` reads on the six A/D channels (10 bits, 0-4.096 V): the base's own channels 0-2
+#: read a steady mid-range value; the user channels 3-5 (on a General I/O turret, not
+#: fitted) read 0.
+ADC = (500, 500, 500, 0, 0, 0)
+#: What ``R`` reads at any address of the extension bus with nothing on it (all lines high).
+EMPTY_BUS = 255
 #: Longest command line kept; a longer one is junk and discarded.
 MAX_COMMAND = 128
 _JUNK = bytes(range(0x80, 0x100))
@@ -86,7 +95,77 @@ _SPEEDS = {getattr(termios, f"B{b}"): b for b in protocol.BAUDS}
 
 
 class _BadArguments(ValueError):
-    """A command's arguments are out of range (the reply is ``z,Wrong arguments``)."""
+    """A command's arguments are out of range (the reply is ``z,Protocol error``)."""
+
+
+def _whole(value: float) -> int:
+    """``value`` rounded to the nearest whole pulse (halves up), as the counters show it."""
+    return math.floor(value + 0.5)
+
+
+def world_fingerprint(world: WorldSpec) -> int:
+    """A 32-bit fingerprint of the world's geometry: arena, obstacles, movables, HOME, collision.
+
+    The virtual robot answers it to ``X``, so that a client can tell whether the robot serves
+    the world its scenario names (its models -- sensors, motion -- are left out: they do not
+    make another arena).
+
+    >>> world_fingerprint(DEFAULT_WORLD) == world_fingerprint(DEFAULT_WORLD)
+    True
+    >>> import dataclasses
+    >>> world_fingerprint(dataclasses.replace(DEFAULT_WORLD, home=(41, 310, 0))) == (
+    ...     world_fingerprint(DEFAULT_WORLD))
+    False
+    """
+    shape = (world.arena, world.obstacles, world.movables, world.home, world.collision)
+    return zlib.crc32(repr(shape).encode("ascii"))
+
+
+@dataclass(frozen=True)
+class _Move:
+    """One wheel's position move along the speed profile, in the encoders' frame.
+
+    From ``start`` toward the target, ``distance`` pulses away (which times the profile), the
+    wheel travels until ``limit`` pulses and stops at ``end`` (``limit < distance``: it was
+    blocked on the way, as the backend found when it made the move).
+    """
+
+    start: float
+    end: float
+    sign: int
+    distance: float
+    limit: float
+    began: float
+    vmax: int
+    acc: int
+
+    @classmethod
+    def plan(cls, start: float, target: float, end: float, began: float, vmax: int, acc: int):
+        """The move from ``start`` to ``end``, timed as one toward ``target``."""
+        sign = 1 if end >= start else -1
+        limit = abs(end - start)
+        toward = (target - start) * sign
+        distance = max(toward, limit)
+        return cls(start, end, sign, distance, limit, began, vmax, acc)
+
+    def travel(self, now: float, scale: float) -> float:
+        """Pulses travelled at robot time ``now`` (at time scale 0, the move is done at once)."""
+        if scale == 0:
+            return self.limit
+        done = protocol.profile_travel(now - self.began, self.distance, self.vmax, self.acc)
+        return min(self.limit, done)
+
+    def at(self, now: float, scale: float) -> float:
+        """The wheel's counter (encoders' frame) at robot time ``now``."""
+        t = self.travel(now, scale)
+        return self.end if t >= self.limit else self.start + self.sign * t
+
+    def speed(self, now: float, scale: float) -> int:
+        """The measured speed, pulses in the last 10 ms (0 once stopped)."""
+        t = self.travel(now, scale)
+        if scale == 0 or t >= self.limit:
+            return 0
+        return self.sign * round(t - self.travel(now - protocol.TICK, scale))
 
 
 class VirtualKhepera:
@@ -105,7 +184,10 @@ class VirtualKhepera:
         drop: float = 0.0,
         seed: int = 0,
         banner: bool = True,
+        time_scale: float = 0.0,
     ) -> None:
+        if not (math.isfinite(time_scale) and time_scale >= 0):
+            raise ValueError(f"time_scale must be a finite number >= 0, got {time_scale}")
         if baud is not None and baud not in protocol.BAUDS:
             raise ValueError(f"unsupported baud rate {baud} (known: {protocol.BAUDS})")
         for name, rate in (("corrupt", corrupt), ("drop", drop)):
@@ -122,10 +204,13 @@ class VirtualKhepera:
         self.corrupt = corrupt
         self.drop = drop
         self.banner = banner
+        self.time_scale = float(time_scale)
+        self._born = time.monotonic()
         streams = np.random.SeedSequence(seed).spawn(3)
         self._rng_reboot, self._rng_corrupt, self._rng_drop = map(np.random.default_rng, streams)
-        #: Counts of what happened: commands served, reboots, corrupted bytes, dropped replies.
-        self.stats = {"commands": 0, "reboots": 0, "corrupted": 0, "dropped": 0}
+        #: Counts of what happened: commands served, reboots (injected), restarts (asked for
+        #: with ``restart``), corrupted bytes, dropped replies.
+        self.stats = {"commands": 0, "reboots": 0, "restarts": 0, "corrupted": 0, "dropped": 0}
         self._reset_state()
         self._next_reboot = self._draw_reboot()
         self._clock = 0.0
@@ -169,13 +254,66 @@ class VirtualKhepera:
 
     # -- the robot's state --------------------------------------------------------------
     def _reset_state(self) -> None:
-        self.counters = [0, 0]
-        self.targets = [0, 0]
-        self.modes = [1, 1]
+        # The motion is kept in the encoders' own frame (``_raw``: travel since the reset);
+        # ``G`` only moves the zero of what ``H`` shows. ``_body`` is where the backend's body
+        # is, in that frame: a position move is made by the backend when ``C`` arrives, and the
+        # counters then follow the speed profile to where it ended.
+        self._raw = [0.0, 0.0]
+        self._zero = [0.0, 0.0]
+        self._body = [0.0, 0.0]
+        self._target = [0.0, 0.0]  # raw frame
+        self._plan: list[_Move | None] = [None, None]
+        self.position_mode = True
         self.speeds = [0, 0]
+        self._blocked = False
+        self._clock_at = self._robot_time()
         self.settings = {"A": DEFAULT_SPEED_PID, "F": DEFAULT_POSITION_PID, "J": DEFAULT_PROFILE}
         self.led = [0, 0]
         self._reading = None
+
+    @property
+    def counters(self) -> list[int]:
+        """The position counters as ``H`` shows them now (pulses)."""
+        return [_whole(self._raw[i] + self._zero[i]) for i in (0, 1)]
+
+    @property
+    def targets(self) -> list[int]:
+        """The position-mode targets (pulses, in the counters' frame)."""
+        return [_whole(self._target[i] + self._zero[i]) for i in (0, 1)]
+
+    def _robot_time(self) -> float:
+        """The robot's clock, seconds: wall-clock time times the time scale."""
+        return (time.monotonic() - self._born) * self.time_scale
+
+    def _moving(self, i: int, now: float) -> bool:
+        plan = self._plan[i]
+        return plan is not None and plan.travel(now, self.time_scale) < plan.limit
+
+    def _advance(self) -> None:
+        """Bring the wheels, the counters and the backend's body up to the robot's clock."""
+        now = self._robot_time()
+        if self.position_mode:
+            for i in (0, 1):
+                plan = self._plan[i]
+                if plan is not None:
+                    self._raw[i] = plan.at(now, self.time_scale)
+        elif self.time_scale > 0 and not self._blocked and self.speeds != [0, 0]:
+            ticks = (now - self._clock_at) / protocol.TICK
+            if ticks > 0:
+                (al, ar), hit = self._roll(self.speeds[0] * ticks, self.speeds[1] * ticks)
+                for i, a in enumerate((al, ar)):
+                    self._raw[i] += a
+                    self._body[i] += a
+                self._blocked = hit
+                self._reading = None
+        self._clock_at = now
+
+    def _roll(self, left: float, right: float) -> tuple[tuple[float, float], bool]:
+        roll = getattr(self.backend, "roll", None)
+        if roll is not None:
+            return roll(left, right)
+        outcome = self.backend.act(Action("D", round(left), round(right)))
+        return (float(outcome.achieved[0]), float(outcome.achieved[1])), outcome.collided
 
     def _draw_reboot(self) -> int | None:
         if self.reboot_every is None:
@@ -230,11 +368,17 @@ class VirtualKhepera:
     def _handle(self, line: bytes) -> tuple[bytes, bool]:
         """The reply to one command line, and whether the robot rebooted."""
         self.stats["commands"] += 1
+        self._advance()
         if self.baud is not None and self._client_baud() not in (None, self.baud):
             junk = self._rng_corrupt.integers(0x80, 0x100, size=len(line) + 3).astype(np.uint8)
             return junk.tobytes() + b"\r\n", False
         if self._next_reboot is not None and self.stats["commands"] >= self._next_reboot:
             return self._reboot(), True
+        words = line.strip().split()
+        if words and words[0].lower() in (b"restart", b"serial"):
+            return self._bios(words)
+        if line[:1] == b"T" and line[1:2] in (b"", b",", b"\r", b"\n"):
+            return protocol.NO_TURRET, False  # any turret command: none is fitted
         try:
             letter, args = protocol.parse_command(line)
         except ProtocolError as exc:
@@ -251,6 +395,18 @@ class VirtualKhepera:
         if isinstance(reply, tuple):  # (reply, reboot after it)
             return reply[0] + self._reboot(), True
         return reply, False
+
+    def _bios(self, words: list[bytes]) -> tuple[bytes, bool]:
+        """The BIOS text commands ``restart`` and ``serial <baud>`` (see the module doc)."""
+        if words[0].lower() == b"restart" and len(words) == 1:
+            self.stats["restarts"] += 1
+            self._reset_state()
+            return protocol.BANNER, True
+        if len(words) == 2 and words[1].isdigit() and int(words[1]) in protocol.BAUDS:
+            if self.baud is not None:  # the robot speaks the new rate from the next command
+                self.baud = int(words[1])
+            return b"serial " + words[1] + b"\r\n", False
+        return protocol.BAD_ARGUMENTS, False
 
     def _send(self, reply: bytes, received: int, arrived: float) -> None:
         if (
@@ -294,51 +450,84 @@ class VirtualKhepera:
     def _cmd_F(self, *args: int) -> bytes:
         return self._setting("F", args)
 
-    def _cmd_J(self, *args: int) -> bytes:
-        if not all(v > 0 for v in args):
-            raise _BadArguments("profile values must be > 0")
-        return self._setting("J", args)
+    def _cmd_J(self, vmax_l: int, acc_l: int, vmax_r: int, acc_r: int) -> bytes:
+        speeds_ok = all(0 < v <= protocol.MAX_SPEED for v in (vmax_l, vmax_r))
+        if not (speeds_ok and 0 < acc_l <= 255 and 0 < acc_r <= 255):
+            raise _BadArguments("profile out of range")
+        return self._setting("J", (vmax_l, acc_l, vmax_r, acc_r))
 
     def _cmd_B(self) -> bytes:
         return protocol.encode_reply("b", VERSIONS)
 
     def _cmd_C(self, left: int, right: int) -> bytes | tuple[bytes, bool]:
-        self.targets = [left, right]
-        self.modes = [0, 0]
-        dl, dr = left - self.counters[0], right - self.counters[1]
-        if (dl, dr) == (0, 0):
-            return protocol.encode_reply("c")
-        self._reading = None
-        outcome = self.backend.act(Action("C", dl, dr))
-        self.counters[0] += int(outcome.achieved[0])
-        self.counters[1] += int(outcome.achieved[1])
-        if outcome.info.get("rebooted"):
+        if not all(abs(v) <= protocol.MAX_TARGET for v in (left, right)):
+            raise _BadArguments("position target out of range")
+        if not self.position_mode:  # the body is where the counters are: speed mode kept them so
+            self._body = list(self._raw)
+        target = [left - self._zero[0], right - self._zero[1]]
+        move = [round(target[i] - self._body[i]) for i in (0, 1)]
+        rebooted = False
+        if move != [0, 0]:
+            self._reading = None
+            outcome = self.backend.act(Action("C", move[0], move[1]))
+            self._body = [self._body[i] + int(outcome.achieved[i]) for i in (0, 1)]
+            rebooted = bool(outcome.info.get("rebooted"))
+        now = self._robot_time()
+        profile = self.settings["J"]
+        self._plan = [
+            _Move.plan(self._raw[i], target[i], self._body[i], now, *profile[2 * i : 2 * i + 2])
+            for i in (0, 1)
+        ]
+        self._target = target
+        self.position_mode = True
+        self.speeds = [0, 0]
+        self._advance()
+        if rebooted:
             return (protocol.encode_reply("c"), True)
         return protocol.encode_reply("c")
 
     def _cmd_D(self, left: int, right: int) -> bytes:
-        if not (-127 <= left <= 127 and -127 <= right <= 127):
+        if not all(abs(v) <= protocol.MAX_SPEED for v in (left, right)):
             raise _BadArguments("speed out of range")
+        if self.position_mode:
+            # A position move cut short: the backend has made all of it, so the counters
+            # come to where it ended (see the module doc), and speed mode starts there.
+            self._raw = list(self._body)
+            self._plan = [None, None]
+            self.position_mode = False
         self.speeds = [left, right]
-        self.modes = [1, 1]
+        self._blocked = False
         return protocol.encode_reply("d")
 
     def _cmd_E(self) -> bytes:
-        return protocol.encode_reply("e", self.speeds)
+        if not self.position_mode:
+            return protocol.encode_reply("e", (0, 0) if self._blocked else self.speeds)
+        now = self._robot_time()
+        speeds = [0 if p is None else p.speed(now, self.time_scale) for p in self._plan]
+        return protocol.encode_reply("e", speeds)
 
     def _cmd_G(self, left: int, right: int) -> bytes:
-        self.counters = [left, right]
-        self.targets = [left, right]
+        self._zero = [left - self._raw[0], right - self._raw[1]]
+        if self.position_mode and not any(self._moving(i, self._robot_time()) for i in (0, 1)):
+            self._target = list(self._raw)  # at rest: on target where the counters now are
         return protocol.encode_reply("g")
 
     def _cmd_H(self) -> bytes:
         return protocol.encode_reply("h", self.counters)
 
+    def _cmd_I(self, channel: int) -> bytes:
+        if not 0 <= channel < len(ADC):
+            raise _BadArguments("no such A/D channel")
+        return protocol.encode_reply("i", (ADC[channel],))
+
     def _cmd_K(self) -> bytes:
+        if not self.position_mode:
+            return protocol.encode_reply("k", (0, 0, 0, 0, 0, 0))
+        now = self._robot_time()
         status = []
-        for i in (0, 1):
-            error = self.targets[i] - self.counters[i]
-            status += [int(error == 0), self.modes[i], error]
+        for i, (counter, target) in enumerate(zip(self.counters, self.targets, strict=True)):
+            reached = counter == target and not self._moving(i, now)
+            status += [int(reached), 1, target - counter]
         return protocol.encode_reply("k", status)
 
     def _cmd_L(self, led: int, what: int) -> bytes:
@@ -359,12 +548,32 @@ class VirtualKhepera:
         ambient = reading.ambient if reading.ambient is not None else (500,) * 8
         return protocol.encode_reply("o", [round(v) for v in ambient])
 
+    def _cmd_R(self, address: int) -> bytes:
+        if not 0 <= address <= 63:
+            raise _BadArguments("no such bus address")
+        return protocol.encode_reply("r", (EMPTY_BUS,))
+
+    def _cmd_W(self, data: int, address: int) -> bytes:
+        if not (0 <= data <= 255 and 0 <= address <= 63):
+            raise _BadArguments("bad bus write")
+        return protocol.encode_reply("w")
+
+    def _cmd_X(self) -> bytes:
+        world = getattr(self.backend, "world", None)
+        if not isinstance(world, WorldSpec):
+            return protocol.UNKNOWN
+        return protocol.encode_reply("x", (world_fingerprint(world),))
+
     def _cmd_Y(self) -> bytes:
         self._reading = None
         self.backend.home()
-        self._reset_counters()
+        clock = self._robot_time()
+        self._raw = [0.0, 0.0]
+        self._zero = [0.0, 0.0]
+        self._body = [0.0, 0.0]
+        self._target = [0.0, 0.0]
+        self._plan = [None, None]
+        self.position_mode = True
+        self.speeds = [0, 0]
+        self._clock_at = clock
         return protocol.encode_reply("y")
-
-    def _reset_counters(self) -> None:
-        self.counters = [0, 0]
-        self.targets = [0, 0]

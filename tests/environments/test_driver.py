@@ -439,7 +439,7 @@ def test_runaway_target_is_stopped(robot):
 
     def zeroed_then_move(left, right):
         vk._cmd_C = move
-        vk.counters = [0, 0]  # a reboot nobody saw, just before the C arrived
+        vk._cmd_G(0, 0)  # counters zeroed: a reboot nobody saw, just before the C arrived
         return move(left, right)
 
     vk._cmd_C = zeroed_then_move

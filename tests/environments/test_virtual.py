@@ -114,7 +114,7 @@ def test_position_mode_moves_the_backend_by_the_difference(serve):
         b"g\r\n",
         b"c\r\n",
         b"h,1300,2300\r\n",
-        b"k,1,0,0,1,0,0\r\n",
+        b"k,1,1,0,1,1,0\r\n",
         b"c\r\n",
     ]
     assert backend.calls == [("act", Action("C", 300, 300))]
@@ -128,7 +128,7 @@ def test_blocked_move_stays_short_of_target(serve):
     h = protocol.parse_reply(got[1], "H")
     k = protocol.parse_reply(got[2], "K")
     assert 0 < h[0] < 5000
-    assert k == (0, 0, 5000 - h[0], 0, 0, 5000 - h[1])
+    assert k == (0, 1, 5000 - h[0], 0, 1, 5000 - h[1])
 
 
 def test_virtual_home_command(serve):

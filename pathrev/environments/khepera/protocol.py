@@ -41,6 +41,11 @@ BITS_PER_BYTE = 11
 #: counters (reply ``y``). A real Khepera II has no ``Y`` command (it answers
 #: ``z,Command not found``); the driver sends it only in ``home="virtual"`` mode.
 VIRTUAL_HOME = "Y"
+#: The pathrev-specific query a *virtual* Khepera answers with the fingerprint of the world
+#: it simulates (reply ``x,<fingerprint>``, see
+#: :func:`pathrev.environments.virtual.world_fingerprint`). A real Khepera II has no ``X``
+#: command: its ``z,Command not found`` tells a real robot from a virtual one.
+VIRTUAL_WORLD = "X"
 
 #: Number of integer arguments each command takes.
 ARGUMENTS: dict[str, int] = {
@@ -52,18 +57,33 @@ ARGUMENTS: dict[str, int] = {
     "F": 3,  # position PID Kp, Ki, Kd
     "G": 2,  # set the position counters
     "H": 0,  # read the position counters
+    "I": 1,  # read an A/D channel (0-5)
     "J": 4,  # position-mode profile vmaxL, accL, vmaxR, accR
     "K": 0,  # motion controller status
     "L": 2,  # LED number, action (0 off, 1 on, 2 toggle)
     "N": 0,  # 8 proximity values
     "O": 0,  # 8 ambient light values
+    "R": 1,  # read a byte of the extension bus at a relative address (0-63)
+    "W": 2,  # write a byte (0-255) to the extension bus at a relative address (0-63)
     VIRTUAL_HOME: 0,
+    VIRTUAL_WORLD: 0,
 }
 #: Number of values in the reply to each command (after the letter).
 REPLY_FIELDS: dict[str, int] = {
-    "A": 0, "B": 2, "C": 0, "D": 0, "E": 2, "F": 0, "G": 0, "H": 2,
-    "J": 0, "K": 6, "L": 0, "N": 8, "O": 8, VIRTUAL_HOME: 0,
+    "A": 0, "B": 2, "C": 0, "D": 0, "E": 2, "F": 0, "G": 0, "H": 2, "I": 1,
+    "J": 0, "K": 6, "L": 0, "N": 8, "O": 8, "R": 1, "W": 0, VIRTUAL_HOME: 0, VIRTUAL_WORLD: 1,
 }  # fmt: skip
+
+#: The firmware's ranges: wheel speed in pulses per 10 ms (``D``), and position targets in
+#: pulses (``C``; the motion controller's 24-bit target, RoadNarrows' Fusion driver caps
+#: targets at +-(2**23 - 2)). The position counters themselves are 32 bits (``G``, ``H``).
+MAX_SPEED = 127
+MAX_TARGET = 2**23 - 2
+#: The K-Team default position-mode speed profile: (vmax, acc) per wheel, vmax in pulses per
+#: 10 ms, acc in 1/256 pulse per 10 ms per 10 ms (64: 0.25 pulse/10 ms gained each 10 ms).
+DEFAULT_PROFILE: tuple[int, int, int, int] = (20, 64, 20, 64)
+#: The motion controller's period, seconds: speeds are pulses per this period.
+TICK = 0.01
 
 #: What identifies the reset banner.
 BANNER_MARK = b"ROM of minirobot"
@@ -76,8 +96,11 @@ BANNER = (
 )
 #: The reply to a command letter the robot does not know.
 UNKNOWN = b"z,Command not found\r\n"
-#: The reply (of the virtual robot) to a known command with wrong arguments.
-BAD_ARGUMENTS = b"z,Wrong arguments\r\n"
+#: The reply to a known command with wrong arguments: what the K-Team protocol modules of
+#: uKOS (by one of the Khepera's designers) and the KiKS Khepera simulator answer.
+BAD_ARGUMENTS = b"z,Protocol error\r\n"
+#: The reply to a turret command (``T``) when no turret is fitted: KiKS's answer.
+NO_TURRET = b"z,Turret order not supported\r\n"
 
 _INT = re.compile(rb"-?[0-9]{1,11}\Z")
 _VERSION = re.compile(rb"[0-9A-Za-z._+-]{1,32}\Z")
@@ -256,3 +279,50 @@ def line_seconds(nbytes: int, baud: int) -> float:
     0.11
     """
     return nbytes * BITS_PER_BYTE / baud
+
+
+def profile_travel(t: float, distance: float, vmax: float, acc: float) -> float:
+    """Pulses travelled ``t`` seconds into a position move of ``distance`` pulses (>= 0).
+
+    The move follows the Khepera's trapezoidal profile: accelerate at ``acc`` (1/256 pulse
+    per 10 ms per 10 ms) up to ``vmax`` (pulses per 10 ms), cruise, decelerate to stop on
+    the target; a move too short to reach ``vmax`` is a triangle.
+
+    >>> profile_travel(0.0, 3000, 20, 64), profile_travel(10.0, 3000, 20, 64)
+    (0.0, 3000.0)
+    >>> round(profile_travel(0.8, 3000, 20, 64), 6)  # end of the acceleration: 800 pulses
+    800.0
+    """
+    if distance <= 0 or t <= 0:
+        return 0.0
+    v = vmax / TICK  # pulses per second
+    a = acc / 256 / TICK / TICK  # pulses per second per second
+    ramp = v / a  # seconds to reach vmax
+    if a * ramp * ramp >= distance:  # a triangle: vmax is never reached
+        ramp = (distance / a) ** 0.5
+        v = a * ramp
+    cruise = (distance - a * ramp * ramp) / v
+    if t < ramp:
+        return min(distance, 0.5 * a * t * t)
+    if t < ramp + cruise:
+        return min(distance, 0.5 * a * ramp * ramp + v * (t - ramp))
+    left = 2 * ramp + cruise - t
+    if left <= 0:
+        return float(distance)
+    return max(0.0, distance - 0.5 * a * left * left)
+
+
+def profile_seconds(distance: float, vmax: float, acc: float) -> float:
+    """How long a position move of ``distance`` pulses takes with the profile ``(vmax, acc)``.
+
+    >>> round(profile_seconds(3000, 20, 64), 3), round(profile_seconds(300, 20, 64), 3)
+    (2.3, 0.693)
+    """
+    if distance <= 0:
+        return 0.0
+    v = vmax / TICK
+    a = acc / 256 / TICK / TICK
+    ramp = v / a
+    if a * ramp * ramp >= distance:
+        return 2 * (distance / a) ** 0.5
+    return 2 * ramp + (distance - a * ramp * ramp) / v

@@ -290,6 +290,24 @@ class SimBox(Environment):
     def close(self) -> None:
         """Nothing to release."""
 
+    def roll(self, left: float, right: float) -> tuple[tuple[float, float], bool]:
+        """Turn the wheels by ``left``, ``right`` pulses now, outside any action.
+
+        For a speed-mode Khepera (the virtual one advances the wheels as time passes): the
+        body moves and collides as in :meth:`act`, but no action is counted, so the world's
+        jams, reboots and wheel noise (which are per action) do not apply. Returns the travel
+        the encoders saw and whether the body touched something (it then stopped there).
+        """
+        frac, contact, full = self._move(left * MM_PER_PULSE, right * MM_PER_PULSE)
+        al, ar = (left, right) if contact is None or full else (left * frac, right * frac)
+        if al or ar:
+            ox, oy, oh = geometry.arc(
+                self._ox, self._oy, self._oh, al * MM_PER_PULSE, ar * MM_PER_PULSE, WHEEL_BASE_MM
+            )
+            self._ox, self._oy, self._oh = ox, oy, (oh + _PI) % _TWO_PI - _PI
+        self._h = (self._h + _PI) % _TWO_PI - _PI
+        return (al, ar), contact is not None
+
     # --------------------------------------------------------------------------- physics
     def _refresh_objects(self) -> None:
         circles, segs = [], []
