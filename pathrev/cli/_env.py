@@ -12,7 +12,12 @@ What goes wrong on the line (silence, garbled replies, reboots, stalls) is recor
      "raw": "ROM of minirobot ...", "time": 1765612345.6}
 
 and holds them until the recording is open (the robot is initialised before the log exists),
-then appends them as they happen, in order with the run's own events.
+then appends them as they happen, in order with the run's own events. A port run ends by
+printing what the line did (:func:`report_faults`).
+
+A robot on a port that answers the pathrev-only query ``X`` is a virtual Khepera: the world
+it serves must be the scenario's, else the run is refused (:func:`check_world`). A real
+Khepera II answers ``z,Command not found`` and is driven as it is.
 
 >>> from pathrev.environments.khepera import FaultEvent
 >>> seen = []
@@ -27,7 +32,10 @@ then appends them as they happen, in order with the run's own events.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
+
+from pathrev.errors import UsageError
 
 BAUDS = (9600, 19200, 38400, 57600, 115200)
 #: The ``type`` of a recorded line fault.
@@ -111,6 +119,8 @@ class LineEvents:
         self.pending: list[dict] = []
         self.append: Callable[[dict], object] | None = None
         self.counts: dict[str, int] = {}
+        #: The robot whose faults these are (set by :func:`open_environment`).
+        self.robot = None
 
     def __call__(self, fault) -> None:
         event = {"type": LINE, "fault": fault.kind, **fault.as_dict()}
@@ -149,7 +159,59 @@ def open_environment(args: argparse.Namespace, scenario, seed: int, on_event=Non
         }
         if "stall_time" in options:  # poll a few times within the stall time
             options["poll_interval"] = min(0.01, options["stall_time"] / 4)
-        return open_khepera(args.port, args.baud, home=home, on_event=on_event, **options)
+        robot = open_khepera(args.port, args.baud, home=home, on_event=on_event, **options)
+        if isinstance(on_event, LineEvents):
+            on_event.robot = robot
+        try:
+            check_world(robot, scenario, args.port)
+        except BaseException:
+            robot.close()
+            raise
+        return robot
     from pathrev.environments.simbox import SimBox
 
     return SimBox.from_scenario(scenario, seed)
+
+
+def check_world(robot, scenario, port: str) -> None:
+    """Refuse (:class:`UsageError`) a virtual Khepera that serves another world than ``scenario``'s.
+
+    A robot that does not answer ``X`` (a real Khepera II) passes: nothing can be checked.
+    """
+    from pathrev.environments.virtual import world_fingerprint
+
+    served = robot.world()
+    if served is None or served == world_fingerprint(scenario.world):
+        return
+    source = str(getattr(scenario, "source", "") or "")
+    embedded = not source or source.startswith("<")
+    hint = "pathrev khepera-sim" + ("" if embedded else f" --scenario {source}")
+    raise UsageError(
+        f"the virtual Khepera on {port} serves another world than scenario "
+        f"{scenario.name!r} names; start it with: {hint}"
+    )
+
+
+def report_faults(args: argparse.Namespace, line: LineEvents, stream=None) -> None:
+    """On a port run, print the reboots, line faults and resent commands the run survived.
+
+    >>> import argparse
+    >>> line = LineEvents()
+    >>> line.counts = {"reboot": 2, "timeout": 5, "garbled": 1, "stall": 3}
+    >>> report_faults(argparse.Namespace(port="/dev/pts/9"), line, sys.stdout)
+    serial line /dev/pts/9: survived 2 reboots, 6 line faults (5 timeout, 1 garbled), 6 retries
+    >>> report_faults(argparse.Namespace(port=None), line, sys.stdout)  # not a port run
+    """
+    if not getattr(args, "port", None):
+        return
+    counts = line.counts
+    kinds = [k for k in ("timeout", "garbled", "refused") if counts.get(k)]
+    faults = sum(counts.get(k, 0) for k in kinds)
+    driver = getattr(line.robot, "driver", None)
+    retries = driver.resent if driver is not None else faults
+    detail = f" ({', '.join(f'{counts[k]} {k}' for k in kinds)})" if kinds else ""
+    print(
+        f"serial line {args.port}: survived {counts.get('reboot', 0)} reboots, "
+        f"{faults} line faults{detail}, {retries} retries",
+        file=stream or sys.stdout,
+    )

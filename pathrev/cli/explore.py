@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from pathrev.cli._args import count, seed
-from pathrev.cli._env import LineEvents, add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment, report_faults
 
 DESCRIPTION = """\
 Run action sequences from HOME and learn which are reversible (thesis section 4.6.2): each
@@ -265,4 +265,5 @@ def run(args: argparse.Namespace) -> int:
         f"{summary['irreversible_frontier']} on the irreversible frontier, "
         f"{summary['collision_runs']} runs with a collision"
     )
+    report_faults(args, line)
     return 0

@@ -4,6 +4,12 @@ Prints the pseudo-terminal's path as the first line of stdout (flushed), then se
 Khepera II serial protocol for a simulated robot in the scenario's world until SIGINT or
 SIGTERM (exit 0). Point any ``--port DEVICE`` at that path, e.g.
 ``pathrev probe --port /dev/pts/5``.
+
+The robot moves in real time (``--time-scale 1``, the default): speed mode turns the wheels
+at the commanded speed, a position move takes the time of its speed profile. ``--time-scale
+10`` runs ten times faster; ``--time-scale 0`` makes position moves instantaneous (and speed
+mode still), for fast tests. What it answers, and how closely it follows a Khepera II:
+``docs/khepera.md`` and :mod:`pathrev.environments.virtual`.
 """
 
 from __future__ import annotations
@@ -57,6 +63,26 @@ def rate(text: str) -> float:
     return value
 
 
+def time_scale(text: str) -> float:
+    """A time scale: a finite number >= 0 (1 real time, 0 instantaneous moves).
+
+    >>> time_scale("10"), time_scale("0")
+    (10.0, 0.0)
+    >>> time_scale("-1")
+    Traceback (most recent call last):
+    argparse.ArgumentTypeError: expected a time scale >= 0 (1 = real time, 0 = instantaneous), got '-1'
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(
+            f"expected a time scale >= 0 (1 = real time, 0 = instantaneous), got {text!r}"
+        )
+    return value
+
+
 def register(subparsers) -> None:
     """Add the ``khepera-sim`` command."""
     p = subparsers.add_parser(
@@ -102,6 +128,14 @@ def register(subparsers) -> None:
         "--drop", type=rate, default=0.0, metavar="RATE", help="chance per reply of dropping it"
     )
     p.add_argument(
+        "--time-scale",
+        type=time_scale,
+        default=1.0,
+        metavar="X",
+        help="robot seconds per wall-clock second: 1 real time (default), 10 ten times faster, "
+        "0 instantaneous position moves (fast tests)",
+    )
+    p.add_argument(
         "--line-rate",
         action="store_true",
         help="take the time the bytes would take on a real line (11 bits a byte)",
@@ -122,11 +156,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         with VirtualKhepera(
             backend, baud=args.baud, line_rate=args.line_rate, reboot_every=args.reboot_every,
-            corrupt=args.corrupt, drop=args.drop, seed=args.seed,
+            corrupt=args.corrupt, drop=args.drop, seed=args.seed, time_scale=args.time_scale,
         ) as vk:  # fmt: skip
             print(vk.path, flush=True)
-            print(f"pathrev khepera-sim: serving {scenario.name!r} (seed {args.seed}) on {vk.path}; "
-                  "stop with Ctrl-C", file=sys.stderr, flush=True)  # fmt: skip
+            print(f"pathrev khepera-sim: serving {scenario.name!r} (seed {args.seed}, time scale "
+                  f"{args.time_scale:g}) on {vk.path}; stop with Ctrl-C",
+                  file=sys.stderr, flush=True)  # fmt: skip
             while not stop.wait(0.2):
                 if vk.error is not None:
                     raise vk.error

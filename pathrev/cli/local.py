@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from pathrev.cli._args import count, seed
-from pathrev.cli._env import LineEvents, add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment, report_faults
 from pathrev.errors import RecordingError, UsageError
 
 DESCRIPTION = """\
@@ -251,4 +251,5 @@ def run(args: argparse.Namespace) -> int:
         environment.close()
     summary = local.summarize_dir(out)[0]
     _print_summary(summary, out)
+    report_faults(args, line)
     return 0

@@ -24,6 +24,8 @@ def khepera_sim():
     procs = []
 
     def start(*args):
+        if "--time-scale" not in args:  # instantaneous moves unless a test asks for time
+            args = (*args, "--time-scale", "0")
         proc = subprocess.Popen(
             [sys.executable, "-m", "pathrev", "khepera-sim", *args],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

@@ -215,6 +215,8 @@ def virtual_khepera():
             "1",
             "--baud",
             "115200",
+            "--time-scale",
+            "0",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -125,7 +125,7 @@ def faulty_robot():
     """A ``pathrev khepera-sim`` of the 1D world that reboots, garbles and drops replies."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "pathrev", "khepera-sim", "--scenario", S1D, "--seed", "4",
-         "--reboot-every", "40:120", "--corrupt", "0.001", "--drop", "0.01"],
+         "--reboot-every", "40:120", "--corrupt", "0.001", "--drop", "0.01", "--time-scale", "0"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:

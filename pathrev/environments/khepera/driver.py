@@ -148,6 +148,8 @@ class Driver:
         self.retries = retries
         self.on_event = on_event
         self.events: list[FaultEvent] = []
+        #: How many times a command was sent again (after silence or a bad reply).
+        self.resent = 0
         self.settings: dict[str, tuple[int, ...]] = {}
         self._buf = bytearray()
 
@@ -259,6 +261,7 @@ class Driver:
                     )
                 if before_retry is not None:
                     before_retry()
+                self.resent += 1
             self.send(data)
             line = self.readline(time.monotonic() + self.timeout)
             if line is None:

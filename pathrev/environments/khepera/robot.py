@@ -40,8 +40,9 @@ import time
 from collections.abc import Callable
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.khepera import protocol
 from pathrev.environments.khepera.driver import Driver, FaultEvent
-from pathrev.environments.khepera.protocol import VIRTUAL_HOME
+from pathrev.environments.khepera.protocol import VIRTUAL_HOME, VIRTUAL_WORLD
 from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
 from pathrev.errors import PathrevError, ProtocolError, RobotRebooted, UsageError
 from pathrev.theory.actions import Action
@@ -56,7 +57,7 @@ RUNAWAY_MARGIN = 200
 #: The modes of :meth:`Khepera.home`.
 HOME_MODES = ("prompt", "auto", "virtual")
 #: The K-Team default position-mode speed profile (vmaxL, accL, vmaxR, accR).
-DEFAULT_PROFILE = (20, 64, 20, 64)
+DEFAULT_PROFILE = protocol.DEFAULT_PROFILE
 
 
 def integrate(pose: Pose, left: float, right: float) -> Pose:
@@ -90,7 +91,10 @@ class Khepera(Environment):
     ``tolerance``: position error that counts as a collision (pulses). ``poll_interval``:
     seconds between ``K``/``H`` polls during a move; ``stall_time``: seconds of unchanged
     counters after which a move that has not reached its target is over;
-    ``move_timeout``: a cap per move in seconds (default ``2 + max|wheel| / 500``).
+    ``move_timeout``: a cap per move in seconds (default: 2 s plus twice the time the move
+    takes along the speed profile, :func:`~.protocol.profile_seconds`). Both times assume a
+    robot at least as fast as a Khepera II: for a virtual one slowed down (a time scale
+    below 1) raise ``stall_time``.
     ``profile``: the position-mode speed profile sent with ``J`` (and again after reboots).
     ``ambient``: whether :meth:`read` also reads the ambient light (``O``).
     ``prompt``: called with the message for ``home("prompt")`` and returns when the
@@ -265,7 +269,12 @@ class Khepera(Environment):
     ) -> tuple[tuple[int, int], str]:
         """Poll until the target is reached, a stall, or the timeout; the final counters."""
         longest = max(abs(target[0] - start[0]), abs(target[1] - start[1]))
-        cap = self.move_timeout if self.move_timeout is not None else 2.0 + longest / 500
+        cap = self.move_timeout
+        if cap is None:
+            vmax_l, acc_l, vmax_r, acc_r = self.profile or DEFAULT_PROFILE
+            cap = 2.0 + 2 * protocol.profile_seconds(
+                longest, min(vmax_l, vmax_r), min(acc_l, acc_r)
+            )
         began = time.monotonic()
         last, changed = start, began
         status = "reached"
@@ -345,6 +354,28 @@ class Khepera(Environment):
                 f"on {self.driver.port} does not take the {VIRTUAL_HOME} command",
                 raw=exc.raw,
             ) from None
+
+    def world(self) -> int | None:
+        """The fingerprint of the world a virtual Khepera serves (``X``), or ``None``.
+
+        ``None`` means the robot does not answer ``X``: a real Khepera II (its
+        ``z,Command not found``), or no clear answer. The query is sent once and records no
+        fault: a real robot refusing it is no fault of the line.
+        """
+        for _ in range(self.reboot_retries + 1):
+            self.driver.send(protocol.encode(VIRTUAL_WORLD))
+            line = self.driver.readline(time.monotonic() + self.driver.timeout)
+            if line is None:
+                return None
+            try:
+                return protocol.parse_reply(line, VIRTUAL_WORLD)[0]
+            except RobotRebooted:
+                self.driver.report("reboot", VIRTUAL_WORLD, "banner", line)
+                self._recover()
+            except ProtocolError:
+                self.driver.flush(quiet=min(self.driver.timeout, 0.05))
+                return None
+        return None
 
     def odometry(self) -> Pose:
         """The pose integrated from the encoders since the last :meth:`home`."""
