@@ -294,3 +294,227 @@ def test_backend_bug_stops_serving_and_is_kept():
     finally:
         link.close()
         vk.close()
+
+
+# -- real time: an independent strict client (pyserial only, none of pathrev's driver) -------
+
+
+class Strict:
+    """A strict Khepera client: one command, one reply line, checked against its pattern."""
+
+    def __init__(self, path: str) -> None:
+        self.link = serial.Serial(path, 9600, timeout=2.0, stopbits=2)
+
+    def ask(self, command: bytes, fields: int | None = None) -> tuple[int, ...]:
+        self.link.write(command + b"\r")
+        line = self.link.readline()
+        assert line.endswith(b"\r\n"), (command, line)
+        head, *values = line[:-2].split(b",")
+        assert head == command[:1].lower(), (command, line)
+        if fields is not None:
+            assert len(values) == fields, (command, line)
+        return tuple(int(v) for v in values)
+
+    def close(self) -> None:
+        self.link.close()
+
+
+@pytest.fixture
+def realtime():
+    """A real-time virtual Khepera in an empty square box and a strict client on it."""
+    opened = []
+
+    def start(backend=None, scale: float = 1.0):
+        vk = VirtualKhepera(backend or square(), time_scale=scale)
+        client = Strict(vk.path)
+        opened.append((vk, client))
+        return vk, client
+
+    yield start
+    for vk, client in opened:
+        client.close()
+        vk.close()
+        assert vk.error is None
+
+
+def test_speed_mode_turns_the_wheels_in_wall_clock_time(realtime):
+    """D,5,5 for 0.5 s moves the counters by about 250 pulses (5 pulses per 10 ms)."""
+    _, k = realtime()
+    sent = time.monotonic()
+    k.ask(b"D,5,5", 0)
+    acked = time.monotonic()
+    time.sleep(0.5)
+    asked = time.monotonic()
+    h = k.ask(b"H", 2)
+    answered = time.monotonic()
+    # The robot ran between the D's ack and the H's sending at least, between the D's
+    # sending and the H's answer at most: 500 pulses a second.
+    assert 500 * (asked - acked) - 1 <= h[0] <= 500 * (answered - sent) + 1
+    assert h[0] == h[1] and 245 <= h[0]
+    assert k.ask(b"E", 2) == (5, 5)
+    k.ask(b"D,0,0", 0)
+    stopped = k.ask(b"H", 2)
+    time.sleep(0.05)
+    assert k.ask(b"H", 2) == stopped and k.ask(b"E", 2) == (0, 0)
+
+
+def test_position_move_is_acknowledged_at_once_and_takes_its_profile_time(realtime):
+    """C,2000,2000 is acked before it is done, H shows it on the way, K says when it is over."""
+    _, k = realtime()
+    sent = time.monotonic()
+    k.ask(b"C,2000,2000", 0)
+    acked = time.monotonic() - sent
+    first = k.ask(b"H", 2)
+    assert first[0] < 2000 and first[1] < 2000  # short of the target right after the ack
+    assert acked < 1.0  # generous: the ack does not wait for the move (1.8 s of profile)
+    seen, speeds, status = [first], set(), k.ask(b"K", 6)
+    deadline = time.monotonic() + 10
+    while status != (1, 1, 0, 1, 1, 0):
+        # not reached, position mode, the error no more than after the last counters read
+        assert status[:2] == (0, 1) and 0 <= status[2] <= 2000 - seen[-1][0]
+        assert time.monotonic() < deadline, "the move did not complete within 10 s"
+        seen.append(k.ask(b"H", 2))
+        speeds.add(k.ask(b"E", 2)[0])
+        status = k.ask(b"K", 6)
+        time.sleep(0.02)
+    assert k.ask(b"H", 2) == (2000, 2000) and k.ask(b"E", 2) == (0, 0)
+    lefts = [h[0] for h in seen]
+    assert lefts == sorted(lefts)  # the counters only go forward
+    assert any(0 < v < 2000 for v in lefts)  # intermediate counters were shown
+    assert max(speeds) <= 20 and max(speeds) > 0  # the default profile's 20 pulses / 10 ms
+
+
+def test_a_wall_stops_speed_mode(realtime):
+    """Driven at a wall, the wheels stop short of the free travel; E reads 0; N sees the wall."""
+    vk, k = realtime(square(240.0), scale=10.0)
+    k.ask(b"D,40,40", 0)
+    deadline = time.monotonic() + 10
+    while k.ask(b"E", 2) != (0, 0):
+        assert time.monotonic() < deadline, "the robot never stopped"
+        time.sleep(0.01)
+    h = k.ask(b"H", 2)
+    time.sleep(0.05)
+    assert k.ask(b"H", 2) == h  # blocked: the counters stay
+    # From the centre of the 240 mm box to the wall is 120 - 35 mm = 85 mm, ~1062 pulses.
+    assert abs(h[0] - 1062) < 30 and h[0] == h[1]
+    assert max(k.ask(b"N", 8)[2:4]) > 500  # the front sensors see the wall
+    assert vk.backend.steps == 0  # speed mode counts no action
+    k.ask(b"D,-40,-40", 0)  # a new speed frees the wheels
+    time.sleep(0.05)
+    assert k.ask(b"H", 2)[0] < h[0]
+
+
+def test_blocked_position_move_stays_short_and_k_says_so(realtime):
+    """A position move into a wall ends short of the target; K keeps reporting the error."""
+    _, k = realtime(square(240.0), scale=10.0)
+    k.ask(b"C,3000,3000", 0)
+    deadline = time.monotonic() + 10
+    while k.ask(b"E", 2) != (0, 0) or k.ask(b"H", 2) == (0, 0):
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    h = k.ask(b"H", 2)
+    assert 0 < h[0] < 3000
+    assert k.ask(b"K", 6) == (0, 1, 3000 - h[0], 0, 1, 3000 - h[1])
+
+
+def test_time_scale_zero_keeps_moves_instantaneous(serve):
+    """At time scale 0 the counters reach the target before the next command; D does not move."""
+    _, link = serve(time_scale=0)
+    link.write(b"C,400,400\nH\nK\nD,20,20\nH\n")
+    assert lines(link, 5) == [b"c\r\n", b"h,400,400\r\n", b"k,1,1,0,1,1,0\r\n", b"d\r\n",
+                              b"h,400,400\r\n"]  # fmt: skip
+
+
+def test_g_during_a_move_shifts_the_counters_not_the_move(realtime):
+    """G sets what H shows; the move goes on by the same travel."""
+    _, k = realtime(scale=5.0)
+    k.ask(b"C,1000,1000", 0)
+    k.ask(b"G,50000,50000", 0)
+    deadline = time.monotonic() + 10
+    while k.ask(b"K", 6)[0] != 1:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    h = k.ask(b"H", 2)
+    assert 50000 < h[0] <= 51000 and k.ask(b"K", 6)[2] == 0
+
+
+# -- the other commands -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("command", "reply"),
+    [
+        (b"I,0", b"i,500\r\n"),
+        (b"I,5", b"i,0\r\n"),
+        (b"R,32", b"r,255\r\n"),
+        (b"W,7,32", b"w\r\n"),
+        (b"T,1,B", protocol.NO_TURRET),
+        (b"T,4,F", protocol.NO_TURRET),
+        (b"T", protocol.NO_TURRET),
+        (b"serial 9600", b"serial 9600\r\n"),
+    ],
+    ids=["adc-base", "adc-user", "bus-read", "bus-write", "gripper", "radio", "bare-t", "serial"],
+)
+def test_base_commands_without_a_turret(serve, command, reply):
+    """I, R, W answer plausibly; T with no turret fitted gets KiKS's answer; serial is echoed."""
+    _, link = serve()
+    link.write(command + b"\n")
+    assert lines(link, 1) == [reply]
+
+
+def test_restart_answers_with_the_banner_and_resets(serve):
+    """restart (a BIOS text command) resets the robot and prints the banner, as at power-on."""
+    vk, link = serve()
+    link.write(b"G,5,5\nrestart\n")
+    got = lines(link, 3)
+    assert got[0] == b"g\r\n" and protocol.is_banner(got[1])
+    link.write(b"H\n")  # input pending at the restart is lost, as a reset loses it
+    assert lines(link, 1) == [b"h,0,0\r\n"]
+    assert vk.stats["restarts"] == 1 and vk.stats["reboots"] == 0
+
+
+def test_serial_switches_the_robots_rate(serve):
+    """serial <baud> on a robot that checks its rate: the reply at the old rate, then the new."""
+    _, link = serve(baud=9600, client_baud=9600)
+    link.write(b"serial 38400\n")
+    assert link.readline() == b"serial 38400\r\n"
+    link.baudrate = 38400
+    link.write(b"B\n")
+    assert link.readline() == b"b,5,1\r\n"
+
+
+def test_world_query_fingerprints_the_backends_world(serve):
+    """X answers the fingerprint of a SimBox's world; a backend without one: Command not found."""
+    from pathrev.environments.virtual import world_fingerprint
+
+    box = square()
+    _, link = serve(box)
+    link.write(b"X\n")
+    assert lines(link, 1) == [b"x,%d\r\n" % world_fingerprint(box.world)]
+    _, other = serve(Recorder())
+    other.write(b"X\n")
+    assert lines(other, 1) == [protocol.UNKNOWN]
+
+
+BAD = [
+    b"D,128,0", b"D,0,-128", b"C,8388607,0", b"C,0,-8388607", b"J,0,64,20,64", b"J,20,64,200,64",
+    b"J,20,0,20,64", b"I,6", b"I,-1", b"R,64", b"W,256,0", b"W,1,64", b"L,0,3", b"C,1,2,3",
+    b"D,1", b"G,a,b", b"serial 4800", b"serial", b"restart now", b"H,1",
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("command", BAD, ids=[c.decode() for c in BAD])
+def test_bad_input_gets_protocol_error_and_changes_nothing(serve, command):
+    """Out-of-range or malformed arguments: z,Protocol error, and the robot's state stays."""
+    backend = Recorder()
+    vk, link = serve(backend, time_scale=1.0)
+    link.write(b"G,100,200\nJ,10,32,10,32\n")
+    assert lines(link, 2) == [b"g\r\n", b"j\r\n"]
+    link.write(b"H\nE\nK\n")
+    before = lines(link, 3)
+    settings = dict(vk.settings)
+    link.write(command + b"\n")
+    assert lines(link, 1) == [protocol.BAD_ARGUMENTS]
+    link.write(b"H\nE\nK\n")
+    assert lines(link, 3) == before
+    assert vk.settings == settings and vk.baud is None and backend.calls == []
