@@ -98,3 +98,40 @@ def test_bad_input_exits_2_with_one_line(args, message):
                           capture_output=True, text=True, timeout=30, check=False)  # fmt: skip
     assert proc.returncode == 2
     assert proc.stdout == "" and message in proc.stderr and "Traceback" not in proc.stderr
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+S1D = os.path.join(ROOT, "scenarios", "local-1d.toml")
+
+
+@pytest.mark.parametrize("command", ["local", "explore"])
+def test_a_port_serving_another_world_is_refused(khepera_sim, tmp_path, capsys, command):
+    """local/explore --port refuse a virtual robot of another world: one line, exit 2, no folder."""
+    from pathrev import cli
+
+    _, path = khepera_sim("--seed", "1")  # the default box, not the 1D corridor
+    out = tmp_path / "run"
+    extra = ["--steps", "6"] if command == "local" else ["--runs", "1", "--home", "virtual"]
+    status = cli.main([command, "--scenario", S1D, "--port", path, "--out", str(out), *extra])
+    err = capsys.readouterr().err
+    assert status == 2 and "serves another world" in err and "--scenario" in err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_a_port_run_ends_with_the_faults_it_survived(khepera_sim, tmp_path, capsys):
+    """A local run on a port prints its reboots, line faults and retries last, as recorded."""
+    import json
+
+    from pathrev import cli
+
+    _, path = khepera_sim("--scenario", S1D, "--seed", "2", "--reboot-every", "15:30",
+                          "--drop", "0.05")  # fmt: skip
+    out = tmp_path / "run"
+    argv = ["local", "--scenario", S1D, "--port", path, "--steps", "30", "--out", str(out),
+            "--predictors", "IRR", "--timeout", "0.1", "--stall-time", "0.05"]  # fmt: skip
+    assert cli.main(argv) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    faults = json.loads((out / "summary.json").read_text())["line_faults"]
+    assert faults.get("reboot", 0) > 0 and faults.get("timeout", 0) > 0
+    assert last.startswith(f"serial line {path}: survived {faults['reboot']} reboots, ")
+    assert f"{faults['timeout']} timeout" in last and last.endswith(" retries")

@@ -500,3 +500,43 @@ def test_close_stops_the_motors_once(robot):
     assert vk.speeds == [0, 0] and not k.driver.link.is_open
     k.close()
     open_port(vk.path).close()  # the port is free again
+
+
+@pytest.mark.parametrize(("scale", "names"), [(1.0, "a1 a6 a4 a7 a2"), (10.0, "a1 " * 12 + "a6 a6")],
+                         ids=["real-time", "ten-times"])  # fmt: skip
+def test_driver_on_the_real_time_virtual_robot(scale, names):
+    """Through the driver's default timing, a real-time robot gives what the simulator gives.
+
+    At time scale 1 the five moves take about 3 s; at 10 the twelve steps forward end at the
+    wall (a stall the driver sees by the counters standing still, short of the target).
+    """
+    world = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0),
+                      home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
+    direct = SimBox(world, 3)
+    with (
+        VirtualKhepera(SimBox(world, 3), time_scale=scale) as vk,
+        open_khepera(vk.path, home="virtual") as k,
+    ):
+        collided = []
+        for name in names.split():
+            want, got = direct.act(ACTIONS[name]), k.act(ACTIONS[name])
+            collided.append(got.collided)
+            assert got.achieved == want.achieved, name
+            assert got.collided == (max(want.error) > k.tolerance), name
+            assert got.info["status"] == ("stall" if got.collided else "reached")
+        assert k.read().proximity == direct.read().proximity
+        assert not [e for e in k.events if e.kind in ("timeout", "garbled", "move-timeout")]
+    assert vk.error is None
+    assert any(collided) == (scale == 10.0)  # the wall was met, and only there
+
+
+def test_world_query(robot):
+    """world() reads a virtual robot's world fingerprint, and None (no fault) when refused."""
+    from pathrev.environments.virtual import world_fingerprint
+
+    box = square()
+    k, _ = robot(box)
+    assert k.world() == world_fingerprint(box.world)
+    k2, _ = robot(Recorder())  # no world to tell: Command not found, as from a real robot
+    assert k2.world() is None and k2.events == []
+    assert k2.act(ACTIONS["a2"]).achieved == (100, 100)  # the line is clean after it

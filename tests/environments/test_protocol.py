@@ -161,3 +161,50 @@ def test_reply_round_trip(letter, data):
 def test_line_seconds_counts_eleven_bits_a_byte():
     """A byte takes 11 bit times (start, 8 data, 2 stop)."""
     assert protocol.line_seconds(9600, 9600) == pytest.approx(11.0)
+
+
+PROFILES = st.tuples(st.integers(1, 127), st.integers(1, 255))
+DISTANCES = st.floats(0, 2e5, allow_nan=False)
+
+
+@given(DISTANCES, PROFILES, st.floats(0, 200), st.floats(0, 200))
+def test_profile_travel_laws(distance, profile, t1, t2):
+    """Travel along the profile stays in [0, distance], only grows, and is done at its duration."""
+    vmax, acc = profile
+    a, b = sorted((t1, t2))
+    ta, tb = (protocol.profile_travel(t, distance, vmax, acc) for t in (a, b))
+    assert 0 <= ta <= tb <= distance
+    end = protocol.profile_seconds(distance, vmax, acc)
+    assert protocol.profile_travel(end + 1e-9, distance, vmax, acc) == pytest.approx(distance)
+    assert protocol.profile_travel(end + 5, distance, vmax, acc) == distance
+
+
+@given(DISTANCES, PROFILES, st.floats(0, 200), st.floats(1e-4, 0.5))
+def test_profile_speed_and_acceleration_are_bounded(distance, profile, t, dt):
+    """No step of the profile is faster than vmax (pulses per 10 ms); speed changes at acc."""
+    vmax, acc = profile
+    x0, x1, x2 = (protocol.profile_travel(t + i * dt, distance, vmax, acc) for i in range(3))
+    v = vmax / protocol.TICK
+    a = acc / 256 / protocol.TICK**2
+    assert x1 - x0 <= v * dt * (1 + 1e-9) + 1e-6
+    assert abs((x2 - x1) - (x1 - x0)) <= a * dt * dt * (1 + 1e-6) + 1e-6
+
+
+def test_default_profile_durations():
+    """The K-Team defaults (20, 64): 800 pulses to reach full speed in 0.8 s, then 2000 per s."""
+    assert protocol.profile_seconds(1600, 20, 64) == pytest.approx(1.6)
+    assert protocol.profile_seconds(3000, 20, 64) == pytest.approx(2.3)
+    assert protocol.profile_travel(1.5, 3000, 20, 64) == pytest.approx(800 + 0.7 * 2000)
+
+
+@pytest.mark.parametrize(
+    ("line", "parsed"),
+    [(b"I,3\r", ("I", (3,))), (b"R,32\n", ("R", (32,))), (b"W,7,32\n", ("W", (7, 32))),
+     (b"X\n", ("X", ()))],
+    ids=["adc", "bus-read", "bus-write", "world"],
+)  # fmt: skip
+def test_new_commands_parse(line, parsed):
+    """The A/D, extension bus and world commands parse with their argument counts."""
+    assert protocol.parse_command(line) == parsed
+    assert protocol.parse_reply(b"i,500\r\n", "I") == (500,)
+    assert protocol.parse_reply(b"x,4294967295\r\n", "X") == (4294967295,)

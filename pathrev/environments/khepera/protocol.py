@@ -301,7 +301,9 @@ def profile_travel(t: float, distance: float, vmax: float, acc: float) -> float:
     if a * ramp * ramp >= distance:  # a triangle: vmax is never reached
         ramp = (distance / a) ** 0.5
         v = a * ramp
-    cruise = (distance - a * ramp * ramp) / v
+        cruise = 0.0
+    else:
+        cruise = (distance - a * ramp * ramp) / v
     if t < ramp:
         return min(distance, 0.5 * a * t * t)
     if t < ramp + cruise:
