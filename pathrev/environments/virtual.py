@@ -5,27 +5,57 @@ Khepera II protocol on it from a thread, so the real driver
 (:mod:`pathrev.environments.khepera`) runs end to end without a robot: open
 :attr:`VirtualKhepera.path` as a serial port.
 
-What it does, strictly (be strict in what you send):
+What it does, strictly (be strict in what you send); ``docs/khepera.md`` lists every command
+with its source:
 
 - Commands end with CR or LF; empty lines are ignored; input is buffered, so pipelined
   commands are answered in order. Replies end with ``\\r\\n``.
-- An unknown command letter gets ``z,Command not found``; a known one with wrong
-  arguments ``z,Wrong arguments``; either way the robot keeps serving.
-- Position mode: ``C,l,r`` sets absolute targets and the backend executes the relative
-  move ``target - counter`` as ``Action("C", dl, dr)``; the travel it achieved is added to
-  the counters (``H``). ``K`` answers, per motor, the target-reached flag (counter equals
-  target), the mode (0 position, 1 speed — this robot's choice, which the driver does not
-  rely on) and the position error ``target - counter``. A move is over when ``C`` is
-  answered; a blocked wheel stays short of its target, as a stalled motor would.
-- Speed mode (``D``) is recorded and reported by ``E`` but does not drive the backend,
-  which moves in relative steps only.
+- An unknown command letter gets ``z,Command not found``; a known one with malformed or
+  out-of-range arguments ``z,Protocol error`` (what K-Team-protocol firmwares and the KiKS
+  simulator answer), and the robot's state is left as it was; either way it keeps serving.
+- Time: the robot has its own clock, ``time_scale`` robot seconds per wall-clock second (1
+  real time, 10 ten times faster). At time scale 0 (the default of this class, for tests and
+  benchmarks; ``pathrev khepera-sim`` defaults to 1) position moves are over when ``C`` is
+  answered and speed mode does not move. The motion is brought up to the clock whenever a
+  command arrives, which is all a client can see of it.
+- Speed mode: ``D,l,r`` (at most +-127 pulses per 10 ms) turns the wheels at that speed; the
+  backend's body follows (``SimBox.roll``; another backend gets ``act(Action("D", ...))``
+  per stretch of time), so ``H``, ``N`` and ``O`` change as it moves. When the body touches
+  something the wheels stall: the counters stay, ``E`` (the measured speed) reads 0, until
+  the next ``D`` or ``C``.
+- Position mode: ``C,l,r`` (targets within +-(2**23 - 2) pulses) is answered at once. The
+  backend makes the whole move ``target - where the body is`` as one
+  ``Action("C", dl, dr)`` when ``C`` arrives -- so a move's jams, reboots and wheel noise are
+  the simulator's, the same at every time scale -- and the counters then follow the speed
+  profile set by ``J`` (K-Team defaults 20, 64: accelerate, cruise, decelerate; see
+  :func:`~pathrev.environments.khepera.protocol.profile_travel`) to where the backend's move
+  ended: a blocked wheel stops short of its target, as a stalled motor does. ``E`` reads the
+  speed along the profile. Decided where a Khepera II would differ: ``N`` during a position
+  move reads the body at the move's end (the backend moved it there at once); a ``C`` during
+  a move starts the new move from the counters' present values; a ``D`` during a move brings
+  the counters to the move's end first (the body is there); ``G`` during a move shifts what
+  ``H`` shows, and the move goes on.
+- ``K`` answers, per motor, the target-reached flag (the counter on its target and the wheel
+  at rest), the mode (1 position, 0 speed, as the KiKS simulator reports them) and the
+  position error ``target - counter``; in speed mode ``0,0,0`` (KiKS). The driver relies on
+  the flags only.
 - ``N`` reads the backend's proximity; ``O`` its ambient light (500, dark, if it has none),
-  from the same reading when an ``N`` came since the last move.
+  from the same reading when an ``N`` came since the robot last moved.
+- ``I,c``: A/D channel ``c`` (0-5) of :data:`ADC`; ``R,a`` / ``W,d,a``: the extension bus
+  at relative address ``a`` (0-63), empty (:data:`EMPTY_BUS`); ``T,...``: any turret command
+  gets ``z,Turret order not supported`` (KiKS's answer with that turret absent: no turret
+  is fitted).
+- The BIOS text commands: ``restart`` resets the robot as a reboot does and prints the
+  banner (counted in ``stats["restarts"]``); ``serial <baud>`` with a rate the robot offers
+  answers ``serial <baud>`` and, when the robot checks its rate (``baud``), speaks the new
+  rate from the next command on (a choice: the real rate is the mode switch's).
 - ``Y`` (pathrev-specific, see :data:`~pathrev.environments.khepera.protocol.VIRTUAL_HOME`)
-  places the backend at HOME and zeroes the counters.
-- A reboot zeroes counters, targets and settings, discards buffered input, loses the
-  command being received and prints the reset banner (unless ``banner=False``, which
-  tests the driver's other way of noticing). A backend whose outcome reports
+  places the backend at HOME, zeroes the counters and stops; ``X`` (pathrev-specific,
+  :data:`~pathrev.environments.khepera.protocol.VIRTUAL_WORLD`) answers
+  :func:`world_fingerprint` of the backend's world (``z,Command not found`` without one).
+- A reboot zeroes counters, targets and settings, stops the motors, discards buffered input,
+  loses the command being received and prints the reset banner (unless ``banner=False``,
+  which tests the driver's other way of noticing). A backend whose outcome reports
   ``info["rebooted"]`` reboots the robot after acknowledging that move.
 
 An exception from the backend is a bug, not a protocol matter: it stops the serving thread
@@ -47,7 +77,7 @@ box (:data:`DEFAULT_WORLD`, the world of the embedded default scenario):
 
 >>> from pathrev.environments.khepera import open_khepera
 >>> from pathrev.theory.actions import action
->>> with VirtualKhepera(seed=1) as vk, open_khepera(vk.path, home="virtual") as robot:
+>>> with VirtualKhepera(seed=1, time_scale=10) as vk, open_khepera(vk.path, home="virtual") as robot:
 ...     robot.act(action("a1")).achieved, len(robot.read().proximity)
 ((300, 300), 8)
 """
@@ -171,7 +201,8 @@ class _Move:
 class VirtualKhepera:
     """Serve the Khepera II protocol for ``backend`` on a pseudo-terminal (see the module doc).
 
-    ``backend`` defaults to ``SimBox(DEFAULT_WORLD, seed)``.
+    ``backend`` defaults to ``SimBox(DEFAULT_WORLD, seed)``; ``time_scale`` is robot seconds
+    per wall-clock second (0, the default here: instantaneous position moves).
     """
 
     def __init__(
