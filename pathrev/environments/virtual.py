@@ -20,9 +20,9 @@ with its source:
   command arrives, which is all a client can see of it.
 - Speed mode: ``D,l,r`` (at most +-127 pulses per 10 ms) turns the wheels at that speed; the
   backend's body follows (``SimBox.roll``; another backend gets ``act(Action("D", ...))``
-  per stretch of time), so ``H``, ``N`` and ``O`` change as it moves. When the body touches
-  something the wheels stall: the counters stay, ``E`` (the measured speed) reads 0, until
-  the next ``D`` or ``C``.
+  per stretch of time), so ``H``, ``N`` and ``O`` change as it moves. When a contact stalls
+  the wheels (a wall; under the world's ``slip`` model they turn on) the counters stay and
+  ``E`` (the measured speed) reads 0, until the next ``D`` or ``C``.
 - Position mode: ``C,l,r`` (targets within +-(2**23 - 2) pulses) is answered at once. The
   backend makes the whole move ``target - where the body is`` as one
   ``Action("C", dl, dr)`` when ``C`` arrives -- so a move's jams, reboots and wheel noise are
@@ -331,20 +331,23 @@ class VirtualKhepera:
         elif self.time_scale > 0 and not self._blocked and self.speeds != [0, 0]:
             ticks = (now - self._clock_at) / protocol.TICK
             if ticks > 0:
-                (al, ar), hit = self._roll(self.speeds[0] * ticks, self.speeds[1] * ticks)
+                (al, ar), stalled = self._roll(self.speeds[0] * ticks, self.speeds[1] * ticks)
                 for i, a in enumerate((al, ar)):
                     self._raw[i] += a
                     self._body[i] += a
-                self._blocked = hit
+                self._blocked = stalled
                 self._reading = None
         self._clock_at = now
 
     def _roll(self, left: float, right: float) -> tuple[tuple[float, float], bool]:
+        """Turn the backend's wheels by ``left``, ``right`` pulses: the travel, and a stall."""
         roll = getattr(self.backend, "roll", None)
         if roll is not None:
             return roll(left, right)
-        outcome = self.backend.act(Action("D", round(left), round(right)))
-        return (float(outcome.achieved[0]), float(outcome.achieved[1])), outcome.collided
+        commanded = (round(left), round(right))
+        outcome = self.backend.act(Action("D", *commanded))
+        achieved = (float(outcome.achieved[0]), float(outcome.achieved[1]))
+        return achieved, outcome.collided and tuple(outcome.achieved) != commanded
 
     def _draw_reboot(self) -> int | None:
         if self.reboot_every is None:

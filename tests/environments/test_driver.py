@@ -540,3 +540,7 @@ def test_world_query(robot):
     k2, _ = robot(Recorder())  # no world to tell: Command not found, as from a real robot
     assert k2.world() is None and k2.events == []
     assert k2.act(ACTIONS["a2"]).achieved == (100, 100)  # the line is clean after it
+    lossy = square()
+    k3, vk3 = robot(lossy, vk_options={"drop": 0.5, "seed": 2})
+    assert k3.world() == world_fingerprint(lossy.world)  # lost replies are asked again
+    assert vk3.stats["dropped"] > 0

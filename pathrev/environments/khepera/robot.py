@@ -358,23 +358,26 @@ class Khepera(Environment):
     def world(self) -> int | None:
         """The fingerprint of the world a virtual Khepera serves (``X``), or ``None``.
 
-        ``None`` means the robot does not answer ``X``: a real Khepera II (its
-        ``z,Command not found``), or no clear answer. The query is sent once and records no
-        fault: a real robot refusing it is no fault of the line.
+        ``None`` means the robot refuses ``X`` (a ``z`` line: a real Khepera II), or no clear
+        answer came in the driver's tries. A lost or garbled reply is asked again, a banner
+        recovered from; no fault is recorded for the query (a real robot refusing it is no
+        fault of the line).
         """
-        for _ in range(self.reboot_retries + 1):
+        for _ in range(self.driver.retries + 1):
             self.driver.send(protocol.encode(VIRTUAL_WORLD))
             line = self.driver.readline(time.monotonic() + self.driver.timeout)
             if line is None:
+                continue
+            if protocol.is_banner(line):
+                self.driver.report("reboot", VIRTUAL_WORLD, "banner", line)
+                self._recover()
+                continue
+            if line.startswith(b"z"):
                 return None
             try:
                 return protocol.parse_reply(line, VIRTUAL_WORLD)[0]
-            except RobotRebooted:
-                self.driver.report("reboot", VIRTUAL_WORLD, "banner", line)
-                self._recover()
             except ProtocolError:
                 self.driver.flush(quiet=min(self.driver.timeout, 0.05))
-                return None
         return None
 
     def odometry(self) -> Pose:

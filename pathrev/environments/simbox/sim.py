@@ -296,7 +296,8 @@ class SimBox(Environment):
         For a speed-mode Khepera (the virtual one advances the wheels as time passes): the
         body moves and collides as in :meth:`act`, but no action is counted, so the world's
         jams, reboots and wheel noise (which are per action) do not apply. Returns the travel
-        the encoders saw and whether the body touched something (it then stopped there).
+        the encoders saw and whether the wheels stalled on a contact (under the ``slip``
+        collision model, and while pushing an object along, they turn on).
         """
         frac, contact, full = self._move(left * MM_PER_PULSE, right * MM_PER_PULSE)
         al, ar = (left, right) if contact is None or full else (left * frac, right * frac)
@@ -306,7 +307,7 @@ class SimBox(Environment):
             )
             self._ox, self._oy, self._oh = ox, oy, (oh + _PI) % _TWO_PI - _PI
         self._h = (self._h + _PI) % _TWO_PI - _PI
-        return (al, ar), contact is not None
+        return (al, ar), contact is not None and not full
 
     # --------------------------------------------------------------------------- physics
     def _refresh_objects(self) -> None:
