@@ -499,7 +499,8 @@ class VirtualKhepera:
         if not self.position_mode:  # the body is where the counters are: speed mode kept them so
             self._body = list(self._raw)
         target = [left - self._zero[0], right - self._zero[1]]
-        move = [round(target[i] - self._body[i]) for i in (0, 1)]
+        # Whole pulses that bring the body to where H then shows the target exactly.
+        move = [math.ceil(target[i] - self._body[i] - 0.5) for i in (0, 1)]
         rebooted = False
         if move != [0, 0]:
             self._reading = None

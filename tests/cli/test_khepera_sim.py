@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
 import pytest
 
@@ -23,8 +24,8 @@ def khepera_sim():
     """Start ``pathrev khepera-sim`` with arguments; yield (process, path); stop it afterwards."""
     procs = []
 
-    def start(*args):
-        if "--time-scale" not in args:  # instantaneous moves unless a test asks for time
+    def start(*args, fast: bool = True):
+        if fast and "--time-scale" not in args:  # instantaneous moves unless a test asks
             args = (*args, "--time-scale", "0")
         proc = subprocess.Popen(
             [sys.executable, "-m", "pathrev", "khepera-sim", *args],
@@ -89,8 +90,10 @@ def test_scenario_and_faults(khepera_sim, tmp_path):
         (["--reboot-every", "9:3"], "MIN:MAX"),
         (["--corrupt", "1.5"], "between 0 and 1"),
         (["--baud", "4800"], "invalid choice"),
+        (["--time-scale", "-1"], "time scale >= 0"),
+        (["--time-scale", "nan"], "time scale >= 0"),
     ],
-    ids=["missing-scenario", "bad-interval", "bad-rate", "bad-baud"],
+    ids=["missing-scenario", "bad-interval", "bad-rate", "bad-baud", "bad-scale", "nan-scale"],
 )
 def test_bad_input_exits_2_with_one_line(args, message):
     """Bad arguments exit 2 with a message naming the value, and print no path."""
@@ -135,3 +138,34 @@ def test_a_port_run_ends_with_the_faults_it_survived(khepera_sim, tmp_path, caps
     assert faults.get("reboot", 0) > 0 and faults.get("timeout", 0) > 0
     assert last.startswith(f"serial line {path}: survived {faults['reboot']} reboots, ")
     assert f"{faults['timeout']} timeout" in last and last.endswith(" retries")
+
+
+def test_real_time_by_default_for_a_strict_client(khepera_sim):
+    """Started plainly, the virtual robot keeps a Khepera II's time (pyserial alone here)."""
+    import serial
+
+    _, path = khepera_sim("--seed", "0", fast=False)
+    link = serial.Serial(path, 9600, timeout=2.0, stopbits=2)
+    try:
+
+        def ask(command: bytes) -> tuple[int, ...]:
+            link.write(command + b"\n")
+            line = link.readline()
+            assert line[:1] == command[:1].lower() and line.endswith(b"\r\n"), line
+            return tuple(int(v) for v in line[:-2].split(b",")[1:])
+
+        ask(b"D,5,5")
+        time.sleep(0.5)
+        moved = ask(b"H")
+        assert moved[0] >= 245 and moved[0] == moved[1]  # 5 pulses per 10 ms for >= 0.5 s
+        ask(b"D,0,0")
+        at = ask(b"H")[0]
+        ask(b"C,%d,%d" % (at + 2000, at + 2000))
+        assert ask(b"H")[0] < at + 2000  # acknowledged before the move is done
+        deadline = time.monotonic() + 10
+        while ask(b"K") != (1, 1, 0, 1, 1, 0):
+            assert time.monotonic() < deadline, "the move did not complete within 10 s"
+            time.sleep(0.02)
+        assert ask(b"H")[0] == at + 2000
+    finally:
+        link.close()

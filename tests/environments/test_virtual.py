@@ -387,6 +387,7 @@ def test_position_move_is_acknowledged_at_once_and_takes_its_profile_time(realti
 def test_a_wall_stops_speed_mode(realtime):
     """Driven at a wall, the wheels stop short of the free travel; E reads 0; N sees the wall."""
     vk, k = realtime(square(240.0), scale=10.0)
+    before = k.ask(b"N", 8)
     k.ask(b"D,40,40", 0)
     deadline = time.monotonic() + 10
     while k.ask(b"E", 2) != (0, 0):
@@ -397,7 +398,8 @@ def test_a_wall_stops_speed_mode(realtime):
     assert k.ask(b"H", 2) == h  # blocked: the counters stay
     # From the centre of the 240 mm box to the wall is 120 - 35 mm = 85 mm, ~1062 pulses.
     assert abs(h[0] - 1062) < 30 and h[0] == h[1]
-    assert max(k.ask(b"N", 8)[2:4]) > 500  # the front sensors see the wall
+    after = k.ask(b"N", 8)
+    assert max(after[2:4]) > 500 and max(after[2:4]) > max(before[2:4]) + 300  # the wall came
     assert vk.backend.steps == 0  # speed mode counts no action
     k.ask(b"D,-40,-40", 0)  # a new speed frees the wheels
     time.sleep(0.05)
@@ -518,3 +520,19 @@ def test_bad_input_gets_protocol_error_and_changes_nothing(serve, command):
     link.write(b"H\nE\nK\n")
     assert lines(link, 3) == before
     assert vk.settings == settings and vk.baud is None and backend.calls == []
+
+
+def test_under_the_slip_model_the_wheels_turn_on_at_a_wall(realtime):
+    """A world whose contacts slip: the body stops at the wall, the counters keep counting."""
+    import dataclasses
+
+    box = square(240.0)
+    slippery = SimBox(dataclasses.replace(box.world, collision="slip"), seed=0)
+    _, k = realtime(slippery, scale=10.0)
+    k.ask(b"D,40,40", 0)
+    deadline = time.monotonic() + 10
+    while k.ask(b"H", 2)[0] < 3000:  # far beyond the 1062 pulses to the wall
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    assert k.ask(b"E", 2) == (40, 40)
+    assert slippery.true_pose.x == pytest.approx(240.0 - 35.0, abs=0.5)
