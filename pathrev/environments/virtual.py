@@ -133,6 +133,11 @@ def _whole(value: float) -> int:
     return math.floor(value + 0.5)
 
 
+def _whole_move(at: float, target: float) -> int:
+    """The whole pulses from ``at`` after which the counter shows ``target`` (halves up)."""
+    return math.ceil(target - at - 0.5)
+
+
 def world_fingerprint(world: WorldSpec) -> int:
     """A 32-bit fingerprint of the world's geometry: arena, obstacles, movables, HOME, collision.
 
@@ -499,8 +504,7 @@ class VirtualKhepera:
         if not self.position_mode:  # the body is where the counters are: speed mode kept them so
             self._body = list(self._raw)
         target = [left - self._zero[0], right - self._zero[1]]
-        # Whole pulses that bring the body to where H then shows the target exactly.
-        move = [math.ceil(target[i] - self._body[i] - 0.5) for i in (0, 1)]
+        move = [_whole_move(self._body[i], target[i]) for i in (0, 1)]
         rebooted = False
         if move != [0, 0]:
             self._reading = None

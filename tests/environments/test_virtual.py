@@ -6,6 +6,8 @@ import time
 
 import pytest
 import serial
+from hypothesis import given
+from hypothesis import strategies as st
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera import protocol
@@ -536,3 +538,11 @@ def test_under_the_slip_model_the_wheels_turn_on_at_a_wall(realtime):
         time.sleep(0.01)
     assert k.ask(b"E", 2) == (40, 40)
     assert slippery.true_pose.x == pytest.approx(240.0 - 35.0, abs=0.5)
+
+
+@given(st.floats(-1e6, 1e6, allow_nan=False), st.integers(-(2**23), 2**23))
+def test_a_move_from_fractional_counters_shows_its_target(body, target):
+    """From any counter (speed mode leaves fractions) C's whole-pulse move ends on the target."""
+    from pathrev.environments.virtual import _whole, _whole_move
+
+    assert _whole(body + _whole_move(body, target)) == target
