@@ -395,7 +395,7 @@ class VirtualKhepera:
                     if rebooted:
                         buf.clear()
                     self._send(reply, len(line) + 1, arrived)
-        except Exception as exc:  # a backend's bug: keep it for the tests to see
+        except Exception as exc:  # noqa: BLE001 -- a backend's bug: kept for the tests to see
             self._error = exc
 
     def _client_baud(self) -> int | None:

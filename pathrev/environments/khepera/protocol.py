@@ -3,6 +3,7 @@
 A command is one upper-case ASCII letter, then comma-separated decimal integers, ended by
 CR or LF. A reply is the command's letter in lower case, then comma-separated integers,
 ended by ``\\r\\n``. On reset the robot prints a banner with ``ROM of minirobot`` in it.
+Every command, its reply and its sources: ``docs/khepera.md``.
 
 Nothing here touches a port. Every anomaly of a reply raises
 :class:`~pathrev.errors.ProtocolError` carrying the raw line (a banner raises its subclass
@@ -123,7 +124,7 @@ def encode(command: str, *args: int) -> bytes:
         raise ValueError(f"a command is one upper-case letter, got {command!r}")
     for a in args:
         if isinstance(a, bool) or not isinstance(a, int):
-            raise ValueError(f"command {command}: arguments must be integers, got {a!r}")
+            raise ValueError(f"command {command}: arguments must be integers, got {a!r}")  # noqa: TRY004
         if not _INT32[0] <= a <= _INT32[1]:
             raise ValueError(f"command {command}: argument {a} does not fit 32 bits")
     expected = ARGUMENTS.get(command)
