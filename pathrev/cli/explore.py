@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from pathrev.cli._args import CONNECT_HELP, address, count, seed
-from pathrev.cli._env import LineEvents, add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment, report_faults
 
 DESCRIPTION = """\
 Run action sequences from HOME and learn which are reversible (thesis section 4.6.2): each
@@ -358,4 +358,5 @@ def run(args: argparse.Namespace) -> int:
         f"{plural(p['scored'], 'local test')} ({p['abstentions']} abstained)"
         + (f"; censor refused {p['refused']}" if p["censor"] else "")
     )
+    report_faults(args, line)
     return 0

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from pathrev.cli._args import CONNECT_HELP, address, count, seed
-from pathrev.cli._env import LineEvents, add_environment_args, open_environment
+from pathrev.cli._env import LineEvents, add_environment_args, open_environment, report_faults
 from pathrev.errors import RecordingError, UsageError
 
 DESCRIPTION = """\
@@ -286,4 +286,5 @@ def run(args: argparse.Namespace) -> int:
         environment.close()
     summary = local.summarize_dir(out)[0]
     _print_summary(summary, out)
+    report_faults(args, line)
     return 0

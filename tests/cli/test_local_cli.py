@@ -217,6 +217,8 @@ def virtual_khepera():
             "1",
             "--baud",
             "115200",
+            "--time-scale",
+            "0",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
