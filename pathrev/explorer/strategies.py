@@ -278,7 +278,8 @@ class Directed:
     def hazard(self, node: int) -> None:
         """Count a collision on the way back to ``node``; once there are ``hazard_limit`` of
         them and they are at least ``hazard_rate`` of the times it was retraced, close
-        ``node`` and its subtree: returning through it runs into something.
+        ``node`` and its subtree: returning through it runs into something. In territorial
+        mode ("stay in the safe area") the first such collision closes it.
 
         Its sequence passed its local tests, but the robot does not retrace it reliably
         (odometry drift along a wall or through a gap), so extending it or anything beyond it
@@ -287,6 +288,8 @@ class Directed:
         node = int(node)
         count = self._hazard_count[node] = self._hazard_count.get(node, 0) + 1
         limit, rate = self.params.hazard_limit, self.params.hazard_rate
+        if self.territorial and limit:
+            limit, rate = 1, 0.0  # stay in the safe area: the first collision on the way closes
         if limit and count >= limit and count >= rate * self._passes.get(node, count):
             self._hazards.append(node)  # closed at the next choice
 
