@@ -41,7 +41,7 @@ def register(subparsers) -> None:
         "--runs",
         type=count,
         metavar="N",
-        help="random runs (default: the scenario's [explore] runs, 400 in the default box)",
+        help="random runs (default: the scenario's [explore] runs, 1000 in the default box)",
     )
     p.add_argument("--seed", type=seed, metavar="S", help="random seed (default 0)")
     p.add_argument(

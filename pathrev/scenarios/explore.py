@@ -20,7 +20,7 @@ Keys (all optional; see ``scenarios/README.md``):
 - ``weights`` — one relative weight per action, used when a novel action is drawn
   (default uniform). The thesis says only "pseudo-random"; the default box weighs the
   forward step higher so that sequences leave HOME's corner.
-- ``runs`` — random runs of a session (default 400; ``--runs`` overrides). May be 0 when the
+- ``runs`` — random runs of a session (default 1000; ``--runs`` overrides). May be 0 when the
   scenario has predefined runs.
 - ``p_novel`` — at each node of the walk from HOME, the probability of trying an action not
   yet tried there instead of following a known child (default 0.05). A run ends at its first
@@ -59,7 +59,7 @@ from pathrev.theory.actions import ACTIONS, ACTIONS_2D, COUNTERS
 from pathrev.theory.metrics import Distance, distance
 
 #: Defaults of the ``[explore]`` table.
-DEFAULT_RUNS = 400
+DEFAULT_RUNS = 1000
 DEFAULT_P_NOVEL = 0.05
 DEFAULT_MAX_DEPTH = 64
 DEFAULT_EPS = 150.0

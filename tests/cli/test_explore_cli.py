@@ -338,3 +338,31 @@ def test_connect_to_no_viewer_is_one_line_exit_2_before_recording(tmp_path, caps
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no Rerun viewer answers" in err
     assert not (tmp_path / "n").exists()
+
+
+@pytest.mark.parametrize(
+    "argv, key",
+    [
+        (["--strategy", "spiral"], "--strategy"),
+        (["--predictor", "IRR9"], "--predictor"),
+        (["--censor", "REX"], "--censor"),
+        (["--predictor", "REW", "--censor", "IRR"], "--censor"),
+        (["--scenario", "BAD"], "explore.directed.wall_radius"),
+    ],
+    ids=["strategy", "predictor", "censor", "two-predictors", "strategy-parameter"],
+)
+def test_bad_strategy_or_predictor_is_one_line_and_writes_nothing(tmp_path, capsys, argv, key):
+    """An unknown strategy or predictor, or a bad strategy parameter: one line naming it, exit
+    2, and no recording folder."""
+    bad = tmp_path / "bad.toml"
+    box = (Path(__file__).parents[2] / "scenarios" / "box.toml").read_text()
+    bad.write_text(box + "\n[explore.directed]\nwall_radius = -1\n")
+    argv = [str(bad) if a == "BAD" else a for a in argv]
+    out = tmp_path / "out"
+    try:
+        code = cli.main(["explore", *argv, "--runs", "3", "--out", str(out)])
+    except SystemExit as exit_:
+        code = exit_.code
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and key in err, err
+    assert "Traceback" not in err and not out.exists()

@@ -236,3 +236,21 @@ def test_hazards_are_recorded_and_replayed(box, tmp_path):
     assert ex.hazards == recorded
     prefix_collided = sum(1 for e in events if e.get("type") == "run_end" and e["hazards"])
     assert prefix_collided <= s["sequence_collision_runs"]
+
+
+def test_a_recording_made_before_strategies_resumes_as_the_thesis_walk(box, tmp_path):
+    """A header without strategy, predictor and censor (an older recording) resumes as the
+    thesis' walk: the same tree as an uninterrupted thesis session."""
+    session.run(box, out=tmp_path / "full", seed=5, runs=30, strategy="thesis")
+    session.run(box, out=tmp_path / "old", seed=5, runs=15, strategy="thesis")
+    path = tmp_path / "old" / "events.jsonl"
+    lines = path.read_text().splitlines()
+    header = json.loads(lines[0])
+    for key in ("strategy", "predictor", "censor"):
+        del header["options"][key]
+    path.write_text("\n".join([json.dumps(header), *lines[1:]]) + "\n")
+    s = session.run(box, out=tmp_path / "old", runs=30, resume=True)
+    assert s["strategy"] == "thesis"
+    full = json.loads((tmp_path / "full" / "tree.json").read_text())
+    old = json.loads((tmp_path / "old" / "tree.json").read_text())
+    assert [n["sequence"] for n in old["nodes"]] == [n["sequence"] for n in full["nodes"]]
