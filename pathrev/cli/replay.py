@@ -58,8 +58,8 @@ def parse_overrides(items: list[str]) -> dict:
     Traceback (most recent call last):
     pathrev.errors.UsageError: --set steps: not a parameter a replay can change (known: d_orig, ...)
     """
-    from pathrev.experiments.local import parse_value
     from pathrev.scenarios.local import PARAM_KEYS
+    from pathrev.scenarios.values import parse_value
 
     allowed = (*PARAM_KEYS, "window")
     out: dict = {}

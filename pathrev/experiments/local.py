@@ -113,20 +113,6 @@ def make_header(config: LocalConfig, environment: str = "simbox") -> dict:
     }
 
 
-def parse_value(text: str) -> Any:
-    """A ``--set`` value as TOML would read it; bare words are strings.
-
-    >>> parse_value("50"), parse_value("inf"), parse_value("[0, 1]"), parse_value("median")
-    (50, inf, [0, 1], 'median')
-    """
-    import tomllib
-
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
 def spec_of(header: dict, overrides: Mapping[str, Any] | None = None) -> LocalSpec:
     """The ``[local]`` spec of a recording, with ``overrides`` of its keys (validated)."""
     raw = header.get("scenario")

@@ -32,12 +32,12 @@ import hashlib
 import itertools
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from typing import Any
 
 from pathrev.errors import UsageError
 from pathrev.recording import dumps
+from pathrev.scenarios.values import parse_value, split_items
 
 #: The thesis' parameter names (§3.5, §3.6, §4.2.1) and the scenario keys they stand for.
 SHORT_FORMS: dict[str, str] = {
@@ -105,49 +105,6 @@ def resolve_key(key: str) -> str:
             f"--grid: unknown key {key!r} (a dotted scenario key such as 'local.eps_rev', or one of {short})"
         )
     return key
-
-
-def split_items(text: str) -> list[str]:
-    """Split at commas that are not inside brackets or quotes.
-
-    >>> split_items('1,[0, 1],"a,b"')
-    ['1', '[0, 1]', '"a,b"']
-    """
-    items, depth, quote, start = [], 0, "", 0
-    for i, ch in enumerate(text):
-        if quote:
-            if ch == quote:
-                quote = ""
-        elif ch in "\"'":
-            quote = ch
-        elif ch == "[":
-            depth += 1
-        elif ch == "]":
-            depth -= 1
-        elif ch == "," and depth == 0:
-            items.append(text[start:i])
-            start = i + 1
-    items.append(text[start:])
-    return [item.strip() for item in items]
-
-
-def parse_value(text: str) -> Any:
-    """One value: TOML if it parses as TOML, a list of values in brackets, else a bare string.
-
-    >>> parse_value("100"), parse_value("inf"), parse_value("true"), parse_value("median")
-    (100, inf, True, 'median')
-    >>> parse_value("[front, rear]"), parse_value('"2d"')
-    (['front', 'rear'], '2d')
-    """
-    text = text.strip()
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        pass
-    if text.startswith("[") and text.endswith("]"):
-        inner = text[1:-1].strip()
-        return [parse_value(item) for item in split_items(inner)] if inner else []
-    return text
 
 
 def _number(text: str, where: str) -> int | float:
