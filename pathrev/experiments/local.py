@@ -199,11 +199,6 @@ class EventWriter:
             return
         self.log.append(event)
 
-    @property
-    def verified(self) -> bool:
-        """Whether the whole recorded prefix has been re-made."""
-        return self.seen >= len(self.recorded)
-
 
 def execute(
     header: dict,

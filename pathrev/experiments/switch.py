@@ -126,10 +126,6 @@ class Switch:
         self.steps = 0
         self.reading: Reading | None = None
 
-    def subscribe(self, observer: Observer) -> None:
-        """Add an observer; it receives every later message."""
-        self.observers.append(observer)
-
     def emit(self, event: dict) -> dict:
         """Hand ``event`` to every observer, in subscription order; returns it."""
         for observer in self.observers:

@@ -97,8 +97,8 @@ def open_port(port: str, baud: int = 9600, *, read_slice: float = READ_SLICE) ->
     baud = check_baud(baud)
     try:
         return serial.Serial(
-            port=port, baudrate=baud, bytesize=serial.EIGHTBITS, parity=serial.PARITY_NONE,
-            stopbits=serial.STOPBITS_TWO, xonxoff=False, rtscts=False, dsrdtr=False,
+            port=port, baudrate=baud, bytesize=protocol.BYTESIZE, parity=protocol.PARITY,
+            stopbits=protocol.STOPBITS, xonxoff=False, rtscts=False, dsrdtr=False,
             timeout=read_slice, write_timeout=2.0, exclusive=True,
         )  # fmt: skip
     except serial.SerialException as exc:
