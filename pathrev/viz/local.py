@@ -21,11 +21,13 @@ updates every batch) and :func:`render`, which rebuilds ``session.rrd`` from the
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 from pathrev.environments.robot import LOGICAL_SENSORS
+from pathrev.errors import ScenarioError
 
 #: Colours of the predictors' series (RGB), by name; others get a fixed fallback.
 COLORS: dict[str, tuple[int, int, int]] = {
@@ -255,16 +257,29 @@ def log_walls(rec: Any, header: dict) -> None:
 def walls(header: dict) -> list[list[list[float]]]:
     """The recorded scenario's walls as closed strips ``[[x, y], ...]`` (arena, obstacles), mm.
 
-    Empty when the world cannot be read back (a foreign or older world format).
+    The walls are read back from the scenario the header recorded. Two things can stop that: a
+    header without a scenario table, or a scenario this version of pathrev no longer accepts (a
+    :class:`~pathrev.errors.ScenarioError`, e.g. a recording made by an older version). Either
+    way the map is still drawn, without walls, and a ``RuntimeWarning`` says why; any other
+    exception is a bug and propagates.
     """
-    try:
-        from pathrev import scenarios
+    from pathrev import scenarios
 
-        world = scenarios.from_dict(header["scenario"], header.get("source", "<recording>")).world
-        polygons = [world.arena, *world.obstacles]
-        return [[[float(x), float(y)] for x, y in (*poly, poly[0])] for poly in polygons]
-    except Exception:  # noqa: BLE001 - drawing the walls is optional
+    raw, source = header.get("scenario"), header.get("source", "<recording>")
+    if not isinstance(raw, dict):
+        warnings.warn(
+            f"{source}: the recording holds no scenario; the map is drawn without walls",
+            RuntimeWarning,
+            stacklevel=2,
+        )
         return []
+    try:
+        world = scenarios.from_dict(raw, source).world
+    except ScenarioError as exc:
+        warnings.warn(f"{exc}; the map is drawn without walls", RuntimeWarning, stacklevel=2)
+        return []
+    polygons = [world.arena, *world.obstacles]
+    return [[[float(x), float(y)] for x, y in (*poly, poly[0])] for poly in polygons]
 
 
 def names_of(header: dict, events: Iterable[dict]) -> list[str]:

@@ -10,7 +10,7 @@ from pathrev import scenarios
 from pathrev.environments.simbox import SimBox
 from pathrev.experiments.local import LocalConfig, run
 from pathrev.recording import read_events
-from pathrev.viz.local import LocalSink, render
+from pathrev.viz.local import LocalSink, render, walls
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "local-1d.toml"
 
@@ -81,3 +81,29 @@ def test_live_view_equals_rendered_view(recorded, tmp_path):
     stream.close()
     render(header, events, tmp_path / "batch.rrd")
     assert series(tmp_path / "live.rrd") == series(tmp_path / "batch.rrd")
+
+
+def test_walls_come_from_the_recorded_scenario(recorded):
+    header, _ = read_events(recorded[0] / "events.jsonl")
+    strips = walls(header)
+    assert strips and all(strip[0] == strip[-1] and len(strip) >= 4 for strip in strips)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda h: h.pop("scenario"), "holds no scenario"),
+        (lambda h: h["scenario"].setdefault("world", {}).update(arena="round"), "world.arena"),
+    ],
+)
+def test_unreadable_walls_warn_and_draw_none(recorded, change, message):
+    """A header whose walls cannot be read back: a warning naming why, and no walls."""
+    header, _ = read_events(recorded[0] / "events.jsonl")
+    change(header)
+    with pytest.warns(RuntimeWarning, match=message):
+        assert walls(header) == []
+
+
+def test_other_errors_are_not_swallowed():
+    with pytest.raises(AttributeError):
+        walls(None)  # type: ignore[arg-type]
