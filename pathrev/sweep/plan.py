@@ -181,7 +181,7 @@ def run_sweep(
             bar.update(1)
     results = [_result(p, store.load(p.key)["figures"]) for p in sweep.points]
     write_table(out / CSV, sweep.keys, results)
-    from pathrev.sweep.plot import write_rrd
+    from pathrev.viz.sweep import write_rrd
 
     write_rrd(out / RRD, sweep.axes, results)
     return results

@@ -1,6 +1,6 @@
-"""``sweep.rrd``: each predictor's success rate against each swept parameter (Rerun).
+"""What ``sweep.rrd`` plots, computed without Rerun: the marginal means of each swept parameter.
 
-For every grid key there is one timeline, named after the key, and one plot
+:mod:`pathrev.viz.sweep` draws these figures. For every grid key there is one timeline, named after the key, and one plot
 ``/sweep/<key>``: at each of the key's values, the mean over every other parameter and
 every seed of each predictor's success rate (``/sweep/<key>/<predictor>``) and of the
 collisions (``/sweep/<key>/collisions``, its own plot). A value's place on its timeline is
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 from pathrev.recording import dumps
@@ -55,62 +54,3 @@ def positions(values: Sequence[Any]) -> list[int]:
         for v in values
     )
     return [int(v) for v in values] if whole else list(range(len(values)))
-
-
-def _part(key: str) -> str:
-    import rerun as rr
-
-    return rr.escape_entity_path_part(key)
-
-
-def write_rrd(path: Path | str, axes: Sequence[Any], results: Sequence[Mapping[str, Any]]) -> None:
-    """Write ``sweep.rrd`` for the grid ``axes`` (each with ``key`` and ``values``)."""
-    import rerun as rr
-    import rerun.blueprint as rrb
-
-    from pathrev.viz.stream import open_stream
-
-    rate_names = sorted({n for r in results for n in r["figures"] if n.endswith(RATE)})
-    views = []
-    for axis in axes:
-        origin = f"/sweep/{_part(axis.key)}"
-        views.append(
-            rrb.TimeSeriesView(
-                origin=origin, contents=[f"{origin}/rates/**"], name=f"success rate vs {axis.key}"
-            )
-        )
-        views.append(
-            rrb.TimeSeriesView(origin=f"{origin}/collisions", name=f"collisions vs {axis.key}")
-        )
-    blueprint = rrb.Blueprint(
-        rrb.Grid(*views) if views else rrb.TextDocumentView(origin="/"),
-        rrb.TimePanel(timeline=axes[0].key) if axes else rrb.TimePanel(),
-        collapse_panels=False,
-    )
-    with open_stream(
-        path, application="pathrev-sweep", recording_id="pathrev-sweep", blueprint=blueprint
-    ) as stream:
-        rec = stream.rec
-        for axis in axes:
-            origin = f"/sweep/{_part(axis.key)}"
-            for name in rate_names:
-                predictor = name[: -len(RATE)]
-                rec.log(
-                    f"{origin}/rates/{_part(predictor)}",
-                    rr.SeriesLines(names=predictor),
-                    static=True,
-                )
-            rec.log(f"{origin}/collisions", rr.SeriesLines(names="collisions"), static=True)
-            for (value, means), pos in zip(
-                marginal_means(results, axis.key, axis.values), positions(axis.values)
-            ):
-                rec.set_time(axis.key, sequence=pos)
-                rec.log(f"{origin}/value", rr.AnyValues(value=dumps(value)))
-                for name in rate_names:
-                    if name in means:
-                        rec.log(
-                            f"{origin}/rates/{_part(name[: -len(RATE)])}", rr.Scalars(means[name])
-                        )
-                if "collisions" in means:
-                    rec.log(f"{origin}/collisions", rr.Scalars(means["collisions"]))
-            rec.reset_time()
