@@ -139,7 +139,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
         "--grid",
         "eps_rev=25,100",
         "--seeds",
-        "0-3",
+        "0-5",
         "--steps",
         "200",
         "--workers",
@@ -153,15 +153,15 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
         stderr=subprocess.DEVNULL,
     )
     runs = tmp_path / "cut" / "runs"
-    deadline = time.monotonic() + 60
-    while (
-        time.monotonic() < deadline and proc.poll() is None and len(list(runs.glob("*.json"))) < 2
-    ):
-        time.sleep(0.02)
+    # Wait for the first saved run (an event, not a time); 11 more runs are left to cut.
+    deadline = time.monotonic() + 300
+    while proc.poll() is None and not list(runs.glob("*.json")):
+        assert time.monotonic() < deadline, "the sweep saved no run in 300 s"
+        time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     saved = list(runs.glob("*.json"))
-    assert 0 < len(saved) < 8, "the kill came too late to cut the sweep"
+    assert 0 < len(saved) < 12, "the kill came too late to cut the sweep"
     assert not [p for p in runs.iterdir() if p.name.startswith(".")]  # no torn temporary file
     assert not (tmp_path / "cut" / "results.csv").exists()
     subprocess.run([*argv, "--out", str(tmp_path / "cut")], check=True, capture_output=True)

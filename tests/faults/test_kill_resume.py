@@ -2,7 +2,9 @@
 with ``--resume``: the session ends as the uninterrupted one of the same seed.
 
 Real subprocesses, killed with SIGKILL when their ``events.jsonl`` reaches a given number of
-lines (or after a given time, before anything is written), not truncated files.
+lines (or as soon as they exist, before anything is written), not truncated files. No test
+waits on the clock: each waits for the line count it needs (with a generous deadline), and
+checks from the exit status that the kill landed, so a loaded machine only makes them slower.
 """
 
 from __future__ import annotations
@@ -23,10 +25,11 @@ S1D = str(ROOT / "scenarios" / "local-1d.toml")
 EXPLORE = ["explore", "--no-progress", "--runs", "120", "--seed", "5"]
 LOCAL = ["local", "--scenario", S1D, "--steps", "1500", "--seed", "2", "--predictors", "IRR,REW2"]
 
-#: Kill points: ``("time", seconds)`` after the start, or ``("lines", fraction)`` of the
-#: uninterrupted run's lines written (``1.0``: every event written, the derived files not yet).
+#: Kill points: ``("start", 0)``, as soon as the process exists (nothing written yet), or
+#: ``("lines", fraction)`` of the uninterrupted run's lines written (``1.0``: every event
+#: written, the derived files not yet).
 POINTS = {
-    "at-start": [("time", 0.05)],
+    "at-start": [("start", 0)],
     "header": [("lines", 0.0)],
     "a-tenth": [("lines", 0.1)],
     "half": [("lines", 0.5)],
@@ -34,6 +37,11 @@ POINTS = {
     "all-events": [("lines", 1.0)],
     "twice": [("lines", 0.3), ("lines", 0.7)],
 }
+
+
+#: How long a run may take to reach a kill point or to end before the test gives up (a loaded machine
+#: is slow; a hung run is a failure, not a wait forever).
+DEADLINE = 300.0
 
 
 def pathrev(*args: str, **kw) -> subprocess.Popen:
@@ -45,7 +53,7 @@ def pathrev(*args: str, **kw) -> subprocess.Popen:
     )
 
 
-def finish(proc: subprocess.Popen, timeout: float = 120) -> tuple[int, str]:
+def finish(proc: subprocess.Popen, timeout: float = DEADLINE) -> tuple[int, str]:
     _, err = proc.communicate(timeout=timeout)
     return proc.returncode, err.decode()
 
@@ -57,22 +65,28 @@ def lines(path: Path) -> int:
         return 0
 
 
+def wait_for_lines(proc: subprocess.Popen, path: Path, target: int) -> None:
+    """Until ``path`` holds ``target`` lines or ``proc`` has ended (the deadline is a failure)."""
+    deadline = time.monotonic() + DEADLINE
+    while lines(path) < target and proc.poll() is None:
+        assert time.monotonic() < deadline, f"the run wrote {lines(path)} of {target} lines"
+        time.sleep(0.002)
+
+
 def kill_at(args: list[str], out: Path, point: tuple[str, float], total: int) -> int:
     """Start ``pathrev args``, SIGKILL it at ``point``; returns its exit status (-9 if killed)."""
+    events = out / "events.jsonl"
+    before = lines(events)
     proc = pathrev(*args)
     kind, where = point
-    deadline = time.monotonic() + 120
-    if kind == "time":
-        time.sleep(where)
-    else:
+    if kind == "lines":
         # The header is line 1; "lines" counts the events after it.
-        target = 1 + int(where * (total - 1))
-        while lines(out / "events.jsonl") < target and proc.poll() is None:
-            assert time.monotonic() < deadline, "the run never got there"
-            time.sleep(0.002)
+        wait_for_lines(proc, events, 1 + int(where * (total - 1)))
     if proc.poll() is None:
         os.kill(proc.pid, signal.SIGKILL)
     finish(proc)
+    if kind == "start":
+        assert lines(events) == before, "killed at the start, yet it wrote events"
     return proc.returncode
 
 
@@ -152,14 +166,14 @@ def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
     from pathrev.recording import read_events
 
     out = tmp_path / "run"
-    args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.05",
+    args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.2",
             "--stall-time", "0.005", "--out", str(out)]  # fmt: skip
     proc = pathrev(*args)
-    while lines(out / "events.jsonl") < 300 and proc.poll() is None:
-        time.sleep(0.002)
-    assert proc.poll() is None, "finished before the kill"
-    os.kill(proc.pid, signal.SIGKILL)
+    wait_for_lines(proc, out / "events.jsonl", 300)  # of some 600-800
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
     finish(proc)
+    assert proc.returncode == -signal.SIGKILL, "the run ended before the kill"
     prefix = (out / "events.jsonl").read_bytes()
     prefix = prefix[: prefix.rfind(b"\n") + 1]
     code, err = finish(pathrev(*args, "--resume"))

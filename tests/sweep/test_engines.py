@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import builtins
 import socket
-import time
 
 import pytest
 import sweep_fakes
@@ -97,15 +96,19 @@ def test_missing_ray_says_how_to_install(monkeypatch):
         engines.import_ray()
 
 
-def test_unreachable_address_fails_fast():
-    """Nothing listening at --address: a one-line error within a second, not Ray's minutes of retries."""
+def test_unreachable_address_fails_fast(monkeypatch):
+    """Nothing listening at --address: a one-line error before Ray is asked to connect (Ray's
+    own connection attempts retry for minutes)."""
+    pytest.importorskip("ray")
+    ray = engines.import_ray(loopback=True)
+    asked = []
+    monkeypatch.setattr(ray, "init", lambda *a, **k: asked.append(k))
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]  # a port nothing listens on once closed
-    start = time.monotonic()
     with pytest.raises(EngineError, match="cannot reach a Ray cluster") as info:
         list(RayEngine(address=f"127.0.0.1:{port}").map(sweep_fakes.square, [1]))
-    assert time.monotonic() - start < 2 and "\n" not in str(info.value)
+    assert asked == [] and "\n" not in str(info.value)
     assert isinstance(info.value, PathrevError)
 
 
