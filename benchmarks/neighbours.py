@@ -12,20 +12,28 @@ asked the same queries, drawn from the same distribution, of IRR's kinds:
   size O(n) that no index can shorten — so the radius workload uses a small one; its answers
   still grow with the memory (``mean_hits``);
 - ``interleaved``: IRR's own rhythm on the filled memory — add one experience, then ask for
-  the k nearest — so the index pays for its rebuilds (buffer, small tree) as it goes.
+  the k nearest — for ``--interleaved`` steps (default 3000), so the index pays for its
+  rebuilds as it goes: its buffer holds 512 distinct points, and each time it is full the
+  next query rebuilds the small tree (or the large one, when the small one would outgrow a
+  quarter of it). The rebuilds are counted (``rebuilds``: ``small``, ``large``), and the
+  queries that paid for one show in the p99 and the mean, not in the median. Both memories
+  get every addition; the scan is asked at ``linear_queries`` of the steps, evenly spread,
+  and those answers are compared.
 
 The memories are filled first (``fill_s``; the index builds its tree at the first query,
 included there). Each workload runs on the index, then on the scan (one after the other, not
 interleaved query by query: a scan streams the whole memory through the caches, which would
-leave every index query cold), and the figures are medians over the queries, so a burst of
-load from other processes on a shared machine moves them little. ``speedup`` per size is the
-scan's summed median time over the index's.
+leave every index query cold), and the headline figures are medians over the queries, so a
+burst of load from other processes on a shared machine moves them little; the p99 is given
+beside each median (``*_p99_us``). ``speedup`` per size is the scan's summed median time over
+the index's.
 The linear scan at 10^6 is sampled over fewer queries (``linear_queries``; the index answers
 all ``queries``, and its figure is the median over the same sample). ``same_predictions`` is
 true when every query asked of both memories gave identical hits (distances, indices, values,
 order).
 
-Run: ``python benchmarks/neighbours.py [--sizes 10000,100000,1000000] [--queries 300]``.
+Run: ``python benchmarks/neighbours.py [--sizes 10000,100000,1000000] [--queries 300]
+[--interleaved 3000]``.
 The last line of output is a JSON object with ``speedup_at_1e5``, ``same_predictions``, the
 index's and the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
 """
@@ -34,8 +42,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import time
+from functools import partial
 
 import numpy as np
 import scipy.spatial  # noqa: F401  (imported before timing anything)
@@ -74,11 +84,42 @@ def clock(f):
     return out, time.perf_counter() - t0
 
 
-def measure(size: int, queries: int, linear_queries: int, seed: int) -> dict:
+def p99(times) -> float:
+    """The 99th percentile (nearest rank) of ``times``."""
+    ordered = sorted(times)
+    return ordered[min(len(ordered) - 1, math.ceil(0.99 * len(ordered)) - 1)]
+
+
+def count_rebuilds(mem: IndexedMemory) -> dict[str, int]:
+    """Count ``mem``'s tree rebuilds from now on: ``small`` tree and ``large`` tree ones."""
+    counts = {"small": 0, "large": 0}
+    rebuild = mem._rebuild
+
+    def counted() -> None:
+        large = mem._big
+        rebuild()
+        counts["large" if mem._big is not large else "small"] += 1
+
+    mem._rebuild = counted
+    return counts
+
+
+def figures(t_idx, t_lin, hits) -> dict:
+    return {
+        "indexed_us": round(1e6 * statistics.median(t_idx), 1),
+        "indexed_p99_us": round(1e6 * p99(t_idx), 1),
+        "indexed_mean_us": round(1e6 * statistics.fmean(t_idx), 1),
+        "linear_us": round(1e6 * statistics.median(t_lin), 1),
+        "linear_p99_us": round(1e6 * p99(t_lin), 1),
+        "mean_hits": round(sum(map(len, hits)) / len(hits), 1),
+    }
+
+
+def measure(size: int, queries: int, linear_queries: int, interleaved: int, seed: int) -> dict:
     rng = np.random.default_rng([seed, size])
-    qs = states(rng, queries).tolist()
+    qs = states(rng, max(queries, interleaved)).tolist()
     lin, idx, lin_fill, idx_fill = fill(states(rng, size), qs[0])
-    new = states(rng, queries).tolist()
+    new = states(rng, interleaved).tolist()
     out = {
         "size": size,
         "queries": queries,
@@ -90,20 +131,33 @@ def measure(size: int, queries: int, linear_queries: int, seed: int) -> dict:
     asks = {
         "nearest": lambda m, j: m.nearest(qs[j], K, EPS_ORIG),
         "within": lambda m, j: m.within(qs[j], RADIUS),
-        "interleaved": lambda m, j: (m.add(new[j], size + j), m.nearest(qs[j], K, EPS_ORIG))[1],
     }
-    for kind in KINDS:
-        ask = asks[kind]
-        n_idx = linear_queries if kind == "interleaved" else queries  # same additions to both
-        got_idx, t_idx = zip(*(clock(lambda: ask(idx, j)) for j in range(n_idx)))
-        got_lin, t_lin = zip(*(clock(lambda: ask(lin, j)) for j in range(linear_queries)))
+    for kind, ask in asks.items():
+        got_idx, t_idx = zip(*(clock(partial(ask, idx, j)) for j in range(queries)), strict=True)
+        got_lin, t_lin = zip(
+            *(clock(partial(ask, lin, j)) for j in range(linear_queries)), strict=True
+        )
         same = same and list(got_idx[:linear_queries]) == list(got_lin)
-        out[kind] = {
-            "indexed_us": round(1e6 * statistics.median(t_idx[:linear_queries]), 1),
-            "indexed_all_us": round(1e6 * statistics.median(t_idx), 1),
-            "linear_us": round(1e6 * statistics.median(t_lin), 1),
-            "mean_hits": round(sum(map(len, got_idx)) / n_idx, 1),
-        }
+        out[kind] = figures(t_idx[:linear_queries], t_lin, got_idx)
+        out[kind]["indexed_all_us"] = round(1e6 * statistics.median(t_idx), 1)
+    # Interleaved: every step adds to both memories; the scan answers an even sample of steps.
+    sampled = set(np.linspace(0, interleaved - 1, min(linear_queries, interleaved)).astype(int))
+    rebuilds = count_rebuilds(idx)
+    got_idx, t_idx, got_lin, t_lin = [], [], [], []
+    for j in range(interleaved):
+        idx.add(new[j], size + j)
+        lin.add(new[j], size + j)
+        got, t = clock(partial(idx.nearest, qs[j], K, EPS_ORIG))
+        got_idx.append(got)
+        t_idx.append(t)
+        if j in sampled:
+            got, t = clock(partial(lin.nearest, qs[j], K, EPS_ORIG))
+            same = same and got == got_idx[-1]
+            got_lin.append(got)
+            t_lin.append(t)
+    out["interleaved"] = figures(t_idx, t_lin, got_idx)
+    out["interleaved"].update(steps=interleaved, rebuilds=rebuilds)
+    for kind in KINDS:
         out[kind]["speedup"] = round(out[kind]["linear_us"] / out[kind]["indexed_us"], 1)
     out["same"] = same
     lin_total = sum(out[kind]["linear_us"] for kind in KINDS)
@@ -122,22 +176,26 @@ def main(argv=None) -> int:
         default=40,
         help="queries the linear scan answers at sizes >= 10^6 (it is slow)",
     )
+    ap.add_argument(
+        "--interleaved", type=int, default=3000, help="steps of the interleaved workload"
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     results = []
     for size in sizes:
         lq = args.queries if size < 1_000_000 else min(args.queries, args.linear_queries_1e6)
-        r = measure(size, args.queries, lq, args.seed)
+        r = measure(size, args.queries, lq, args.interleaved, args.seed)
         results.append(r)
         cells = "  ".join(
             f"{kind}: {r[kind]['indexed_us']:.1f} vs {r[kind]['linear_us']:.1f} us "
-            f"({r[kind]['speedup']}x)"
+            f"({r[kind]['speedup']}x, p99 {r[kind]['indexed_p99_us']:.1f} vs "
+            f"{r[kind]['linear_p99_us']:.1f})"
             for kind in KINDS
         )
         print(
             f"n={size:>8} distinct={r['distinct_points']:>7} fill {r['fill_s']}  {cells}  "
-            f"same={r['same']}",
+            f"rebuilds={r['interleaved']['rebuilds']} same={r['same']}",
             flush=True,
         )
     by_size = {r["size"]: r for r in results}
