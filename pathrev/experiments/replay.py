@@ -7,7 +7,7 @@ before each scored action, observe after every action, exactly as live) — and 
 parameters gives the same ``summary.json``, and one with other parameters (``eps_rev=50``)
 shows what they would have predicted on the very same experience.
 
-Scoring (thesis §5.1, DESIGN.md): each action of a scored role (the action and its
+Scoring (thesis §5.1, docs/design.md R5): each action of a scored role (the action and its
 counter-action) is scored for every predictor; a prediction is correct when it equals the
 real result (``True`` = success = no collision); an abstention counts as a miss. ``windows``
 are the success rates over consecutive blocks of ``window`` (default 100) scored actions — the

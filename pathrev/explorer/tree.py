@@ -6,7 +6,7 @@ is the empty sequence. Node ids are integers handed out in creation order, so th
 the same order (a replay of a recording) rebuild the same ids, and a parent's id is always
 smaller than its children's.
 
-Each node carries the attributes of ``tree.json`` (DESIGN.md):
+Each node carries the attributes of ``tree.json`` (docs/design.md, the contract):
 
 ``local``, ``back_path``
     The verdicts of the node's visits: ``True``, ``False`` or ``None`` (untested). ``local`` is
@@ -89,7 +89,7 @@ ATTRIBUTES = (
     "observations",
 )  # fmt: skip
 
-#: The attributes ``tree.json`` must give for each node (DESIGN.md); ``action`` defaults to the
+#: The attributes ``tree.json`` must give for each node (docs/design.md); ``action`` defaults to the
 #: sequence's last action and ``observations`` to none.
 CONTRACT = (
     "sequence",

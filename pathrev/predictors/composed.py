@@ -25,7 +25,7 @@ Feedback — what one experience is worth:
   and neither action's wheels
   achieved ``move_fraction`` of their command, see
   :class:`~pathrev.predictors.params.PredictorParams`) is valued ``inf``, i.e. irreversible.
-  A joined value ``v`` predicts success when ``v <= eps_rev`` (DESIGN's
+  A joined value ``v`` predicts success when ``v <= eps_rev`` (docs/design.md R2,
   correction of the thesis' ``eps_orig``) and ``v`` is finite.
 - *reward* (:class:`Reward`): each transition gives an experience for its own action from its
   own ``before`` state, valued by RL's reward (:func:`reward`). A joined value predicts
@@ -103,7 +103,7 @@ Experience = tuple[State, str, float]
 
 
 def reward(transition: Transition) -> float:
-    """RL's reward for one transition (§4.2.1, signs restored as DESIGN.md reads them).
+    """RL's reward for one transition (§4.2.1, signs as docs/design.md R4 reads them).
 
     A success earns ``(|w_L| + |w_R| - e_L - e_R) / 100`` — more for a longer move, less for
     a sloppier one; a collision costs ``(e_L + e_R) / 100``, so ``Q > 0`` predicts success.

@@ -2,7 +2,7 @@
 
 An action is a relative wheel move ``(left, right)`` in encoder pulses (~0.08 mm each);
 positive values move the robot forward. The thesis' eight actions are :data:`ACTIONS`, with
-the correction of DESIGN.md: ``a8`` is the medium step *backward* ``(-200, -200)``, the
+the correction of docs/design.md (R1): ``a8`` is the medium step *backward* ``(-200, -200)``, the
 counter of ``a5``.
 
 >>> ACTIONS["a1"]

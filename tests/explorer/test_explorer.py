@@ -1,5 +1,5 @@
 """The global explorer: the structure of a run, its verdicts, its choices, territorial mode,
-and the thesis' global findings on the simulator (DESIGN findings 5 and 6)."""
+and the thesis' global findings on the simulator (docs/design.md F5 and F6)."""
 
 from __future__ import annotations
 
@@ -324,7 +324,7 @@ def test_territorial_mode_has_clearly_fewer_collisions(box):
 
 
 def test_irreversible_endpoints_outline_the_walls(box):
-    """DESIGN finding 5 (Fig. 14, 15): sequences whose last action is irreversible end against a
+    """docs/design.md F5 (Fig. 14, 15): sequences whose last action is irreversible end against a
     wall; sequences reversible in every sense end inside the box, clear of the walls (HOME is
     5 mm from two of them, so "clear" is measured as more than 1 mm of gap)."""
     ex, _ = simulate(box, 300, territorial=False)
@@ -346,7 +346,7 @@ def test_irreversible_endpoints_outline_the_walls(box):
 
 
 def test_long_wall_runs_are_recursively_but_not_back_path_reversible():
-    """DESIGN finding 6 (Fig. 16–18): along the wall every step undoes itself, so every prefix is
+    """docs/design.md F6 (Fig. 16–18): along the wall every step undoes itself, so every prefix is
     recursively reversible, but the long prefixes do not bring the robot back HOME: each step's
     small error adds up. Short prefixes still return."""
     from pathlib import Path

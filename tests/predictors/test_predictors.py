@@ -377,7 +377,7 @@ def test_learners_beat_rnd_on_the_corridor(corridor, run):
 
 
 def test_axes_compose_the_five_thesis_predictors():
-    """IRR, REW, REW2, RL, RL2 and IRR-strong differ only along the three axes of DESIGN.md."""
+    """IRR, REW, REW2, RL, RL2 and IRR-strong differ only along the three axes of docs/design.md."""
     for name, (rep, fb, learns, strong) in AXES.items():
         p = build(name)
         assert (p.representation.name, p.feedback.name, p.learns) == (rep, fb, learns)

@@ -5,7 +5,7 @@ turns the wheels in proportion, so the centre follows an arc; the body collides 
 walls (arena and obstacles) and with movable objects. Ground truth and odometry are kept
 apart: odometry integrates the *encoders*, which report the commanded travel unless the
 wheels stalled, while the true travel of each wheel is the command scaled by per-action
-noise (slip on the floor), so long sequences drift (DESIGN finding 6).
+noise (slip on the floor), so long sequences drift (docs/design.md F6).
 
 A move is followed as chords of its arc, each swept in closed form against the walls and
 objects near the robot (a grid of the walls tells which are near, so a move in open space

@@ -80,7 +80,7 @@ class MotionModel:
 
     ``wheel_noise`` is the relative σ of each wheel's true travel per action (gaussian, clipped
     at ±3σ): 0.03 puts nearly all moves within 0.91–1.09 of the command, as in the simulators
-    of the KHEPERA notes, and makes long sequences drift (DESIGN finding 6). The encoders still
+    of the KHEPERA notes, and makes long sequences drift (docs/design.md F6). The encoders still
     report the command: the difference is slip on the floor. ``slide_mm`` bounds the slide
     along a surface after a stall; ``substep_mm`` is the step of the search along a move
     that pushes an object.
