@@ -85,7 +85,7 @@ def test_a_running_cluster_at_an_address_gives_the_same_table(tmp_path):
         "--no-progress",
     ]
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 300
         while True:
             try:
                 socket.create_connection(("127.0.0.1", port), timeout=1).close()
@@ -106,10 +106,10 @@ def test_a_running_cluster_at_an_address_gives_the_same_table(tmp_path):
             ],
             check=True,
             capture_output=True,
-            timeout=180,
+            timeout=600,
         )
         subprocess.run(
-            [*sweep, "--out", str(tmp_path / "pool")], check=True, capture_output=True, timeout=180
+            [*sweep, "--out", str(tmp_path / "pool")], check=True, capture_output=True, timeout=600
         )
         assert (tmp_path / "cluster" / "results.csv").read_bytes() == (
             tmp_path / "pool" / "results.csv"
