@@ -1,12 +1,11 @@
 """What ``sweep.rrd`` plots, computed without Rerun: the marginal means of each swept parameter.
 
-:mod:`pathrev.viz.sweep` draws these figures. For every grid key there is one timeline, named after the key, and one plot
-``/sweep/<key>``: at each of the key's values, the mean over every other parameter and
-every seed of each predictor's success rate (``/sweep/<key>/<predictor>``) and of the
-collisions (``/sweep/<key>/collisions``, its own plot). A value's place on its timeline is
-the value itself when every value of the key is a whole number (thresholds such as 50, 100,
-inf is not one), else its index in the grid; the value is logged beside it
-(``/sweep/<key>/value``) either way. The seeds' spread is in ``results.csv``.
+:mod:`pathrev.viz.sweep` draws these figures. For every grid key: at each of the key's
+values, the mean over every other parameter and every seed of each predictor's success rate
+and of the collisions (:func:`marginal_means`), placed on a timeline named after the key
+(:func:`positions`: the value itself when every value of the key is a whole number —
+thresholds such as 50, 100; inf is not one — else its index in the grid). The seeds' spread
+is in ``results.csv``.
 
 >>> rows = [{"params": {"local.eps_rev": v}, "seed": s, "figures": {"IRR.success_rate": r}}
 ...         for v, s, r in [(50, 0, 0.5), (50, 1, 0.7), (100, 0, 0.9), (100, 1, 0.8)]]

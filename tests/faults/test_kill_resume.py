@@ -39,8 +39,8 @@ POINTS = {
 }
 
 
-#: How long a run may take to reach a kill point or to end before the test gives up (a loaded machine
-#: is slow; a hung run is a failure, not a wait forever).
+#: How long a run may take to reach a kill point, or to end, before the test gives up (a
+#: loaded machine is slow; a hung run is a failure, not a wait forever).
 DEADLINE = 300.0
 
 
