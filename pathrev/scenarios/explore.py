@@ -105,6 +105,10 @@ class ExploreSpec:
         """The (hemi)metric ``d_rev`` both tests use."""
         return distance(self.d_rev, self.components)
 
+    def predefined_sequences(self) -> tuple[tuple[str, ...], ...]:
+        """The sequences of the predefined runs, in the order they are run."""
+        return tuple(p for run in self.predefined for p in run.prefixes())
+
 
 def _action_names(table: Table, key: str, default) -> tuple[str, ...]:
     names = table.strings(key, default, choices=ACTIONS, nonempty=True)
