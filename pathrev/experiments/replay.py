@@ -7,7 +7,7 @@ before each scored action, observe after every action, exactly as live) — and 
 parameters gives the same ``summary.json``, and one with other parameters (``eps_rev=50``)
 shows what they would have predicted on the very same experience.
 
-Scoring (thesis §5.1): each action of a scored role (the action and its counter-action) is
+Scoring (thesis §5.1, docs/design.md R5): each action of a scored role (the action and its counter-action) is
 scored for every predictor; a prediction is correct when it equals the real result (``True``
 = success = no collision); an abstention counts as a miss. Each predictor's scores are those
 of :func:`pathrev.predictors.scores.score` — the success rate, and beside it the balanced

@@ -28,7 +28,7 @@ Feedback — what one experience is worth:
   wheels achieved ``move_fraction`` of their command, see
   :func:`~pathrev.theory.reversibility.wheels_moved`) is valued ``inf``, i.e. irreversible.
   A joined value ``v`` predicts success when ``v <= eps_rev`` (the threshold of §4.2.2 step
-  4 is ``eps_rev``, not the ``eps_orig`` the text prints) and ``v`` is finite; its
+  4 is ``eps_rev``, not the ``eps_orig`` the text prints: docs/design.md R2) and ``v`` is finite; its
   continuous verdict (§3.5, :func:`~pathrev.theory.metrics.continuous_verdict`) is what
   :meth:`Composed.verdict` answers, and what the Brier score scores.
 - *reward* (:class:`Reward`): each transition gives an experience for its own action from its
@@ -108,7 +108,7 @@ Experience = tuple[State, str, float]
 
 
 def reward(transition: Transition) -> float:
-    """RL's reward for one transition (§4.2.1, signs restored as DESIGN.md reads them).
+    """RL's reward for one transition (§4.2.1, signs as docs/design.md R4 reads them).
 
     A success earns ``(|w_L| + |w_R| - e_L - e_R) / 100`` — more for a longer move, less for
     a sloppier one; a collision costs ``(e_L + e_R) / 100``, so ``Q > 0`` predicts success.
