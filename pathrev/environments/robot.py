@@ -1,4 +1,4 @@
-"""The Khepera II's numbers (see the project's KHEPERA notes): geometry, sensors, motors.
+"""The Khepera II's numbers (see docs/khepera.md, "The robot's numbers"): geometry, sensors, motors.
 
 >>> round(MM_PER_PULSE * 300, 1)  # a1, the long step forward, in mm
 24.0

@@ -50,7 +50,7 @@ def test_free_move_is_exact_without_noise():
 
 
 def test_turn_in_place_quarter():
-    """About ±510 pulses turn the robot a quarter in place (KHEPERA notes), leaving its centre still."""
+    """About ±510 pulses turn the robot a quarter in place (docs/khepera.md), leaving its centre still."""
     box = SimBox(world())
     out = box.act(Action("quarter", -520, 520))
     assert out.true_pose.heading == pytest.approx(math.pi / 2, abs=0.05)

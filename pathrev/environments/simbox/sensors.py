@@ -3,7 +3,7 @@
 Each sensor sits on the body's rim at its angle of :data:`~pathrev.environments.robot.SENSOR_ANGLES_DEG`
 and looks outward along it; its beam is a cone of a few rays. The sensor sees the nearest
 surface along any of its rays (so a wall met head-on reads exactly the response table's value
-at that distance). Where the KHEPERA notes leave a choice, this module decides: a reading is
+at that distance). Where docs/khepera.md leave a choice, this module decides: a reading is
 ``max(baseline, response(d))`` plus gaussian noise, so that beyond the table's last distance
 it falls to the sensor's own baseline.
 

@@ -30,7 +30,7 @@ directions each sensor can see; in open space a reading costs nothing but its no
 >>> len(box.read().proximity), box.steps
 (8, 1)
 
-Decisions where the thesis and the KHEPERA notes are silent:
+Decisions where the thesis and docs/khepera.md are silent:
 
 - Odometry is in the HOME frame: :meth:`SimBox.home` zeroes it to ``Pose(0, 0, 0)``, x
   forward along HOME's heading, as a driver counting encoder pulses from HOME would. The
@@ -598,7 +598,7 @@ class SimBox(Environment):
         return 1.0, None, True
 
     def _slide_along(self, x, y, heading, ds, remaining, hit, segs, objs) -> tuple[float, float]:
-        """The small slide along the touched surface after a stall (KHEPERA notes)."""
+        """The small slide along the touched surface after a stall (docs/khepera.md)."""
         if self._slide <= 0.0 or remaining <= 0.0:
             return x, y
         nx, ny = self._normal(hit, x, y)

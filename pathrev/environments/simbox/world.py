@@ -80,7 +80,7 @@ class MotionModel:
 
     ``wheel_noise`` is the relative σ of each wheel's true travel per action (gaussian, clipped
     at ±3σ): 0.03 puts nearly all moves within 0.91–1.09 of the command, as in the simulators
-    of the KHEPERA notes, and makes long sequences drift (docs/design.md F6). The encoders still
+    of docs/khepera.md, and makes long sequences drift (docs/design.md F6). The encoders still
     report the command: the difference is slip on the floor. ``slide_mm`` bounds the slide
     along a surface after a stall; ``substep_mm`` is the step of the search along a move
     that pushes an object.
@@ -94,7 +94,7 @@ class MotionModel:
     a Khepera II is a smooth plastic-and-PCB disc. ``contact_slip`` is the share of the blocked
     remainder of a stalled move that the encoders still count (the wheels spin on the floor
     while the body stays; ``collision = "stop"`` only, ``"slip"`` counts all of it). 0.1 is
-    the floor slip of the simulators in the KHEPERA notes (travel × 0.9–1.1), and it keeps the
+    the floor slip of the simulators in docs/khepera.md (travel × 0.9–1.1), and it keeps the
     position error of a stall large, as the thesis reports of its robot (§4.3: the encoder
     reward of RL and REW saw collisions, "wheel slippage is not an issue"). Neither is tuned
     to any result.
