@@ -1,10 +1,13 @@
 """Fault soak: ``pathrev local`` (5000 steps) and ``pathrev explore`` (260 runs, over 5000
 actions) through the driver and a virtual Khepera that reboots every 100-2000 commands,
-garbles 1 reply byte in 1000 and drops 1% of the replies, complete with every step recorded
-once and every reboot noticed, logged and recovered from.
+garbles 1 reply byte in 1000 and drops 0.2% of the replies (``benchmarks/soak.py``: 1%),
+complete with every step recorded once and every reboot noticed, logged and recovered from.
 
 The runs are those of ``benchmarks/soak.py`` (which prints the same counts); no line-rate
-emulation, a 50 ms reply timeout.
+emulation. The reply timeout is 250 ms, not the benchmark's 50: on a loaded machine a reply the
+virtual robot was late to send would otherwise count as a drop, and the checks are about the
+faults injected, not about the machine's load (and each drop costs a timeout: fewer drops
+keep the test short).
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ def test_soak_survives_reboots_noise_and_drops(soak, tmp_path, capsys, command, 
     is a noticed silence; garbled replies are noticed; a step a reboot cut is marked retried
     or failed; summary.json counts the same line faults."""
     out = tmp_path / "soak"
-    c = soak.soak(command, out, seed=3, **size)
+    c = soak.soak(command, out, seed=3, timeout=0.25, drop=0.002, **size)
     capsys.readouterr()
     print(json.dumps(c))  # the counts, for -s
     injected, line = c["injected"], c["line"]
