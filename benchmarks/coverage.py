@@ -13,7 +13,12 @@ median and the worst seed:
 - ``sequence_collided``, ``reverse_only``: per 100 runs, the runs whose sequence collided, and
   apart those where only the reverse path did (odometry drift running into the walls by HOME);
 - ``actions_per_run`` and the predictor's ``balanced_accuracy``; ``safe_nodes``;
-- ``safe_ratio_vs_thesis``: the directed strategy's safe area over the thesis walk's, same seed.
+- ``safe_ratio_vs_thesis``: the directed strategy's safe area over the thesis walk's, same seed;
+- ``safe_nodes_vs_territorial``: with ``--censor IRR``, the safe nodes gained over territorial
+  mode alone, same seed (its worst seed is the smallest gain).
+
+``balanced_accuracy`` of a censoring explorer is about 0.5 by construction: the actions it
+predicted irreversible were refused, never executed, so never scored.
 
 Usage: ``python benchmarks/coverage.py [--runs 1000] [--seeds 0-4] [--workers 2]``; the last
 line is the JSON of every figure.

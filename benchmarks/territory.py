@@ -26,7 +26,9 @@ from pathrev.explorer.session import counts
 
 
 def one(scenario, runs: int, seed: int, territorial: bool) -> dict:
-    spec = dataclasses.replace(scenario.explore, runs=runs)
+    # The thesis' walk: the figures of territorial mode against plain exploration as the thesis
+    # would run them (benchmarks/coverage.py measures the directed strategy).
+    spec = dataclasses.replace(scenario.explore, runs=runs, strategy="thesis")
     events: list[dict] = []
     env = Reseeded(simulator(scenario.world), seed)
     ex = Explorer(

@@ -5,15 +5,19 @@ One run:
 1. The robot is at HOME (:meth:`Environment.home`: the simulator resets it with ~1–2 mm of
    placement noise; on a port the operator places it, or the reverse path is trusted). The
    HOME state ``s_home`` is read.
-2. A sequence is chosen by walking the tree from HOME: at each node, with probability
-   ``p_novel`` an action not yet tried there, drawn by the action ``weights`` (the run then
-   ends at that new node), otherwise a known child, drawn in proportion to its subtree's size
-   (``follow = "subtree"``) or by the weights. A node with no known child takes a novel action;
-   a walk that reaches ``max_depth`` re-tests the node it is on. Predefined runs test given
-   sequences instead (territorial mode does not change them).
-3. The sequence ``a_0 .. a_n`` is executed; the state ``s_before`` is read before ``a_n``.
+2. The strategy (:mod:`pathrev.explorer.strategies`: the thesis' walk, or the directed
+   strategy) chooses a known node and the new actions to try there, best first; predefined
+   runs test given sequences instead (territorial mode does not change them).
+3. The node's sequence is executed (the way back to it). The local predictor is asked about
+   the first candidate from the state the robot is in, and the verdict recorded; a censoring
+   explorer refuses a novel action predicted irreversible (a ``refusal`` event) and asks about
+   the next. The action kept, ``a_n``, is executed; the state ``s_before`` is the one before it.
+   With no action kept (none proposed, every one refused) the run tests the node it returned
+   to instead, its own last action being ``a_n`` (at HOME there is nothing to test).
 4. Local test of ``a_n``: its counter-action ``-a_n`` is executed and the state compared with
-   ``s_before``: ``d_local = d_rev(s_before, s_after) <= eps_local``.
+   ``s_before``: ``d_local = d_rev(s_before, s_after) <= eps_local``. It is an experienced
+   reversibility ``(s_before, a_n, s_1, -a_n, s_after)``, which teaches the predictor (the
+   ``lesson``), and its outcome scores the predictor's verdict.
 5. Back-path test: the rest of the trivial reverse path ``-a_(n-1) .. -a_0`` is driven and
    the end state compared with the HOME state: ``d_back_path = d_rev(s_home, s_end) <=
    eps_back_path``.
@@ -24,18 +28,17 @@ One run:
 An action a reboot cut carries ``rebooted`` and ``travel_known`` (see
 :meth:`pathrev.environments.khepera.Khepera.act`). Everything that happens is handed, as a
 plain JSON-able event, to ``record`` (the event log)
-and then to every observer (the Rerun sink); the tree can be rebuilt from the ``run_end``
-events alone (:func:`pathrev.explorer.session.replay`).
+and then to every observer (the Rerun sink); the tree, the predictor and what the strategy
+knows (refusals, collisions on the way back) are rebuilt from the ``run_end`` events alone
+(:func:`pathrev.explorer.session.replay`, :class:`Explorer`'s ``events``).
 
 Randomness: the choices of run ``r`` come from ``numpy.random.default_rng([seed, r])``, and
 an environment that has ``reseed(run)`` (the simulator wrapped in :class:`Reseeded`) is
 reseeded from ``(seed, r)`` before each run, so run ``r`` depends only on the seed, ``r`` and
 the tree built by runs ``0 .. r-1``: a resumed session equals an uninterrupted one.
 
-Territorial mode ("stay in a safe area", thesis §6): the walk never enters or extends a node
-known to be irreversible (``recursive`` or ``back_path`` false). Where the thesis is silent,
-decided here: when a territorial walk has nothing left to choose at a node (every action tried
-there, every child irreversible) the run re-tests that node; at HOME it does nothing.
+Territorial mode ("stay in a safe area", thesis §6): no node known to be irreversible
+(``recursive`` or ``back_path`` false) is entered or extended (see each strategy).
 """
 
 from __future__ import annotations
@@ -261,7 +264,7 @@ class Explorer:
                 self.learner.replay(e)
                 for a in e.get("refused") or ():
                     self.refused.setdefault(int(e["parent"]), set()).add(a)
-                if e.get("sequence"):
+                if e.get("parent") is not None:  # older recordings do not say (the thesis walk)
                     self.strategy.passed(self.tree.path(int(e["parent"]))[1:])
                 for node in e.get("hazards") or ():
                     self.hazards.append(int(node))
