@@ -23,7 +23,10 @@ ROOT = Path(__file__).resolve().parents[2]
 S1D = str(ROOT / "scenarios" / "local-1d.toml")
 
 EXPLORE = ["explore", "--no-progress", "--runs", "120", "--seed", "5"]
+#: The thesis' walk with a censor: every strategy, and the predictor's refusals, resume too.
+EXPLORE_THESIS = [*EXPLORE, "--strategy", "thesis", "--censor", "IRR", "--territorial"]
 LOCAL = ["local", "--scenario", S1D, "--steps", "1500", "--seed", "2", "--predictors", "IRR,REW2"]
+COMMANDS = {"explore": EXPLORE, "local": LOCAL, "explore-thesis-censor": EXPLORE_THESIS}
 
 #: Kill points: ``("start", 0)``, as soon as the process exists (nothing written yet), or
 #: ``("lines", fraction)`` of the uninterrupted run's lines written (``1.0``: every event
@@ -95,7 +98,7 @@ def whole(tmp_path_factory):
     """Uninterrupted runs of both commands: their folders and their events' line counts."""
     root = tmp_path_factory.mktemp("whole")
     runs = {}
-    for name, args in (("explore", EXPLORE), ("local", LOCAL)):
+    for name, args in COMMANDS.items():
         out = root / name
         code, err = finish(pathrev(*args, "--out", str(out)))
         assert code == 0, err
@@ -107,15 +110,20 @@ def _json(path: Path):
     return json.loads(path.read_text())
 
 
-@pytest.mark.parametrize("point", list(POINTS), ids=list(POINTS))
-@pytest.mark.parametrize("command", ["explore", "local"])
+@pytest.mark.parametrize(
+    "command, point",
+    [(c, p) for c in ("explore", "local") for p in POINTS]
+    + [("explore-thesis-censor", p) for p in ("half", "twice")],
+    ids=[f"{c}-{p}" for c in ("explore", "local") for p in POINTS]
+    + [f"explore-thesis-censor-{p}" for p in ("half", "twice")],
+)
 def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, point):
     """SIGKILL at this point, then the same command with --resume: tree.json (explore),
     summary.json and (local, which re-drives the same steps) events.jsonl equal the
     uninterrupted run's, and no temporary file is left behind."""
     reference, total = whole[command]
     out = tmp_path / "run"
-    args = [*(EXPLORE if command == "explore" else LOCAL), "--out", str(out)]
+    args = [*COMMANDS[command], "--out", str(out)]
     for kill in POINTS[point]:
         status = kill_at(
             args if kill is POINTS[point][0] else [*args, "--resume"], out, kill, total
@@ -126,7 +134,7 @@ def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, poin
     assert code == 0, err
     assert "Traceback" not in err
     assert _json(out / "summary.json") == _json(reference / "summary.json")
-    if command == "explore":
+    if command.startswith("explore"):
         assert _json(out / "tree.json") == _json(reference / "tree.json")
     else:
         assert (out / "events.jsonl").read_bytes() == (reference / "events.jsonl").read_bytes()
