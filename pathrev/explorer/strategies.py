@@ -38,8 +38,16 @@ tree is rebuilt from its events, chooses exactly as an uninterrupted one).
        best node only (the robot can only be at one node): the executing explorer tries them
        in that order.
 
+    4. A node whose way back collided ``hazard_limit`` times, and in at least ``hazard_rate``
+       of the runs that retraced it, is closed with its subtree (in territorial mode, at the
+       first such collision): its sequence passed its tests, but the robot does not retrace
+       it reliably (odometry drift along a wall or through a gap). The thesis is silent here;
+       the tree's verdicts are not changed.
+
     Return is along the node's own sequence, which the tree knows to be reversible (or at
-    least not known not to be); the new action is the "explore" step.
+    least not known not to be); the new action is the "explore" step. The defaults
+    (:class:`~pathrev.scenarios.explore.DirectedParams`) were chosen on the default box and
+    checked on two other arenas (``benchmarks/coverage.py``).
 
 >>> from pathrev.explorer.tree import SequenceTree
 >>> from pathrev.scenarios.explore import ExploreSpec

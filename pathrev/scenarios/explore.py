@@ -77,7 +77,7 @@ class DirectedParams:
 
     Lengths and costs in mm (``turn_cost`` per radian, ``depth_cost`` per action); see
     :mod:`pathrev.explorer.strategies` for what each does. The defaults suit the Khepera's
-    16 mm steps and 35° turns: a wall radius of about two steps, a margin of five.
+    16 mm steps and 35° turns: a wall radius of about one step, a margin of five.
 
     >>> DirectedParams(candidates=0)
     Traceback (most recent call last):
