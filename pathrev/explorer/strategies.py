@@ -258,16 +258,23 @@ class Directed:
 
     # -- the arrays, kept up to date -----------------------------------------------------------
     def _grow(self, tree: SequenceTree) -> None:
+        """Make room for the tree's new nodes (capacity doubles: a run adds one node, and
+        copying every array at each run would cost the square of the session)."""
         n = len(tree)
         if n <= self._n:
             return
-        extra = n - self._n
-        self._pose = np.vstack([self._pose, np.zeros((extra, 3))])
-        self._depth = np.concatenate([self._depth, np.zeros(extra, dtype=int)])
-        self._open = np.concatenate([self._open, np.zeros(extra, dtype=bool)])
-        self._penalty = np.concatenate([self._penalty, np.zeros(extra)])
-        self._tried = np.vstack([self._tried, np.zeros((extra, len(self.names)), dtype=bool)])
-        self._blocked = np.concatenate([self._blocked, np.zeros(extra, dtype=bool)])
+        if n > len(self._depth):
+            size = max(n, 2 * len(self._depth), 64)
+
+            def wider(a: np.ndarray) -> np.ndarray:
+                out = np.zeros((size, *a.shape[1:]), dtype=a.dtype)
+                out[: len(a)] = a
+                return out
+
+            self._pose, self._depth, self._open = map(wider, (self._pose, self._depth, self._open))
+            self._penalty, self._tried, self._blocked = map(
+                wider, (self._penalty, self._tried, self._blocked)
+            )
         for node in range(self._n, n):
             parent = tree.parent(node)
             self._depth[node] = 0 if parent is None else self._depth[parent] + 1
