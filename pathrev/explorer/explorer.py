@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathrev.environments.base import Environment
-from pathrev.explorer.strategies import Choice, irreversible
+from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
 from pathrev.theory.actions import Action, action, counter
 from pathrev.theory.metrics import Distance, within
