@@ -15,11 +15,11 @@ from pathrev.explorer.explorer import (
     Explorer,
     Planned,
     Reseeded,
-    irreversible,
     plan,
     run_seed,
     simulator,
 )
+from pathrev.explorer.strategies import irreversible
 from pathrev.explorer.session import TreeReplay
 from pathrev.scenarios import load
 from pathrev.scenarios.explore import ExploreSpec, PredefinedRun
