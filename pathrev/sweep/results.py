@@ -80,6 +80,10 @@ class SweepStore:
                 )
             atomic_write_json(path, want)
         self.runs.mkdir(parents=True, exist_ok=True)
+        # A kill between writing a run's temporary file and renaming it leaves the temporary
+        # file behind (never a torn result: results appear by rename only); it is dropped here.
+        for stale in self.runs.glob(".*.json.*"):
+            stale.unlink(missing_ok=True)
 
     def path(self, key: str) -> Path:
         return self.runs / f"{key}.json"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import socket
 from pathlib import Path
 
@@ -183,9 +184,13 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     proc.wait()
     saved = list(runs.glob("*.json"))
     assert 0 < len(saved) < 12, "the kill came too late to cut the sweep"
-    assert not [p for p in runs.iterdir() if p.name.startswith(".")]  # no torn temporary file
+    for p in saved:  # every result file is whole (results appear by rename only) ...
+        json.loads(p.read_text())
     assert not (tmp_path / "cut" / "results.csv").exists()
     subprocess.run([*argv, "--out", str(tmp_path / "cut")], check=True, capture_output=True)
+    # ... and a temporary file the kill may have cut (on a loaded machine the window between
+    # writing and renaming is wide) is gone once the sweep has been resumed.
+    assert not [p for p in runs.iterdir() if p.name.startswith(".")]
     subprocess.run([*argv, "--out", str(tmp_path / "whole")], check=True, capture_output=True)
     assert (tmp_path / "cut" / "results.csv").read_bytes() == (
         tmp_path / "whole" / "results.csv"

@@ -105,3 +105,17 @@ def test_table_does_not_depend_on_figure_dict_order(tmp_path):
     assert table(["local.eps_rev"], [a, b]) == table(["local.eps_rev"], [a, b2])
     write_table(tmp_path / "r.csv", ["local.eps_rev"], [a, b])
     assert (tmp_path / "r.csv").read_text() == table(["local.eps_rev"], [a, b])
+
+
+def test_opening_a_store_drops_the_temporary_files_a_kill_left(tmp_path):
+    """A run's temporary file cut by a kill (before its rename) is removed when the sweep is
+    opened again; finished results stay."""
+    from pathrev.sweep.results import SweepStore
+
+    store = SweepStore(tmp_path)
+    store.open({"grid": {"eps_rev": [1, 2]}})
+    store.save("a", {"figures": {}})
+    stale = store.runs / ".b.json.x1y2z3"
+    stale.write_text('{"fig')
+    SweepStore(tmp_path).open({"grid": {"eps_rev": [1, 2]}})
+    assert not stale.exists() and store.done() == {"a"}
