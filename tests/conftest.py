@@ -3,13 +3,22 @@
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import pytest
+
+# Test-only helpers (``waiting``) importable from every test module.
+HERE = str(Path(__file__).resolve().parent)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
 
 
 def pytest_addoption(parser):
     parser.addoption("--runslow", action="store_true", default=False, help="run slow tests")
-    parser.addoption("--port", default=None, help="a real Khepera's serial port, for hardware tests")
+    parser.addoption(
+        "--port", default=None, help="a real Khepera's serial port, for hardware tests"
+    )
 
 
 def pytest_collection_modifyitems(config, items):

@@ -10,6 +10,7 @@ import textwrap
 import time
 
 import pytest
+from waiting import wait_until
 
 from pathrev.environments.khepera import open_khepera
 from pathrev.environments.simbox import SimBox
@@ -162,10 +163,12 @@ def test_real_time_by_default_for_a_strict_client(khepera_sim):
         at = ask(b"H")[0]
         ask(b"C,%d,%d" % (at + 2000, at + 2000))
         assert ask(b"H")[0] < at + 2000  # acknowledged before the move is done
-        deadline = time.monotonic() + 10
-        while ask(b"K") != (1, 1, 0, 1, 1, 0):
-            assert time.monotonic() < deadline, "the move did not complete within 10 s"
-            time.sleep(0.02)
+        wait_until(
+            lambda: ask(b"K") == (1, 1, 0, 1, 1, 0),
+            10,
+            "the move did not complete within 10 s",
+            every=0.02,
+        )
         assert ask(b"H")[0] == at + 2000
     finally:
         link.close()

@@ -8,6 +8,7 @@ import socket
 from pathlib import Path
 
 import pytest
+from waiting import wait_until
 
 from pathrev import cli
 
@@ -149,7 +150,6 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     import signal
     import subprocess
     import sys
-    import time
 
     argv = [
         sys.executable,
@@ -176,10 +176,11 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     )
     runs = tmp_path / "cut" / "runs"
     # Wait for the first saved run (an event, not a time); 11 more runs are left to cut.
-    deadline = time.monotonic() + 300
-    while proc.poll() is None and not list(runs.glob("*.json")):
-        assert time.monotonic() < deadline, "the sweep saved no run in 300 s"
-        time.sleep(0.01)
+    wait_until(
+        lambda: proc.poll() is not None or list(runs.glob("*.json")),
+        300,
+        "the sweep saved no run in 300 s",
+    )
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     saved = list(runs.glob("*.json"))

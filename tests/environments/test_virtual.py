@@ -8,6 +8,7 @@ import pytest
 import serial
 from hypothesis import given
 from hypothesis import strategies as st
+from waiting import wait_until
 
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.khepera import protocol
@@ -369,16 +370,19 @@ def test_position_move_is_acknowledged_at_once_and_takes_its_profile_time(realti
     first = k.ask(b"H", 2)
     assert first[0] < 2000 and first[1] < 2000  # short of the target right after the ack
     assert acked < 1.0  # generous: the ack does not wait for the move (1.8 s of profile)
-    seen, speeds, status = [first], set(), k.ask(b"K", 6)
-    deadline = time.monotonic() + 10
-    while status != (1, 1, 0, 1, 1, 0):
+    seen, speeds = [first], set()
+
+    def done() -> bool:
+        status = k.ask(b"K", 6)
+        if status == (1, 1, 0, 1, 1, 0):
+            return True
         # not reached, position mode, the error no more than after the last counters read
         assert status[:2] == (0, 1) and 0 <= status[2] <= 2000 - seen[-1][0]
-        assert time.monotonic() < deadline, "the move did not complete within 10 s"
         seen.append(k.ask(b"H", 2))
         speeds.add(k.ask(b"E", 2)[0])
-        status = k.ask(b"K", 6)
-        time.sleep(0.02)
+        return False
+
+    wait_until(done, 10, "the move did not complete within 10 s", every=0.02)
     assert k.ask(b"H", 2) == (2000, 2000) and k.ask(b"E", 2) == (0, 0)
     lefts = [h[0] for h in seen]
     assert lefts == sorted(lefts)  # the counters only go forward
@@ -391,10 +395,7 @@ def test_a_wall_stops_speed_mode(realtime):
     vk, k = realtime(square(240.0), scale=10.0)
     before = k.ask(b"N", 8)
     k.ask(b"D,40,40", 0)
-    deadline = time.monotonic() + 10
-    while k.ask(b"E", 2) != (0, 0):
-        assert time.monotonic() < deadline, "the robot never stopped"
-        time.sleep(0.01)
+    wait_until(lambda: k.ask(b"E", 2) == (0, 0), 10, "the robot never stopped")
     h = k.ask(b"H", 2)
     time.sleep(0.05)
     assert k.ask(b"H", 2) == h  # blocked: the counters stay
@@ -412,10 +413,11 @@ def test_blocked_position_move_stays_short_and_k_says_so(realtime):
     """A position move into a wall ends short of the target; K keeps reporting the error."""
     _, k = realtime(square(240.0), scale=10.0)
     k.ask(b"C,3000,3000", 0)
-    deadline = time.monotonic() + 10
-    while k.ask(b"E", 2) != (0, 0) or k.ask(b"H", 2) == (0, 0):
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
+    wait_until(
+        lambda: k.ask(b"E", 2) == (0, 0) and k.ask(b"H", 2) != (0, 0),
+        10,
+        "the blocked move never stopped",
+    )
     h = k.ask(b"H", 2)
     assert 0 < h[0] < 3000
     assert k.ask(b"K", 6) == (0, 1, 3000 - h[0], 0, 1, 3000 - h[1])
@@ -434,10 +436,7 @@ def test_g_during_a_move_shifts_the_counters_not_the_move(realtime):
     _, k = realtime(scale=5.0)
     k.ask(b"C,1000,1000", 0)
     k.ask(b"G,50000,50000", 0)
-    deadline = time.monotonic() + 10
-    while k.ask(b"K", 6)[0] != 1:
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
+    wait_until(lambda: k.ask(b"K", 6)[0] == 1, 10, "the move never reached its target")
     h = k.ask(b"H", 2)
     assert 50000 < h[0] <= 51000 and k.ask(b"K", 6)[2] == 0
 
@@ -532,10 +531,8 @@ def test_under_the_slip_model_the_wheels_turn_on_at_a_wall(realtime):
     slippery = SimBox(dataclasses.replace(box.world, collision="slip"), seed=0)
     _, k = realtime(slippery, scale=10.0)
     k.ask(b"D,40,40", 0)
-    deadline = time.monotonic() + 10
-    while k.ask(b"H", 2)[0] < 3000:  # far beyond the 1062 pulses to the wall
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
+    # far beyond the 1062 pulses to the wall
+    wait_until(lambda: k.ask(b"H", 2)[0] >= 3000, 10, "the wheels stopped turning")
     assert k.ask(b"E", 2) == (40, 40)
     assert slippery.true_pose.x == pytest.approx(240.0 - 35.0, abs=0.5)
 

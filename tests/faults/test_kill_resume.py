@@ -14,10 +14,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from waiting import wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 S1D = str(ROOT / "scenarios" / "local-1d.toml")
@@ -70,10 +70,12 @@ def lines(path: Path) -> int:
 
 def wait_for_lines(proc: subprocess.Popen, path: Path, target: int) -> None:
     """Until ``path`` holds ``target`` lines or ``proc`` has ended (the deadline is a failure)."""
-    deadline = time.monotonic() + DEADLINE
-    while lines(path) < target and proc.poll() is None:
-        assert time.monotonic() < deadline, f"the run wrote {lines(path)} of {target} lines"
-        time.sleep(0.002)
+    wait_until(
+        lambda: lines(path) >= target or proc.poll() is not None,
+        DEADLINE,
+        f"the run wrote fewer than {target} lines in {DEADLINE} s",
+        every=0.002,
+    )
 
 
 def kill_at(args: list[str], out: Path, point: tuple[str, float], total: int) -> int:
