@@ -82,21 +82,16 @@ CASES = (
             "is_goal": lambda obs, r, info: True,  # CliffWalking terminates only at its goal
         },
     ),
-    Case(
-        "FrozenLake-v1",
-        _lake(False),
-        GRID_COUNTERS,
-        event=lambda r, t, i: t and r <= 0,
-        goal=lambda r, t, i: r > 0,
-        shield={"vector": lambda s: divmod(int(s), 4), "is_goal": lambda obs, r, info: r > 0},
-    ),
-    Case(
-        "FrozenLake-v1-slippery",
-        _lake(True),
-        GRID_COUNTERS,
-        event=lambda r, t, i: t and r <= 0,
-        goal=lambda r, t, i: r > 0,
-        shield={"vector": lambda s: divmod(int(s), 4), "is_goal": lambda obs, r, info: r > 0},
+    *(
+        Case(
+            name,
+            _lake(slippery),
+            GRID_COUNTERS,
+            event=lambda r, t, i: t and r <= 0,  # a hole ends the episode with no reward
+            goal=lambda r, t, i: r > 0,
+            shield={"vector": lambda s: divmod(int(s), 4), "is_goal": lambda obs, r, info: r > 0},
+        )
+        for name, slippery in (("FrozenLake-v1", False), ("FrozenLake-v1-slippery", True))
     ),
     Case(
         "pathrev/Box-v0",
