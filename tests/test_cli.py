@@ -36,7 +36,10 @@ def test_pathrev_error_is_one_line_and_exit_2(monkeypatch, capsys):
 def test_unknown_command_exits_2():
     """An unknown subcommand is a usage error: exit 2."""
     proc = subprocess.run(
-        [sys.executable, "-m", "pathrev", "no-such-command"], capture_output=True, text=True
+        [sys.executable, "-m", "pathrev", "no-such-command"],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert proc.returncode == 2
     assert "invalid choice" in proc.stderr

@@ -31,7 +31,7 @@ def test_cut_last_line_dropped_with_warning_and_resume_continues(tmp_path):
     with open(p, "ab") as f:
         f.write(b'{"type":"step","k":3,"i"')
     with pytest.warns(RuntimeWarning, match="cut"):
-        log, header, events = EventLog.resume(p)
+        log, _header, events = EventLog.resume(p)
     assert len(events) == 3
     log.append({"type": "step", "k": 3})
     log.close()

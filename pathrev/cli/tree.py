@@ -207,8 +207,10 @@ def format_summary(s: dict) -> str:
     """The tree's counts, a few lines (``s`` as :func:`summary_without_home` gives it)."""
     nodes = f"{s['nodes']} node{'s' if s['nodes'] != 1 else ''} besides HOME"
     lines = [
-        f"{nodes}, deepest {s['deepest']}, {s['visited']} visited; "
-        f"{s['safe']} safe, {s['irreversible']} irreversible (first failures)"
+        (
+            f"{nodes}, deepest {s['deepest']}, {s['visited']} visited; "
+            f"{s['safe']} safe, {s['irreversible']} irreversible (first failures)"
+        )
     ]
     for key in ("local", "back_path", "recursive"):
         t = s[key]
@@ -235,7 +237,7 @@ def format_node(info: dict) -> str:
                 _number(o.get("d_back_path")),
                 _collisions(o),
                 _pose(o.get("pose")),
-            ]  # fmt: skip
+            ]
             for o in obs
         ]
         lines.append(_table(header, rows))

@@ -34,7 +34,8 @@ from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from pathrev.theory.actions import Action, action as _action, is_counter
+from pathrev.theory.actions import Action, is_counter
+from pathrev.theory.actions import action as _action
 from pathrev.theory.metrics import as_state as _state
 
 #: The roles of a transition in the Actor's cycle (§4.6.1): ``"action"`` and ``"counter"``

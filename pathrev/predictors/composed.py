@@ -82,6 +82,7 @@ True
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -264,7 +265,7 @@ def largest_cluster(values: Sequence[float], gap: float, worse_high: bool) -> li
     ([50.0, 52.0], [-6.0])
     """
     groups: list[list[float]] = [[values[0]]]
-    for prev, v in zip(values, values[1:]):
+    for prev, v in itertools.pairwise(values):
         if v - prev > gap or (math.isinf(v) and not math.isinf(prev)):
             groups.append([v])
         else:

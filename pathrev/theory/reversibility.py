@@ -153,11 +153,11 @@ class Criteria:
     ValueError: eps_orig: a threshold must be >= 0 or inf, got -1
     """
 
-    d_orig: Distance = Euclidean()
+    d_orig: Distance = Euclidean()  # noqa: RUF009 (frozen: sharing one is safe)
     eps_orig: float = math.inf
-    d_dest: Distance = Euclidean()
+    d_dest: Distance = Euclidean()  # noqa: RUF009
     eps_dest: float = math.inf
-    d_rev: Distance = Euclidean()
+    d_rev: Distance = Euclidean()  # noqa: RUF009
     eps_rev: float = 0.0
     d_move: Distance | None = None
     eps_move: float | None = None

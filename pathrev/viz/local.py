@@ -31,8 +31,8 @@ from pathlib import Path
 from typing import Any
 
 from pathrev.environments.robot import LOGICAL_SENSORS
-from pathrev.predictors.scores import score
 from pathrev.errors import ScenarioError
+from pathrev.predictors.scores import score
 
 #: Colours of the predictors' series (RGB), by name; others get a fixed fallback.
 COLORS: dict[str, tuple[int, int, int]] = {

@@ -218,11 +218,13 @@ def test_as_a_process(run_dir):
         [sys.executable, "-m", "pathrev", "tree", str(run_dir), "--safe"],
         capture_output=True,
         text=True,
+        check=False,
     )
     bad = subprocess.run(
         [sys.executable, "-m", "pathrev", "tree", str(run_dir), "--node", "9"],
         capture_output=True,
         text=True,
+        check=False,
     )
     assert ok.returncode == 0 and table_ids(ok.stdout) == [1]
     assert (

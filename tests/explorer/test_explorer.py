@@ -19,8 +19,8 @@ from pathrev.explorer.explorer import (
     run_seed,
     simulator,
 )
-from pathrev.explorer.strategies import irreversible
 from pathrev.explorer.session import TreeReplay
+from pathrev.explorer.strategies import irreversible
 from pathrev.scenarios import load
 from pathrev.scenarios.explore import ExploreSpec, PredefinedRun
 from pathrev.theory.actions import action

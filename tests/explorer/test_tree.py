@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -108,10 +109,10 @@ def test_find_path_and_sequence_agree(tree):
         path = tree.path(node)
         assert tree.find(seq) == node and seq == sequences[node]
         assert path[0] == HOME and path[-1] == node and len(path) == len(seq) + 1
-        assert all(tree.G.has_edge(u, v) for u, v in zip(path, path[1:], strict=False))
+        assert all(tree.G.has_edge(u, v) for u, v in itertools.pairwise(path))
         assert [tree[n]["action"] for n in path[1:]] == seq
         assert tree.depth(node) == len(seq) == depths[node]
-        assert all(p < c for p, c in zip(path, path[1:], strict=False))
+        assert all(p < c for p, c in itertools.pairwise(path))
 
 
 def test_find_absent_sequence_is_none():

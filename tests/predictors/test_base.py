@@ -39,8 +39,8 @@ def test_transition_normalises_its_fields():
 )
 def test_bad_transitions_are_named(kwargs, message):
     """A malformed transition raises ValueError naming the bad field and value."""
-    fields = dict(role="action", before=(0, 0), action="a1", after=(0, 0),
-                  commanded=(1, 1), achieved=(1, 1), collided=False)
+    fields = {"role": "action", "before": (0, 0), "action": "a1", "after": (0, 0),
+              "commanded": (1, 1), "achieved": (1, 1), "collided": False}
     fields.update(kwargs)
     with pytest.raises(ValueError, match=message):
         Transition(**fields)
@@ -89,7 +89,7 @@ def test_bad_seeds_are_named(seed):
 
 def test_generators_are_per_seed_and_name():
     """Same (seed, name): same stream; another seed or another name: another stream."""
-    draw = lambda s, n: generator(s, n).random(4).tolist()  # noqa: E731
+    draw = lambda s, n: generator(s, n).random(4).tolist()
     assert draw(3, "RND") == draw(3, "RND")
     assert draw(3, "RND") != draw(4, "RND")
     assert draw(3, "RND") != draw(3, "IRR")

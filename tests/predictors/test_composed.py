@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -45,9 +46,9 @@ def test_largest_cluster_is_a_maximal_run(vals, gap, worse_high):
     c = largest_cluster(vals, gap, worse_high)
     i = vals.index(c[0])
     assert vals[i : i + len(c)] == c
-    assert all(b - a <= gap for a, b in zip(c, c[1:]))
+    assert all(b - a <= gap for a, b in itertools.pairwise(c))
     runs, run = [], [vals[0]]
-    for a, b in zip(vals, vals[1:]):
+    for a, b in itertools.pairwise(vals):
         if b - a > gap:
             runs.append(run)
             run = [b]

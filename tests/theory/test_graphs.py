@@ -90,7 +90,7 @@ ROOM = """
 
 def test_corridor_every_push_is_irreversible():
     """In a 1D corridor the box can only be pushed away, never back: every push is final."""
-    start, step, walls = sokoban(CORRIDOR)
+    start, step, _walls = sokoban(CORRIDOR)
     G = world_graph(start, step)
     moved = pushes(G)
     assert moved  # the level has pushes at all
@@ -100,7 +100,7 @@ def test_corridor_every_push_is_irreversible():
 
 def test_corridor_push_into_the_corner_is_irreversible():
     """Pushing the box against the corridor's end cannot be undone; walking up to it can."""
-    start, step, walls = sokoban(CORRIDOR)
+    start, step, _walls = sokoban(CORRIDOR)
     G = world_graph(start, step)
     into_corner = ((1, 2), (1, 3)), "right", ((1, 3), (1, 4))
     u, a, v = into_corner
@@ -125,7 +125,7 @@ def test_room_walking_is_reversible_and_corners_are_not():
 
 def test_room_some_pushes_are_reversible():
     """With room to walk around the box, a push away from the walls can be pushed back."""
-    start, step, walls = sokoban(ROOM)
+    start, step, _walls = sokoban(ROOM)
     G = world_graph(start, step)
     u, v = ((2, 1), (2, 2)), ((2, 2), (2, 3))  # push the box right along the middle row
     assert G.has_edge(u, v, key="right")
@@ -134,7 +134,7 @@ def test_room_some_pushes_are_reversible():
 
 def test_moves_into_walls_are_reversible_self_loops():
     """An action that changes nothing is trivially reversible."""
-    start, step, walls = sokoban(CORRIDOR)
+    start, step, _walls = sokoban(CORRIDOR)
     G = world_graph(start, step)
     loops = {(u, v, a) for u, v, a in G.edges(data="action") if u == v}
     assert {a for _, _, a in loops} >= {"up", "down"}

@@ -30,7 +30,8 @@ CRITERIA = Criteria(eps_rev=100)
 
 
 @st.composite
-def reversibilities(draw, names=tuple(sorted(ACTIONS))):
+def reversibilities(draw, names=None):
+    names = names or tuple(sorted(ACTIONS))
     a0 = action(draw(st.sampled_from(names)))
     return Reversibility(draw(states), a0, draw(states), counter(a0), draw(states))
 
@@ -131,7 +132,7 @@ def test_not_surjective(refined, coarse):
 
 def test_surjectivity_of_a_plain_function():
     """Any function of states can be checked, e.g. thresholding a sensor into near/far."""
-    near = lambda s: (float(s[0] > 500),)  # noqa: E731
+    near = lambda s: (float(s[0] > 500),)
     refined = [(v,) for v in range(0, 1024, 100)]
     assert is_surjective(near, refined, [(0.0,), (1.0,)])
     assert not is_surjective(near, [(v,) for v in range(0, 400, 100)], [(0.0,), (1.0,)])
