@@ -24,21 +24,14 @@ import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-ARENAS = {
-    "box": None,
-    "box-partition": "scenarios/box-partition.toml",
-    "box-pillar": "scenarios/box-pillar.toml",
-}
+import arenas
 
 
 def one(arena: str, censor: bool, seed: int, runs: int) -> dict:
     from pathrev.explorer import session
     from pathrev.recording import read_events
-    from pathrev.scenarios import load
 
-    path = ARENAS[arena]
-    scenario = load(None if path is None else str(ROOT / path))
+    scenario = arenas.scenario(arena)
     with tempfile.TemporaryDirectory() as tmp:
         s = session.run(scenario, out=tmp, seed=seed, runs=runs, territorial=True, censor=censor)
         _, events = read_events(Path(tmp))
@@ -55,20 +48,15 @@ def one(arena: str, censor: bool, seed: int, runs: int) -> dict:
     }
 
 
-def seeds(text: str) -> list[int]:
-    a, _, b = text.partition("-")
-    return list(range(int(a), int(b or a) + 1))
-
-
 def paired(rows: list[dict], key: str) -> dict:
     """The censored minus the uncensored figure, seed by seed, and its summary (with the
     uncensored figure's mean, ``territorial``)."""
     by = {(r["seed"], r["censor"]): r[key] for r in rows}
-    seeds = sorted({r["seed"] for r in rows})
-    diffs = [by[(s, True)] - by[(s, False)] for s in seeds]
+    order = sorted({r["seed"] for r in rows})
+    diffs = [by[(s, True)] - by[(s, False)] for s in order]
     sd = statistics.stdev(diffs) if len(diffs) > 1 else 0.0
     return {
-        "territorial": statistics.fmean(by[(s, False)] for s in seeds),
+        "territorial": statistics.fmean(by[(s, False)] for s in order),
         "per_seed": diffs,
         "mean": statistics.fmean(diffs),
         "sd": sd,
@@ -80,20 +68,20 @@ def paired(rows: list[dict], key: str) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
-    ap.add_argument("--seeds", type=seeds, default=seeds("0-19"))
+    ap.add_argument("--seeds", type=arenas.seeds, default=arenas.seeds("0-19"))
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--arenas", default=",".join(ARENAS))
+    ap.add_argument("--arenas", default=",".join(arenas.ARENAS))
     args = ap.parse_args(argv)
-    arenas = args.arenas.split(",")
-    unknown = [a for a in arenas if a not in ARENAS]
+    names = args.arenas.split(",")
+    unknown = [a for a in names if a not in arenas.ARENAS]
     if unknown:
-        ap.error(f"unknown arena {unknown[0]!r} (known: {', '.join(ARENAS)})")
-    jobs = [(a, c, s, args.runs) for a in arenas for s in args.seeds for c in (False, True)]
+        ap.error(f"unknown arena {unknown[0]!r} (known: {', '.join(arenas.ARENAS)})")
+    jobs = [(a, c, s, args.runs) for a in names for s in args.seeds for c in (False, True)]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(one, *zip(*jobs, strict=True)))
     out: dict = {"runs": args.runs, "seeds": args.seeds, "arenas": {}}
     keys = ["safe_nodes", "local_failed", "back_path_failed", "sequence_collided", "refused"]
-    for arena in arenas:
+    for arena in names:
         mine = [r for r in rows if r["arena"] == arena]
         figures = {k: paired(mine, k) for k in keys}
         out["arenas"][arena] = figures

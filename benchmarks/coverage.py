@@ -35,12 +35,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-ARENAS = {
-    "box": None,
-    "box-partition": "scenarios/box-partition.toml",
-    "box-pillar": "scenarios/box-pillar.toml",
-}
+import arenas
+
 VARIANTS = {
     "thesis": {"strategy": "thesis"},
     "directed": {"strategy": "directed"},
@@ -54,10 +50,8 @@ LOWER_BETTER = {"sequence_collided", "reverse_only", "actions_per_run"}
 def one(arena: str, variant: str, seed: int, runs: int) -> dict:
     from pathrev.explorer import coverage, session
     from pathrev.recording import read_events
-    from pathrev.scenarios import load
 
-    path = ARENAS[arena]
-    scenario = load(None if path is None else str(ROOT / path))
+    scenario = arenas.scenario(arena)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.process_time()
         s = session.run(scenario, out=tmp, seed=seed, runs=runs, **VARIANTS[variant])
@@ -83,17 +77,12 @@ def one(arena: str, variant: str, seed: int, runs: int) -> dict:
     }
 
 
-def seeds(text: str) -> list[int]:
-    a, _, b = text.partition("-")
-    return list(range(int(a), int(b or a) + 1))
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
-    ap.add_argument("--seeds", type=seeds, default=seeds("0-4"))
+    ap.add_argument("--seeds", type=arenas.seeds, default=arenas.seeds("0-4"))
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--arenas", default=",".join(ARENAS))
+    ap.add_argument("--arenas", default=",".join(arenas.ARENAS))
     args = ap.parse_args(argv)
     jobs = [
         (a, v, s, args.runs) for a in args.arenas.split(",") for v in VARIANTS for s in args.seeds
