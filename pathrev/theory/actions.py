@@ -11,12 +11,33 @@ Action(name='a1', left=300, right=300)
 'a7'
 >>> [a.name for a in trivial_reverse([ACTIONS["a1"], ACTIONS["a6"], ACTIONS["a2"]])]
 ['a3', 'a7', 'a4']
+
+Action spaces (docs/design.md, "Actions"): an environment declares either a set of named
+discrete actions with their counters (:class:`Discrete`), or a continuous family
+(:class:`WheelMoves`: every relative wheel move within the robot's limits; the counter negates
+both wheels). Each space has an action metric ``d_act`` (:meth:`~ActionSpace.distance`) and a
+threshold ``eps_act`` (:attr:`~ActionSpace.eps`): an experienced reversibility
+``(s0, a', s1, -a', s2)`` may answer a query about ``(x, a)`` only when ``d_act(a, a') <=
+eps_act`` (:meth:`~ActionSpace.near`). Discrete actions use the discrete metric (``0`` for the
+same action, ``inf`` otherwise) and ``eps_act = 0``: exactly the thesis.
+
+>>> moves = WheelMoves(limit=3000, eps=50)
+>>> a = moves.parse("(1200,1180)")
+>>> a.wheels, moves.undo(a)[0].name
+((1200, 1180), '(-1200,-1180)')
+>>> moves.near(a, moves.parse("(1230,1200)")), moves.near(a, moves.parse("a5"))
+(True, False)
+>>> THESIS_2D.near(action("a5"), action("a5")), THESIS_2D.distance(action("a5"), action("a6"))
+(True, inf)
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+import math
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 
 @dataclass(frozen=True)
@@ -86,16 +107,21 @@ def actions(names: Iterable[str]) -> tuple[Action, ...]:
 def counter(act: Action) -> Action:
     """The counter-action ``-a`` of ``act``: the one expected to undo it.
 
-    For the thesis' actions it is the paired action of :data:`COUNTERS`; for any other
-    action it is the opposite wheel move, named ``-name``.
+    For the thesis' actions it is the paired action of :data:`COUNTERS`; for a move named
+    by :func:`move_name` it is the negated move under its own name; for any other action it is
+    the opposite wheel move, named ``-name``.
 
     >>> counter(action("a5")).name
     'a8'
     >>> counter(Action("fwd", 50, 40))
     Action(name='-fwd', left=-50, right=-40)
+    >>> counter(move(120, -80))
+    Action(name='(-120,80)', left=-120, right=80)
     """
     if act.name in COUNTERS and ACTIONS.get(act.name) == act:
         return ACTIONS[COUNTERS[act.name]]
+    if act.name == move_name(act.left, act.right):
+        return move(-act.left, -act.right)
     name = act.name[1:] if act.name.startswith("-") else f"-{act.name}"
     return Action(name, -act.left, -act.right)
 
@@ -118,3 +144,274 @@ def trivial_reverse(composite: Sequence[Action]) -> Composite:
     ()
     """
     return tuple(counter(a) for a in reversed(composite))
+
+
+# --- moves named by their wheels -------------------------------------------------------------
+
+_MOVE = re.compile(r"\(\s*([+-]?\d+)\s*,\s*([+-]?\d+)\s*\)")
+
+
+def move_name(left: int, right: int) -> str:
+    """The name of the relative wheel move ``(left, right)``: it parses back to the move.
+
+    >>> move_name(1200, -35)
+    '(1200,-35)'
+    """
+    return f"({int(left)},{int(right)})"
+
+
+def move(left: int, right: int) -> Action:
+    """The relative wheel move ``(left, right)`` in pulses, named by :func:`move_name`.
+
+    >>> move(300, 300)
+    Action(name='(300,300)', left=300, right=300)
+    """
+    for side, v in (("left", left), ("right", right)):
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise ValueError(f"a wheel move takes whole pulses, got {side}={v!r}")
+    return Action(move_name(left, right), left, right)
+
+
+def parse_move(name: str) -> Action:
+    """The action a name stands for: a thesis name (``a1``…``a8``) or a move ``(left,right)``.
+
+    >>> parse_move("a6").wheels, parse_move("( 40, -40 )").name
+    ((-200, 200), '(40,-40)')
+    >>> parse_move("forward")
+    Traceback (most recent call last):
+    ValueError: unknown action 'forward' (a thesis action a1..a8, or a wheel move '(left,right)' in pulses)
+    """
+    if isinstance(name, str):
+        if name in ACTIONS:
+            return ACTIONS[name]
+        m = _MOVE.fullmatch(name.strip())
+        if m:
+            return move(int(m.group(1)), int(m.group(2)))
+    raise ValueError(
+        f"unknown action {name!r} (a thesis action a1..a8, or a wheel move '(left,right)' in "
+        "pulses)"
+    )
+
+
+# --- action metrics ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Same:
+    """The discrete metric on actions: ``0`` for the same action, ``inf`` for any other.
+
+    With ``eps_act = 0`` (or any finite threshold) an experience answers only queries about its
+    own action: the thesis' selection.
+
+    >>> Same()(action("a5"), action("a5")), Same()(action("a5"), action("a8"))
+    (0.0, inf)
+    """
+
+    symmetric = True
+
+    def __call__(self, a: Action, b: Action) -> float:
+        return 0.0 if a == b else math.inf
+
+
+@dataclass(frozen=True)
+class WheelDistance:
+    """``d_act``: the Euclidean distance between two moves' wheel travels, in pulses.
+
+    A metric (so the selection ``d_act(a, a') <= eps_act`` is a ball); negating both moves is
+    an isometry, so a move and its counter see neighbourhoods of the same size; and
+    ``hypot(dl, dr) = sqrt(2) * hypot(d_forward, d_turn)`` with ``forward = (l + r) / 2`` and
+    ``turn = (r - l) / 2``: forward travel and turning weigh the same per pulse of wheel
+    travel, which is what sets the end pose. Why this metric: docs/design.md, "Actions".
+
+    >>> WheelDistance()(move(300, 300), move(330, 260))
+    50.0
+    """
+
+    symmetric = True
+
+    def __call__(self, a: Action, b: Action) -> float:
+        return math.hypot(a.left - b.left, a.right - b.right)
+
+
+ActionMetric = Same | WheelDistance
+
+
+# --- action spaces ---------------------------------------------------------------------------
+
+
+@runtime_checkable
+class ActionSpace(Protocol):
+    """What an environment declares about its actions (docs/design.md, "Actions").
+
+    ``eps`` is ``eps_act``; :meth:`distance` is ``d_act``; :meth:`undo` gives the counter-action
+    as a composite (one atomic action for the thesis' and the wheels' counters; several for a
+    counter such as "turn around, forward, turn around", §3.4).
+    """
+
+    eps: float
+
+    @property
+    def continuous(self) -> bool: ...
+
+    def contains(self, act: Action) -> bool: ...
+
+    def distance(self, a: Action, b: Action) -> float: ...
+
+    def near(self, a: Action, b: Action) -> bool: ...
+
+    def undo(self, act: Action) -> Composite: ...
+
+    def parse(self, name: str) -> Action: ...
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """Named discrete actions and their counter-actions, with the discrete metric.
+
+    ``counters`` maps each action's name to the names of its counter-action, a composite
+    (usually of one action). ``eps`` is kept for symmetry with :class:`WheelMoves`; with the
+    discrete metric any finite value selects exactly the same action.
+
+    >>> THESIS_1D.names, [a.name for a in THESIS_1D.undo(action("a1"))]
+    (('a1', 'a2', 'a3', 'a4'), ['a4'])
+    >>> Discrete((action("a1"),), {"a1": ("a9",)})
+    Traceback (most recent call last):
+    ValueError: counters: a1's counter-action a9 is not one of the actions (a1)
+    """
+
+    actions: tuple[Action, ...]
+    counters: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    eps: float = 0.0
+
+    def __post_init__(self) -> None:
+        acts = tuple(self.actions)
+        if not acts or not all(isinstance(a, Action) for a in acts):
+            raise ValueError(f"actions: a discrete space needs Action values, got {acts!r}")
+        names = [a.name for a in acts]
+        if len(set(names)) != len(names):
+            raise ValueError(f"actions: names must be distinct, got {names}")
+        counters = {str(k): tuple(v) if not isinstance(v, str) else (v,)
+                    for k, v in dict(self.counters).items()}
+        known = ", ".join(names)
+        for n in names:
+            if n not in counters:
+                raise ValueError(f"counters: action {n} has no counter-action")
+            for c in counters[n]:
+                if c not in names:
+                    raise ValueError(
+                        f"counters: {n}'s counter-action {c} is not one of the actions ({known})"
+                    )
+        if not math.isinf(self.eps) and (math.isnan(self.eps) or self.eps < 0):
+            raise ValueError(f"eps_act must be >= 0, got {self.eps!r}")
+        object.__setattr__(self, "actions", acts)
+        object.__setattr__(self, "counters", counters)
+        object.__setattr__(self, "eps", float(self.eps))
+
+    @property
+    def continuous(self) -> bool:
+        return False
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.actions)
+
+    def contains(self, act: Action) -> bool:
+        return act in self.actions
+
+    def distance(self, a: Action, b: Action) -> float:
+        return Same()(a, b)
+
+    def near(self, a: Action, b: Action) -> bool:
+        return self.distance(a, b) <= self.eps
+
+    def undo(self, act: Action) -> Composite:
+        if act not in self.actions:
+            raise ValueError(f"action {act.name!r} is not one of {', '.join(self.names)}")
+        by_name = {a.name: a for a in self.actions}
+        return tuple(by_name[c] for c in self.counters[act.name])
+
+    def parse(self, name: str) -> Action:
+        for a in self.actions:
+            if a.name == name:
+                return a
+        raise ValueError(f"unknown action {name!r} (known: {', '.join(self.names)})")
+
+    @classmethod
+    def thesis(cls, names: Iterable[str]) -> Discrete:
+        """The named thesis actions with their counters; a counter not among them is added.
+
+        >>> Discrete.thesis(["a5", "a6"]).names
+        ('a5', 'a6', 'a8', 'a7')
+        """
+        chosen = list(dict.fromkeys(names))
+        for n in list(chosen):
+            action(n)
+            if COUNTERS[n] not in chosen:
+                chosen.append(COUNTERS[n])
+        return cls(tuple(ACTIONS[n] for n in chosen), {n: (COUNTERS[n],) for n in chosen})
+
+
+@dataclass(frozen=True)
+class WheelMoves:
+    """The continuous family of relative wheel moves ``(left, right)``, ``|pulses| <= limit``.
+
+    The thesis' ``a1``–``a8`` are points of it. The counter-action negates both wheels; the
+    action metric is :class:`WheelDistance` with threshold ``eps`` (pulses).
+
+    >>> WheelMoves(limit=2000).contains(move(2400, 2400))
+    False
+    >>> WheelMoves(limit=0)
+    Traceback (most recent call last):
+    ValueError: limit: a wheel move limit must be a whole number of pulses >= 1, got 0
+    >>> WheelMoves(limit=100, eps=-1)
+    Traceback (most recent call last):
+    ValueError: eps_act must be >= 0, got -1
+    """
+
+    limit: int
+    eps: float = 0.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.limit, bool) or not isinstance(self.limit, int) or self.limit < 1:
+            raise ValueError(
+                f"limit: a wheel move limit must be a whole number of pulses >= 1, got {self.limit!r}"
+            )
+        try:
+            eps = float(self.eps)
+        except (TypeError, ValueError):
+            raise ValueError(f"eps_act must be a number >= 0, got {self.eps!r}") from None
+        if math.isnan(eps) or eps < 0:
+            raise ValueError(f"eps_act must be >= 0, got {self.eps!r}")
+        object.__setattr__(self, "eps", eps)
+
+    @property
+    def continuous(self) -> bool:
+        return True
+
+    def contains(self, act: Action) -> bool:
+        return abs(act.left) <= self.limit and abs(act.right) <= self.limit
+
+    def check(self, act: Action) -> Action:
+        """``act`` if the robot can execute it; else a ``ValueError`` naming the limit."""
+        if not self.contains(act):
+            raise ValueError(
+                f"action {act.name}: a wheel move beyond the robot's limit of {self.limit} pulses"
+            )
+        return act
+
+    def distance(self, a: Action, b: Action) -> float:
+        return WheelDistance()(a, b)
+
+    def near(self, a: Action, b: Action) -> bool:
+        return self.distance(a, b) <= self.eps
+
+    def undo(self, act: Action) -> Composite:
+        return (counter(self.check(act)),)
+
+    def parse(self, name: str) -> Action:
+        return self.check(parse_move(name))
+
+
+#: The thesis' 1D and 2D action spaces (§4.6.1).
+THESIS_1D = Discrete.thesis(ACTIONS_1D)
+THESIS_2D = Discrete.thesis(ACTIONS_2D)

@@ -43,7 +43,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .actions import Action, Composite, counter, trivial_reverse
+from .actions import Action, ActionMetric, Composite, Same, counter, trivial_reverse
 from .metrics import Distance, Euclidean, continuous_verdict, threshold, within
 from .metrics import as_state as _state
 
@@ -140,6 +140,11 @@ class Criteria:
     - ``d_move``/``eps_move``: it holds strongly when it holds and ``d_move(s0, s1) >
       eps_move`` or ``d_move(s1, s2) > eps_move``. The thesis proposes ``d_move = d_rev`` and
       ``eps_move = eps_rev`` (§3.6); they are the defaults (``None`` means "as for d_rev").
+    - ``d_act``/``eps_act``: it may answer a query about the action ``a`` only when
+      ``d_act(a, a0) <= eps_act`` (thesis §6, further work 2; docs/design.md, "Actions").
+      Default: the discrete metric :class:`~pathrev.theory.actions.Same` and ``eps_act = 0``,
+      the thesis' "the same action"; continuous moves use
+      :class:`~pathrev.theory.actions.WheelDistance`.
 
     Every distance defaults to :class:`~pathrev.theory.metrics.Euclidean` over all
     components. Thresholds are checked by :func:`~pathrev.theory.metrics.threshold`
@@ -161,6 +166,8 @@ class Criteria:
     eps_rev: float = 0.0
     d_move: Distance | None = None
     eps_move: float | None = None
+    d_act: ActionMetric = Same()  # noqa: RUF009
+    eps_act: float = 0.0
 
     def __post_init__(self) -> None:
         if self.d_move is None:
@@ -170,7 +177,9 @@ class Criteria:
         for name in ("d_orig", "d_dest", "d_rev", "d_move"):
             if not callable(getattr(self, name)):
                 raise ValueError(f"{name} must be a (hemi)metric, got {getattr(self, name)!r}")
-        for name in ("eps_orig", "eps_dest", "eps_rev", "eps_move"):
+        if not callable(self.d_act):
+            raise ValueError(f"d_act must be an action metric, got {self.d_act!r}")
+        for name in ("eps_orig", "eps_dest", "eps_rev", "eps_move", "eps_act"):
             try:
                 object.__setattr__(self, name, threshold(getattr(self, name)))
             except ValueError as e:
@@ -202,12 +211,20 @@ def applies(
     x: Sequence[float],
     y: Sequence[float] | None = None,
     criteria: Criteria = DEFAULT,
+    a: Action | Composite | None = None,
 ) -> bool:
-    """Whether ``rev`` may be used to judge its action from the initial state ``x`` (§3.5).
+    """Whether ``rev`` may be used to judge an action from the initial state ``x`` (§3.5).
 
-    True when ``d_orig(x, s0) <= eps_orig`` and, if an intermediate state ``y`` is given,
-    ``d_dest(y, s1) <= eps_dest``. Whether the action itself matches (``rev.a0``) is the
-    caller's test.
+    True when ``d_orig(x, s0) <= eps_orig``, if an intermediate state ``y`` is given
+    ``d_dest(y, s1) <= eps_dest``, and if the queried action ``a`` is given
+    ``d_act(a, a0) <= eps_act`` (a composite matches only itself). Without ``a``, whether the
+    action matches is the caller's test.
+
+    >>> from pathrev.theory.actions import WheelDistance, move
+    >>> near = Criteria(d_act=WheelDistance(), eps_act=30)
+    >>> r = Reversibility((1,), move(300, 300), (0,), move(-300, -300), (1,))
+    >>> applies(r, (1,), a=move(320, 310), criteria=near), applies(r, (1,), a=move(350, 300))
+    (True, False)
 
     >>> f = Action("f", 10, 10)
     >>> rev = Reversibility((15,), f, (5,), counter(f), (15,))
@@ -219,7 +236,13 @@ def applies(
     """
     if not criteria.d_orig(x, rev.s0) <= criteria.eps_orig:
         return False
-    return y is None or criteria.d_dest(y, rev.s1) <= criteria.eps_dest
+    if y is not None and not criteria.d_dest(y, rev.s1) <= criteria.eps_dest:
+        return False
+    if a is None:
+        return True
+    if isinstance(a, Action) and isinstance(rev.a0, Action):
+        return criteria.d_act(a, rev.a0) <= criteria.eps_act
+    return tuple(a) == rev.a0 if not isinstance(a, Action) else False
 
 
 def rev_distance(rev: Reversibility, criteria: Criteria = DEFAULT) -> float:

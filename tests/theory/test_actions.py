@@ -11,11 +11,19 @@ from pathrev.theory.actions import (
     ACTIONS_1D,
     ACTIONS_2D,
     COUNTERS,
+    THESIS_2D,
     Action,
+    Discrete,
+    Same,
+    WheelDistance,
+    WheelMoves,
     action,
     actions,
     counter,
     is_counter,
+    move,
+    move_name,
+    parse_move,
     trivial_reverse,
 )
 
@@ -83,3 +91,75 @@ def test_trivial_reverse_counters_in_inverse_order(seq):
 def test_trivial_reverse_of_a_concatenation(xs, ys):
     """The reverse of x then y is the reverse of y then the reverse of x."""
     assert trivial_reverse(xs + ys) == trivial_reverse(ys) + trivial_reverse(xs)
+
+
+# --- action spaces and the action metric ----------------------------------------------------
+
+pulses = st.integers(-3000, 3000)
+moves = st.builds(move, pulses, pulses)
+
+
+@given(moves, moves, moves)
+def test_wheel_distance_is_a_metric(a, b, c):
+    d = WheelDistance()
+    assert d(a, a) == 0
+    assert d(a, b) == d(b, a)
+    assert (d(a, b) == 0) == (a.wheels == b.wheels)
+    assert d(a, c) <= d(a, b) + d(b, c) + 1e-9
+
+
+@given(moves, moves)
+def test_negation_is_an_isometry_and_counter_an_involution(a, b):
+    d = WheelDistance()
+    assert d(counter(a), counter(b)) == d(a, b)
+    assert counter(counter(a)) == a
+    assert counter(a).wheels == (-a.left, -a.right)
+
+
+@given(pulses, pulses)
+def test_a_move_name_parses_back_to_the_move(left, right):
+    assert parse_move(move_name(left, right)) == move(left, right)
+
+
+@given(moves, st.floats(0, 5000))
+def test_near_is_the_ball_of_eps(a, eps):
+    space = WheelMoves(limit=3000, eps=eps)
+    b = move(a.left + 7, a.right - 3)
+    assert space.near(a, b) == (WheelDistance()(a, b) <= eps)
+    assert space.near(a, a)
+
+
+def test_thesis_actions_are_points_of_the_family_and_never_mix_below_141_pulses():
+    space = WheelMoves(limit=3000, eps=141)
+    names = list(ACTIONS)
+    for i, m in enumerate(names):
+        assert space.contains(ACTIONS[m])
+        assert space.undo(ACTIONS[m]) == (counter(ACTIONS[m]),)
+        for n in names[i + 1:]:
+            assert not space.near(ACTIONS[m], ACTIONS[n]) or m == n
+
+
+def test_discrete_space_selects_only_the_same_action_as_the_thesis():
+    for a in THESIS_2D.actions:
+        for b in THESIS_2D.actions:
+            assert THESIS_2D.near(a, b) == (a == b)
+            assert (Same()(a, b) == 0) == (a == b)
+    assert [x.name for x in THESIS_2D.undo(ACTIONS["a6"])] == ["a7"]
+
+
+def test_discrete_space_with_a_composite_counter():
+    left, right, fwd = Action("left", 0, 0), Action("right", 0, 0), Action("forward", 0, 0)
+    space = Discrete((left, right, fwd), {"left": ("right",), "right": ("left",),
+                                         "forward": ("left", "left", "forward", "left", "left")})
+    assert [a.name for a in space.undo(fwd)] == ["left", "left", "forward", "left", "left"]
+    with pytest.raises(ValueError, match="forward has no counter-action"):
+        Discrete((left, fwd), {"left": ("left",)})
+
+
+def test_bad_wheel_families_name_the_key():
+    with pytest.raises(ValueError, match="limit"):
+        WheelMoves(limit=-5)
+    with pytest.raises(ValueError, match="eps_act"):
+        WheelMoves(limit=5, eps=float("nan"))
+    with pytest.raises(ValueError, match="beyond the robot's limit of 100"):
+        WheelMoves(limit=100).parse("(150,0)")
