@@ -43,5 +43,21 @@ class RecordingError(PathrevError):
     """A recording (``events.jsonl`` and what derives from it) is missing, foreign or corrupt."""
 
 
-class UsageError(PathrevError):
-    """A command-line value is out of range or names something unknown."""
+class UsageError(PathrevError, ValueError):
+    """A parameter's value is out of range, names something unknown, or contradicts another.
+
+    The message names the parameter as a Python caller gives it, ``name=value`` (``seed=9``,
+    ``resume=True``, ``out=DIR``); a command translates those names into its flags
+    (``--seed 9``, ``--resume``, ``--out DIR``). It is a :class:`ValueError` too.
+
+    >>> isinstance(UsageError("runs=0: expected a whole number >= 1"), ValueError)
+    True
+    """
+
+
+class ParameterTypeError(PathrevError, TypeError):
+    """A parameter's value is of the wrong type (``territorial="yes"``); a :class:`TypeError`.
+
+    >>> isinstance(ParameterTypeError("territorial='yes': expected True or False"), TypeError)
+    True
+    """

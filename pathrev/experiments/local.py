@@ -34,7 +34,7 @@ from pathrev.errors import RecordingError, ScenarioError, UsageError
 from pathrev.experiments import sensors as logical_sensors
 from pathrev.experiments.actor import Actor
 from pathrev.experiments.panel import Panel
-from pathrev.experiments.replay import rescore, summarize
+from pathrev.experiments.replay import Tally, rescore, summarize
 from pathrev.experiments.switch import Switch
 from pathrev.recording import (
     EVENTS,
@@ -45,7 +45,7 @@ from pathrev.recording import (
     finite_json,
     read_events,
 )
-from pathrev.scenarios import Scenario
+from pathrev.scenarios import Scenario, from_dict
 from pathrev.scenarios._table import Table
 from pathrev.scenarios.local import LocalSpec
 from pathrev.scenarios.local import parse as parse_local
@@ -73,17 +73,26 @@ def known_predictors() -> tuple[str, ...]:
     return tuple(NAMES)
 
 
-def check_predictors(names: Iterable[str], what: str = "--predictors") -> tuple[str, ...]:
-    """``names`` if every one is a known predictor, else a :class:`UsageError` naming it."""
+def check_predictors(names: Iterable[str], what: str = "predictors") -> tuple[str, ...]:
+    """``names`` if every one is a known predictor, else a :class:`UsageError` naming it and
+    the parameter ``what``.
+
+    >>> check_predictors(["IRR", "NOPE"])
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: predictors=['IRR', 'NOPE']: unknown predictor 'NOPE' (known: IRR, REW, REW2, RL, RL2, RND, IRR-strong, MAJ)
+    """
     known = known_predictors()
     out = tuple(names)
+    given = out[0] if what == "censor" and len(out) == 1 else list(out)
     if not out:
-        raise UsageError(f"{what}: no predictor named")
+        raise UsageError(f"{what}={given!r}: no predictor named")
     for name in out:
         if name not in known:
-            raise UsageError(f"{what}: unknown predictor {name!r} (known: {', '.join(known)})")
+            raise UsageError(
+                f"{what}={given!r}: unknown predictor {name!r} (known: {', '.join(known)})"
+            )
     if len(set(out)) != len(out):
-        raise UsageError(f"{what}: a predictor is named twice in {','.join(out)}")
+        raise UsageError(f"{what}={given!r}: a predictor is named twice")
     return out
 
 
@@ -97,7 +106,7 @@ def make_header(config: LocalConfig, environment: str = "simbox") -> dict:
     names = check_predictors(config.predictors) if config.predictors else spec.predictors
     censor = config.censor if config.censor is not None else spec.censor
     if censor is not None:
-        check_predictors([censor], "--censor")
+        check_predictors([censor], "censor")
     return {
         "kind": "local",
         "seed": int(config.seed),
@@ -216,13 +225,22 @@ def execute(
     log: EventLog,
     observers: Iterable[Any] = (),
     recorded: Sequence[dict] = (),
+    tally: Tally | None = None,
 ) -> EventWriter:
-    """Run the experiment of ``header`` on ``environment``, recording to ``log``."""
+    """Run the experiment of ``header`` on ``environment``, recording to ``log``.
+
+    ``tally`` (made with no panel) is given the run's predictors and counts every event of
+    the run, the re-made prefix of a resumed one included (see :class:`Tally`).
+    """
     spec = spec_of(header)
     seed = int(header["seed"])
     panel = build_panel(header["predictors"], spec, seed)
     writer = EventWriter(log, recorded)
-    chain: list[Any] = [writer, panel]
+    chain: list[Any] = [writer]
+    if tally is not None:
+        tally.panel = panel  # before the panel: verdicts are asked before it learns
+        chain.append(tally)
+    chain.append(panel)
     censor = None
     if header.get("censor"):
         # The censor is its own instance, so the scored predictors see the same calls
@@ -243,6 +261,65 @@ def execute(
     return writer
 
 
+def live_summary(header: dict, tally: Tally) -> dict:
+    """``summary.json`` of a run from its live :class:`Tally`: what :func:`replay` of its
+    recording with its own parameters gives."""
+    spec = spec_of(header)
+    summary = tally.summary(header)
+    summary["params"] = finite_json(asdict(spec.params))
+    summary["overrides"] = {}
+    return summary
+
+
+def record(
+    header: dict,
+    environment: Environment,
+    out: str | Path,
+    observers: Iterable[Any] = (),
+    *,
+    resume: bool = False,
+    sources: Iterable[Any] = (),
+) -> dict:
+    """Run (or, with ``resume``, continue) the experiment of ``header`` in folder ``out``,
+    recording ``events.jsonl``, and write ``summary.json``; returns the summary.
+
+    The summary is kept up to date as the run goes (a :class:`Tally`), so the end needs no
+    replay. ``sources`` record events of their own beside the run's (a robot's line
+    faults, :class:`~pathrev.environments.port.LineEvents`): each is ``attach(append)``-ed
+    once the recording is open and ``detach()``-ed before it closes; their events are
+    counted too. A resumed run re-makes its recorded prefix (checked against the
+    recording) and goes on to ``header["steps"]``.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if resume:
+        log, _, recorded = EventLog.resume(out / EVENTS)
+    else:
+        log, recorded = EventLog.create(out / EVENTS, header), []
+    tally = Tally(header["predictors"], int(header.get("window", 100)))
+    for event in recorded:
+        if event.get("type") == LINE:  # no message of the run: not re-made, counted here
+            tally.on_event(event)
+
+    def append(event: dict) -> dict:
+        tally.on_event(event)
+        return log.append(event)
+
+    attached = []
+    with log:
+        try:
+            for source in sources:
+                source.attach(append)
+                attached.append(source)
+            execute(header, environment, log, observers, recorded=recorded, tally=tally)
+        finally:
+            for source in attached:
+                source.detach()  # the robot's closing words are not recorded
+    summary = live_summary(header, tally)
+    atomic_write_json(out / SUMMARY, summary)
+    return summary
+
+
 def run(
     config: LocalConfig,
     environment: Environment,
@@ -251,11 +328,106 @@ def run(
     environment_name: str = "simbox",
 ) -> dict:
     """A new run in folder ``out``: writes ``events.jsonl`` and ``summary.json``; returns the summary."""
-    header = make_header(config, environment_name)
-    out = Path(out)
-    with EventLog.create(out / EVENTS, header) as log:
-        execute(header, environment, log, observers)
-    return summarize_dir(out)[0]
+    return record(make_header(config, environment_name), environment, out, observers)
+
+
+def done_steps(events: Iterable[dict]) -> int:
+    """The actions a recording holds."""
+    return sum(1 for e in events if e.get("type") == "action")
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a local run will do, decided before anything is recorded (:func:`prepare`).
+
+    ``header`` is the run's (a resumed run's with its new ``steps``); ``recorded`` the
+    events so far; ``finished``: a resumed run with nothing left to do; ``out`` is ``None``
+    when a new folder is to be made.
+    """
+
+    scenario: Scenario
+    header: dict
+    out: Path | None
+    resuming: bool
+    recorded: list[dict]
+    finished: bool = False
+
+
+def prepare(
+    scenario: Scenario | None = None,
+    *,
+    out: str | Path | None = None,
+    resume: bool = False,
+    seed: int | None = None,
+    steps: int | None = None,
+    predictors: Sequence[str] | None = None,
+    censor: str | None = None,
+    environment: str = "simbox",
+) -> Setup:
+    """Decide what a local run in ``out`` does, before anything is recorded: the one check
+    of a resume (it keeps its scenario, seed, predictors and censor, and can only go on),
+    the refusal of a folder that already holds a recording, the new run's header.
+
+    A run killed before its header was whole recorded nothing: with its ``scenario`` given,
+    ``resume`` starts it afresh.
+    """
+    from pathrev.recording import started
+
+    names = check_predictors(predictors) if predictors is not None else None
+    if censor is not None:
+        check_predictors([censor], "censor")
+    if resume and out is None:
+        raise UsageError("resume=True needs out=DIR, the folder of the interrupted run")
+    afresh = bool(resume and scenario is not None and not started(Path(out) / EVENTS))
+    if resume and not afresh:
+        out = Path(out)
+        header, recorded = load_for_resume(out)
+        if scenario is not None and finite_json(scenario.raw) != header.get("scenario"):
+            raise UsageError(
+                f"scenario={scenario.name!r} is not the recording's scenario; "
+                "a resumed run keeps its own settings"
+            )
+        for key, given, was in (
+            ("seed", seed, header.get("seed")),
+            ("predictors", list(names) if names else None, header.get("predictors")),
+            ("censor", censor, header.get("censor")),
+        ):
+            if given is not None and given != was:
+                raise UsageError(
+                    f"{key}={given!r} differs from the recording's {was!r}; "
+                    "a resumed run keeps its own settings"
+                )
+        done = done_steps(recorded)
+        if steps is not None:
+            if steps < done:
+                raise UsageError(
+                    f"steps={steps}: the recording already has {done} actions; "
+                    "a resumed run can only go on"
+                )
+            header = {**header, "steps": int(steps)}
+        derived = (SUMMARY, "session.rrd")
+        return Setup(
+            scenario=from_dict(header["scenario"], header.get("source", str(out))),
+            header=header,
+            out=out,
+            resuming=True,
+            recorded=recorded,
+            finished=done >= int(header["steps"]) and all((out / n).is_file() for n in derived),
+        )
+    if scenario is None:
+        raise UsageError("scenario=PATH is required (or resume=True with out=DIR)")
+    config = LocalConfig(scenario, seed=seed or 0, steps=steps, predictors=names, censor=censor)
+    header = make_header(config, environment)
+    spec_of(header)  # the recorded table must read back
+    if out is not None:
+        out = Path(out)
+        if afresh:
+            (out / EVENTS).unlink(missing_ok=True)
+        elif (out / EVENTS).exists() and (out / EVENTS).stat().st_size > 0:
+            raise RecordingError(
+                f"{out / EVENTS}: a recording is already there (use resume=True or another out=DIR)"
+            )
+    return Setup(scenario=scenario, header=header, out=out, resuming=False, recorded=[])
 
 
 def load_for_resume(out: str | Path) -> tuple[dict, list[dict]]:
@@ -289,7 +461,4 @@ def resume(
     if steps is not None:
         header = {**header, "steps": int(steps)}
     env = environment if redrive else ReplayEnvironment(events, then=environment)
-    log, _, events = EventLog.resume(Path(out) / EVENTS)
-    with log:
-        execute(header, env, log, observers, recorded=events)
-    return summarize_dir(out)[0]
+    return record(header, env, out, observers, resume=True)

@@ -1,11 +1,13 @@
 """A recorded local run through predictors again, and the summary derived from the events.
 
-``summary.json`` is never accumulated during a run: it is computed from ``events.jsonl`` by
-:func:`replay` — the recorded transitions fed, in order, to freshly built predictors (predict
-before each scored action, observe after every action, exactly as live) — and :func:`summarize`.
-``pathrev local`` and ``pathrev replay`` share this code, so a replay with the run's own
-parameters gives the same ``summary.json``, and one with other parameters (``eps_rev=50``)
-shows what they would have predicted on the very same experience.
+``summary.json`` is a function of ``events.jsonl``: :func:`rescore` feeds the recorded
+transitions, in order, to freshly built predictors (predict before each scored action,
+observe after every action, exactly as live), and :func:`summarize` counts. ``pathrev
+replay`` does that, so a replay with other parameters (``eps_rev=50``) shows what they
+would have predicted on the very same experience. A live run (``pathrev local``) keeps the
+same count up to date as it goes (a :class:`Tally` among the Switch's observers, asking the
+run's own predictors), so its summary needs no replay at the end, and equals a replay of
+its recording with its own parameters (the tests check it).
 
 Scoring (thesis §5.1, docs/design.md R5): each action of a scored role (the action and its counter-action) is
 scored for every predictor; a prediction is correct when it equals the real result (``True``
@@ -165,50 +167,127 @@ def predictor_names(events: Iterable[dict]) -> list[str]:
     return list(names)
 
 
+class Tally:
+    """A local run's summary, kept up to date event by event: what :func:`summarize` makes
+    of the whole list of events, without holding them.
+
+    :meth:`on_event` takes each event in order; for each scored action it keeps only what
+    the scores need (the outcome, the step, whether a jam was on, each predictor's
+    prediction and continuous verdict). :meth:`summary` is then a count over those, the
+    same as :func:`summarize` of the events (which is built on it). During a live run
+    ``panel`` is the run's own predictors, placed before them among the Switch's
+    observers: a scored action's continuous verdicts are asked of them before they learn
+    from it, as a replay asks freshly built ones (:func:`rescore`); without a panel the
+    events' own ``verdicts`` are read.
+    """
+
+    def __init__(
+        self, names: Sequence[str] | None = None, window: int = WINDOW, panel: Panel | None = None
+    ) -> None:
+        self.names = None if names is None else list(names)
+        self.window = int(window)
+        self.panel = panel
+        self.seen: dict[str, None] = {}  # predictor names met in predictions, in order
+        self.steps = self.collisions = self.scored_roles = 0
+        self.refused = self.forced = 0
+        self.faults: dict[str, int] = {}
+        self.line: dict[str, int] = {}
+        # Per scored action: (step, outcome, jammed, predictions, verdicts).
+        self.marks: list[tuple[int, bool, bool, dict, dict | None]] = []
+
+    def on_event(self, event: dict) -> None:
+        kind = event.get("type")
+        predictions = event.get("predictions") or {}
+        for name in predictions:
+            self.seen.setdefault(name, None)
+        if kind == "action":
+            index = self.steps
+            self.steps += 1
+            self.collisions += 1 if event["collided"] else 0
+            if event.get("role") in SCORED_ROLES:
+                self.scored_roles += 1
+                if self.panel is not None:
+                    verdicts = self.panel.verdicts(tuple(event["before"]), action(event["action"]))
+                else:
+                    verdicts = event.get("verdicts")
+                self.marks.append(
+                    (int(event.get("step", index)), not event["collided"], jammed(event),
+                     dict(predictions), dict(verdicts) if verdicts else None)
+                )  # fmt: skip
+        elif kind == "fault":
+            self.faults[event["fault"]] = self.faults.get(event["fault"], 0) + 1
+        elif kind == "line":
+            self.line[event["fault"]] = self.line.get(event["fault"], 0) + 1
+        elif kind == "refused":
+            self.refused += 1
+        elif kind == "forced":
+            self.forced += 1
+
+    def _scores(self, marks: Sequence[tuple], name: str):
+        predictions = [m[3].get(name) for m in marks]
+        outcomes = [m[1] for m in marks]
+        verdicts = [(m[4] or {}).get(name) for m in marks]
+        return score(predictions, outcomes, verdicts if any(v is not None for v in verdicts) else None)
+
+    def summary(self, header: dict) -> dict:
+        """The summary of the run so far (the keys of ``summary.json`` but for ``params``
+        and ``overrides``)."""
+        names = self.names
+        if names is None:
+            names = header.get("predictors") or list(self.seen)
+        count = self.steps // self.window
+        blocks: list[list[tuple]] = [[] for _ in range(count)]
+        for m in self.marks:
+            w = m[0] // self.window
+            if 0 <= w < count:
+                blocks[w].append(m)
+        predictors = {}
+        for name in names:
+            s = self._scores(self.marks, name)
+            per_window = [self._scores(block, name) for block in blocks]
+            predictors[name] = {
+                **s.as_dict(),
+                "accuracy_when_predicting": s.correct / s.predictions if s.predictions else None,
+                "windows": [w.success_rate for w in per_window],
+                "window_scores": [w.as_dict() for w in per_window],
+            }
+        jams = [m for m in self.marks if m[2]]
+        return {
+            "kind": "local",
+            "steps": self.steps,
+            "collisions": self.collisions,
+            "collisions_per_1000": 1000.0 * self.collisions / self.steps if self.steps else 0.0,
+            "scored": len(self.marks) if names else self.scored_roles,
+            "window": self.window,
+            "seed": header.get("seed"),
+            "censor": header.get("censor"),
+            "refused": self.refused,
+            "forced": self.forced,
+            "faults": dict(self.faults),
+            "line_faults": dict(self.line),
+            "predictors": predictors,
+            "during_jams": {
+                "scored": len(jams),
+                "predictors": {
+                    n: (sum(1 for m in jams if m[3].get(n) is not None and m[3].get(n) == m[1])
+                        / len(jams) if jams else None)
+                    for n in names
+                },  # fmt: skip
+                "balanced_accuracy": {
+                    n: (self._scores(jams, n).balanced_accuracy if jams else None) for n in names
+                },
+            },
+        }
+
+
 def summarize(
     header: dict, events: Sequence[dict], window: int = WINDOW, names: Sequence[str] | None = None
 ) -> dict:
-    """The summary of a local run from its (possibly rescored) events."""
-    actions = [e for e in events if e.get("type") == "action"]
-    steps = len(actions)
-    collisions = sum(1 for e in actions if e["collided"])
-    if names is None:
-        names = header.get("predictors") or predictor_names(events)
-    marks = hits(events, names)
-    faults: dict[str, int] = {}
-    for e in events:
-        if e.get("type") == "fault":
-            faults[e["fault"]] = faults.get(e["fault"], 0) + 1
-    scored = scored_actions(events)
-    blocks = step_windows(events, window)
-    predictors = {}
-    for name in names:
-        s = scores_of(scored, name)
-        per_window = [scores_of(block, name) for block in blocks]
-        predictors[name] = {
-            **s.as_dict(),
-            "accuracy_when_predicting": s.correct / s.predictions if s.predictions else None,
-            "windows": [w.success_rate for w in per_window],
-            "window_scores": [w.as_dict() for w in per_window],
-        }
-    return {
-        "kind": "local",
-        "steps": steps,
-        "collisions": collisions,
-        "collisions_per_1000": 1000.0 * collisions / steps if steps else 0.0,
-        "scored": len(next(iter(marks.values()), []))
-        if marks
-        else sum(1 for e in actions if e["role"] in SCORED_ROLES),
-        "window": window,
-        "seed": header.get("seed"),
-        "censor": header.get("censor"),
-        "refused": sum(1 for e in events if e.get("type") == "refused"),
-        "forced": sum(1 for e in events if e.get("type") == "forced"),
-        "faults": faults,
-        "line_faults": _line_faults(events),
-        "predictors": predictors,
-        "during_jams": success_where(events, names, jammed),
-    }
+    """The summary of a local run from its (possibly rescored) events (see :class:`Tally`)."""
+    tally = Tally(names, window)
+    for event in events:
+        tally.on_event(event)
+    return tally.summary(header)
 
 
 def _line_faults(events: Sequence[dict]) -> dict[str, int]:

@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import uuid
 from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pathrev.errors import RecordingError
+from pathrev.errors import RecordingError, UsageError
 from pathrev.explorer import queries
 from pathrev.explorer.tree import SequenceTree
 from pathrev.recording import EVENTS, SUMMARY, TREE, EventLog, atomic_write_json, read_events
@@ -228,14 +229,216 @@ def recorded_options(header: dict) -> dict:
     }
 
 
-def _recorded_choices(header: dict, strategy, predictor, censor):
+def choose_predictor(predictor: str | None, censor: str | None) -> tuple[str | None, bool | None]:
+    """The explorer's predictor and whether it censors, from a ``predictor`` name and a
+    ``censor`` name (which names the predictor too: the explorer has one): ``(name or None,
+    True or None)``.
+
+    >>> choose_predictor(None, "REW")
+    ('REW', True)
+    >>> choose_predictor("REW", "IRR")
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: predictor='REW' and censor='IRR': the explorer has one predictor, and censor names it
+    """
+    from pathrev.scenarios.explore import PREDICTORS
+
+    for key, name in (("predictor", predictor), ("censor", censor)):
+        if name is not None and name not in PREDICTORS:
+            raise UsageError(
+                f"{key}={name!r}: unknown predictor {name!r} (known: {', '.join(PREDICTORS)})"
+            )
+    if predictor and censor and predictor != censor:
+        raise UsageError(
+            f"predictor={predictor!r} and censor={censor!r}: the explorer has one "
+            "predictor, and censor names it"
+        )
+    return censor or predictor, (True if censor else None)
+
+
+def check_resume(
+    header: dict,
+    *,
+    scenario: Any = None,
+    seed: int | None = None,
+    territorial: bool | None = None,
+    strategy: str | None = None,
+    predictor: str | None = None,
+    censor: bool | None = None,
+) -> None:
+    """Refuse (:class:`~pathrev.errors.UsageError`) a resume that changes what the session
+    was recorded with. A value given (not ``None``) may repeat the recorded one (the same
+    call with ``resume=True``), not change it; ``censor=True`` asks for a censoring session.
+
+    >>> header = {"seed": 5, "options": {"territorial": True, "predictor": "IRR"}}
+    >>> check_resume(header, seed=5, territorial=True)
+    >>> check_resume(header, seed=9, censor=True)
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: resume=True continues the recorded session: its scenario, seed, territorial, strategy, predictor and censor cannot be changed (seed=9 (recorded 5); censor=True (recorded False))
+    """
+    from pathrev.recording import finite_json
+
     recorded = recorded_options(header)
+    was_territorial = bool(header.get("options", {}).get("territorial", False))
+    changed = []
+    if seed is not None and seed != header.get("seed"):
+        changed.append(f"seed={seed} (recorded {header.get('seed')})")
+    if territorial is not None and bool(territorial) != was_territorial:
+        changed.append(f"territorial={territorial} (recorded {was_territorial})")
     for key, given in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
         if given is not None and given != recorded[key]:
-            raise ValueError(
-                f"{key} {given!r}: the resumed session was recorded with {recorded[key]!r}"
+            changed.append(f"{key}={given!r} (recorded {recorded[key]!r})")
+    if scenario is not None and finite_json(scenario.raw) != finite_json(header["scenario"]):
+        changed.append(f"scenario={scenario.name!r} (not the recorded scenario)")
+    if changed:
+        raise UsageError(
+            "resume=True continues the recorded session: its scenario, seed, territorial, "
+            f"strategy, predictor and censor cannot be changed ({'; '.join(changed)})"
+        )
+
+
+def finished(out: Path, events: Sequence[dict], runs: int, scenario: Any) -> bool:
+    """Whether a resumed session has nothing left to do: it ended, every planned run is done,
+    and its derived files are all there (a missing one is rebuilt by resuming)."""
+    from pathrev.explorer.explorer import plan
+    from pathrev.recording import RRD
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if not any(e.get("type") == "end" for e in events):
+        return False
+    if completed_runs(events) < len(plan(scenario.explore or ExploreSpec(), runs)):
+        return False
+    return all((out / name).is_file() for name in (TREE, SUMMARY, RRD))
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a session will do, decided before anything is recorded (:func:`prepare`).
+
+    ``header`` is the new session's (``None`` when resuming: the recording's is kept);
+    ``events`` those recorded so far; ``finished``: a resumed session with nothing left to
+    do; ``created``: ``out`` was made by :func:`prepare` (and is removed if nothing gets
+    recorded there).
+    """
+
+    scenario: Any
+    out: Path
+    seed: int
+    runs: int
+    territorial: bool
+    resuming: bool
+    header: dict | None
+    events: list[dict] = field(default_factory=list)
+    strategy: str | None = None
+    predictor: str | None = None
+    censor: bool | None = None
+    finished: bool = False
+    created: bool = False
+
+
+STRATEGIES = ("directed", "thesis")
+
+
+def prepare(
+    scenario: Any = None,
+    *,
+    out: Path | str | None = None,
+    resume: bool = False,
+    seed: int | None = None,
+    runs: int | None = None,
+    territorial: bool | None = None,
+    strategy: str | None = None,
+    predictor: str | None = None,
+    censor: bool | None = None,
+    options: dict | None = None,
+    new_folder: Callable[[], Path] | None = None,
+) -> Setup:
+    """Decide what a session in ``out`` does, before anything is recorded: the one check of
+    a resume (:func:`check_resume`), the refusal of a folder that already holds a
+    recording, the new session's header.
+
+    ``scenario`` is a scenario object or ``None`` (the embedded box for a new session; the
+    recorded one for a resume). ``resume`` continues the session recorded in ``out``; a
+    session killed before its header was whole recorded nothing, and is started afresh when
+    its ``scenario`` or ``seed`` is given. ``options`` go into a new header's options beside
+    ``territorial`` (default ``{"environment": "simbox"}``). Without ``out``, a new folder
+    is made with ``new_folder()`` (default :func:`pathrev.recording.new_folder`).
+    """
+    from pathrev.recording import started
+    from pathrev.scenarios import from_dict, load
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if strategy is not None and strategy not in STRATEGIES:
+        raise UsageError(f"strategy={strategy!r}: not one of {', '.join(STRATEGIES)}")
+    if resume and out is None:
+        raise UsageError("resume=True needs out=DIR: the folder of the session to continue")
+    afresh = bool(
+        resume and not started(Path(out) / EVENTS) and (scenario is not None or seed is not None)
+    )
+    if resume and not afresh:
+        out = Path(out)
+        header, events = read_session(out)
+        check_resume(
+            header,
+            scenario=scenario,
+            seed=seed,
+            territorial=territorial,
+            strategy=strategy,
+            predictor=predictor,
+            censor=censor,
+        )
+        scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / EVENTS)))
+        runs = int(header["runs"]) if runs is None else int(runs)
+        return Setup(
+            scenario=scenario,
+            out=out,
+            seed=int(header["seed"]),
+            runs=runs,
+            territorial=bool(header.get("options", {}).get("territorial", False)),
+            resuming=True,
+            header=None,
+            events=events,
+            finished=finished(out, events, runs, scenario),
+        )
+    if scenario is None:
+        scenario = load(None)
+    spec = scenario.explore or ExploreSpec()
+    seed = 0 if seed is None else int(seed)
+    territorial = spec.territorial if territorial is None else bool(territorial)
+    runs = spec.runs if runs is None else int(runs)
+    created = False
+    if out is not None:
+        out = Path(out)
+        if afresh:
+            (out / EVENTS).unlink(missing_ok=True)
+        elif (out / EVENTS).exists():
+            raise UsageError(
+                f"{out}: a recording is already there (use resume=True or another out=DIR)"
             )
-    return recorded["strategy"], recorded["predictor"], recorded["censor"]
+        created = not out.exists()
+    else:  # made now, empty: removed if nothing gets recorded
+        if new_folder is None:
+            from pathrev.recording import new_folder
+        out = new_folder()
+        created = True
+    header = make_header(
+        seed=seed,
+        runs=runs,
+        scenario=scenario,
+        options={"territorial": territorial, **(options or {"environment": "simbox"})},
+    )
+    return Setup(
+        scenario=scenario,
+        out=out,
+        seed=seed,
+        runs=runs,
+        territorial=territorial,
+        resuming=False,
+        header=header,
+        strategy=strategy,
+        predictor=predictor,
+        censor=censor,
+        created=created,
+    )
 
 
 def predictor_summary(header: dict, done: Sequence[dict]) -> dict:
@@ -341,16 +544,18 @@ def run(
     try:
         if resume:
             log, header, events = open_session(out, None, resume=True)
-            if seed is not None and int(seed) != int(header["seed"]):
-                raise ValueError(f"seed {seed}: the resumed session is seeded {header['seed']}")
+            check_resume(
+                header,
+                seed=seed,
+                territorial=territorial,
+                strategy=strategy,
+                predictor=predictor,
+                censor=censor,
+            )
             seed = int(header["seed"])
-            recorded = bool(header.get("options", {}).get("territorial", False))
-            if territorial is not None and bool(territorial) != recorded:
-                raise ValueError(
-                    f"territorial {territorial}: the resumed session was recorded with {recorded}"
-                )
-            territorial = recorded
-            strategy, predictor, censor = _recorded_choices(header, strategy, predictor, censor)
+            territorial = bool(header.get("options", {}).get("territorial", False))
+            chosen = recorded_options(header)
+            strategy, predictor, censor = chosen["strategy"], chosen["predictor"], chosen["censor"]
             runs = int(header["runs"]) if runs is None else int(runs)
             if scenario is None:
                 scenario = from_dict(
@@ -358,7 +563,7 @@ def run(
                 )
         else:
             if scenario is None:
-                raise ValueError("a new session needs its scenario")
+                raise UsageError("a new session needs its scenario")
             spec0 = scenario.explore or ExploreSpec()
             seed = 0 if seed is None else int(seed)
             territorial = spec0.territorial if territorial is None else bool(territorial)
@@ -380,7 +585,7 @@ def run(
                     },
                 )
             elif (int(header["seed"]), int(header["runs"])) != (seed, runs):
-                raise ValueError(
+                raise UsageError(
                     f"header of seed {header['seed']} and {header['runs']} runs, "
                     f"for a session of seed {seed} and {runs} runs"
                 )

@@ -243,3 +243,32 @@ def test_windows_count_steps(uninterrupted):
         for w in range(2)
     ]
     assert irr["window_scores"][0]["scored"] == len(blocks[0])
+
+
+@pytest.mark.parametrize(
+    "name, censor, steps",
+    [("local-1d.toml", None, 700), ("local-2d-tuned.toml", "IRR", 700), ("local-2d.toml", None, 900)],
+    ids=["1d-all-predictors", "2d-censored", "2d"],
+)
+def test_live_summary_equals_a_replay_of_the_recording(tmp_path, name, censor, steps):
+    """The summary a run keeps up to date as it goes (no replay at its end) is the
+    summary.json that a replay of its recording through fresh predictors derives, key for key
+    (the windows, the Brier scores, the jams, the refusals)."""
+    from pathrev import scenarios
+    from pathrev.experiments.local import summarize_dir
+
+    scenario = scenarios.load(name.removesuffix(".toml"))
+    scenario = scenario.with_overrides({"world.jams": [[300, 450]], "world.reboots": [500]})
+    config = LocalConfig(scenario, seed=3, steps=steps, censor=censor)
+    with SimBox.from_scenario(scenario, 3) as env:
+        from pathrev.experiments.local import run
+
+        live = run(config, env, tmp_path / "run")
+    written = json.loads((tmp_path / "run" / "summary.json").read_text())
+    replayed = summarize_dir(tmp_path / "run", out=tmp_path)[0]
+    assert json.loads(json.dumps(replayed)) == written == json.loads(json.dumps(live))
+    assert live["steps"] == steps and live["predictors"]
+    assert any(p["brier"] is not None for p in live["predictors"].values())
+    assert live["during_jams"]["scored"] > 0 and live["faults"]
+    assert (live["refused"] > 0) == (censor is not None)
+    assert len(next(iter(live["predictors"].values()))["windows"]) == steps // live["window"]
