@@ -101,7 +101,7 @@ class EventLog:
     def create(cls, path: Path | str, header: dict, fsync: bool = False) -> EventLog:
         """Start a new recording at ``path`` with a session header; refuses to overwrite one."""
         path = Path(path)
-        taken = RecordingError(f"{path}: a recording is already there (use --resume or another --out)")
+        taken = RecordingError(f"{path}: a recording is already there (use resume=True or another out=DIR)")
         if path.exists() and path.stat().st_size > 0:
             raise taken
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,8 @@ parsed arguments and returning an exit status). Modules are found by name, so ad
 command is adding a file. Heavy imports (Rerun, scipy) happen inside ``func``, never at
 start-up.
 
-Errors: a :class:`~pathrev.errors.PathrevError` becomes one line on stderr and exit status 2;
+Errors: a :class:`~pathrev.errors.PathrevError` becomes one line on stderr and exit status 2,
+the library's parameter names in it translated into the command's flags (:func:`flags`);
 argparse's own usage errors also exit 2. Anything else is a bug and shows its traceback.
 """
 
@@ -90,6 +91,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def flags(message: str, parser: argparse.ArgumentParser | None) -> str:
+    """``message`` of the library, its parameters named as the command's flags.
+
+    The library names a parameter as a Python caller gives it (``seed=9``, ``resume=True``,
+    ``out=DIR``); for each option of the command, ``dest=True`` becomes the flag
+    (``--resume``) and ``dest=`` the flag and a space (``--seed 9``).
+
+    >>> p = Parser(prog="x")
+    >>> _ = p.add_argument("--resume", action="store_true")
+    >>> _ = p.add_argument("--out")
+    >>> _ = p.add_argument("--stall-time")
+    >>> flags("resume=True needs out=DIR; stall_time=0: too short; layout=x; out: y", p)
+    '--resume needs --out DIR; --stall-time 0: too short; layout=x; out: y'
+    """
+    if parser is None:
+        return message
+    for action in parser._actions:
+        names = [o for o in action.option_strings if o.startswith("--")]
+        if not names or action.dest in ("help", "version"):
+            continue
+        flag, dest = max(names, key=len), re.escape(action.dest)
+        edge = r"(?<![\w.\-'\"])"
+        if isinstance(action, argparse._StoreTrueAction):
+            message = re.sub(rf"{edge}{dest}=True\b", flag, message)
+        message = re.sub(rf"{edge}{dest}=", f"{flag} ", message)
+    return message
+
+
 def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser | None:
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
@@ -130,7 +159,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.showwarning = _one_line_warnings(args.command)
             return int(args.func(args) or 0)
     except PathrevError as exc:
-        print(f"pathrev {args.command}: error: {exc}", file=sys.stderr)
+        message = flags(str(exc), _subparser(parser, args.command))
+        print(f"pathrev {args.command}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"pathrev {args.command}: interrupted", file=sys.stderr)

@@ -67,3 +67,32 @@ CONNECT_HELP = (
     "stream live to a running Rerun viewer at ADDR: HOST:PORT (read as "
     "rerun+http://HOST:PORT/proxy) or a rerun+http:// address"
 )
+
+
+class Bar:
+    """A tqdm progress bar on stderr as the library's ``progress(done, total)`` callback,
+    shown only on a terminal (and not when ``enabled`` is false: ``--no-progress``)."""
+
+    def __init__(self, desc: str, unit: str, enabled: bool = True, leave: bool = False) -> None:
+        import sys
+
+        from tqdm import tqdm
+
+        self.bar = tqdm(
+            desc=desc,
+            unit=unit,
+            file=sys.stderr,
+            disable=not enabled or not sys.stderr.isatty(),
+            dynamic_ncols=True,
+            leave=leave,
+        )
+        self.done, self.total = 0, None
+
+    def __call__(self, done: int, total: int) -> None:
+        self.done, self.total = done, total
+        if self.bar.total != total:
+            self.bar.total = total
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        self.bar.close()

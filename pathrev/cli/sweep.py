@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from pathrev.cli._args import count
+from pathrev.cli._args import Bar, count
 from pathrev.cli.local import plural
 
 EXAMPLE = """\
@@ -106,29 +106,38 @@ def _fmt(params: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathrev.scenarios import load
-    from pathrev.sweep.engines import make_engine
-    from pathrev.sweep.plan import check_objective, plan, run_sweep
-    from pathrev.sweep.results import CSV, RRD, SweepStore
+    from pathrev import api
+    from pathrev.sweep.results import CSV, RRD
 
-    objective = check_objective(args.objective)
-    engine = make_engine(args.engine, address=args.address, workers=args.workers)
-    scenario = load(args.scenario)
-    sweep = plan(scenario, args.grid, args.seeds, steps=args.steps, runs=args.runs)
-    out = Path(args.out)
-    progress = not args.no_progress and sys.stderr.isatty()
+    bar = Bar("sweep", "run", enabled=not args.no_progress, leave=True)
     try:
-        results = run_sweep(sweep, engine, out, keep_runs=args.keep_runs, progress=progress)
+        result = api.sweep(
+            args.scenario,
+            grid=args.grid,
+            seeds=args.seeds,
+            steps=args.steps,
+            runs=args.runs,
+            engine=args.engine,
+            address=args.address,
+            workers=args.workers,
+            objective=args.objective,
+            out=args.out,
+            keep_runs=args.keep_runs,
+            progress=bar,
+        )
     except KeyboardInterrupt:
-        done = len(SweepStore(out).done() & {p.key for p in sweep.points})
+        bar.close()
         print(
-            f"pathrev sweep: stopped with {done} of {len(sweep.points)} runs done; "
+            f"pathrev sweep: stopped with {bar.done} of {bar.total or 'its'} runs done; "
             "the same command continues",
             file=sys.stderr,
         )
         raise
-    print(f"{plural(len(results), 'run')}: {out / CSV}, {out / RRD}")
-    for line in report(results, objective):
+    finally:
+        bar.close()
+    out = result.out
+    print(f"{plural(len(result.results), 'run')}: {out / CSV}, {out / RRD}")
+    for line in report(result.results, args.objective):
         print(line)
     return 0
 

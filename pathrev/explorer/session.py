@@ -314,7 +314,7 @@ def finished(out: Path, events: Sequence[dict], runs: int, scenario: Any) -> boo
 class Setup:
     """What a session will do, decided before anything is recorded (:func:`prepare`).
 
-    ``header`` is the new session's (``None`` when resuming: the recording's is kept);
+    ``header`` is the new session's (or, when resuming, the recorded one);
     ``events`` those recorded so far; ``finished``: a resumed session with nothing left to
     do; ``created``: ``out`` was made by :func:`prepare` (and is removed if nothing gets
     recorded there).
@@ -395,7 +395,7 @@ def prepare(
             runs=runs,
             territorial=bool(header.get("options", {}).get("territorial", False)),
             resuming=True,
-            header=None,
+            header=header,
             events=events,
             finished=finished(out, events, runs, scenario),
         )
@@ -473,11 +473,13 @@ def predictor_summary(header: dict, done: Sequence[dict]) -> dict:
 
 
 class Interrupted(KeyboardInterrupt):
-    """A Ctrl-C stopped the runs of :func:`run`; ``summary`` describes the runs done."""
+    """A Ctrl-C stopped the runs of :func:`run`; ``summary`` describes the runs done, ``out``
+    is the session's folder (the same command with ``resume`` continues it)."""
 
-    def __init__(self, summary: dict) -> None:
+    def __init__(self, summary: dict, out: Path | None = None) -> None:
         super().__init__()
         self.summary = summary
+        self.out = out
 
 
 def run(
@@ -649,5 +651,5 @@ def run(
     summary = summarize(header, events, tree)
     atomic_write_json(out / SUMMARY, summary)
     if interrupted:
-        raise Interrupted(summary)
+        raise Interrupted(summary, out)
     return summary

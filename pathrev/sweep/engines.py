@@ -131,14 +131,14 @@ def parse_address(address: str) -> tuple[str, int] | None:
     (('10.0.0.5', 6379), ('head', 10001), None)
     >>> parse_address("head")
     Traceback (most recent call last):
-    pathrev.sweep.engines.EngineError: --address 'head': expected HOST:PORT, ray://HOST:PORT or auto
+    pathrev.sweep.engines.EngineError: address='head': expected HOST:PORT, ray://HOST:PORT or auto
     """
     if address == "auto":
         return None
     rest = address.split("://", 1)[1] if "://" in address else address
     host, sep, port = rest.rpartition(":")
     if not sep or not host or not port.isdigit():
-        raise EngineError(f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+        raise EngineError(f"address={address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
     return host.strip("[]"), int(port)
 
 
@@ -168,7 +168,7 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
     except OSError as exc:
         reason = exc.strerror or exc.__class__.__name__
         raise EngineError(
-            f"--address {address!r}: cannot reach a Ray cluster there ({reason})"
+            f"address={address!r}: cannot reach a Ray cluster there ({reason})"
         ) from None
 
 
@@ -225,7 +225,7 @@ class RayEngine:
                 ray.init(address=self.address, **options)
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise EngineError(
-                    f"--address {self.address!r}: cannot connect to Ray ({str(exc).splitlines()[0]})"
+                    f"address={self.address!r}: cannot connect to Ray ({str(exc).splitlines()[0]})"
                 ) from None
             return True
         common = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
@@ -273,7 +273,7 @@ def make_engine(name: str, *, address: str | None = None, workers: int | None = 
     """The engine called ``name`` (``"local"`` or ``"ray"``)."""
     if name == "local":
         if address is not None:
-            raise EngineError("--address is for the Ray engine (--engine ray)")
+            raise EngineError("address=ADDR is for the Ray engine (engine='ray')")
         return LocalEngine(workers)
     if name == "ray":
         return RayEngine(address, workers)

@@ -19,7 +19,7 @@ table (:data:`SHORT_FORMS`). Values are TOML values (``100``, ``2.5``, ``inf``, 
 [0, 1, 0, 1]
 >>> parse_seeds("5-3")
 Traceback (most recent call last):
-pathrev.errors.UsageError: --seeds '5-3': empty range (5 > 3)
+pathrev.errors.UsageError: seeds='5-3': empty range (5 > 3)
 
 Where the issue is silent, decided here: a value listed twice, a key given twice and a seed
 given twice are errors (they would make the same run twice); the expansion order is the grid
@@ -102,7 +102,7 @@ def resolve_key(key: str) -> str:
     if not _KEY.match(key) or "." not in key:
         short = ", ".join(SHORT_FORMS)
         raise UsageError(
-            f"--grid: unknown key {key!r} (a dotted scenario key such as 'local.eps_rev', or one of {short})"
+            f"grid key {key!r}: unknown (a dotted scenario key such as 'local.eps_rev', or one of {short})"
         )
     return key
 
@@ -143,8 +143,8 @@ def parse_axis(text: str) -> Axis:
     key, sep, rest = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise UsageError(f"--grid {text!r}: expected KEY=V1,V2,...")
-    where = f"--grid {key}"
+        raise UsageError(f"grid={text!r}: expected KEY=V1,V2,...")
+    where = f"grid={key}"
     resolved = resolve_key(key)
     if not rest.strip():
         raise UsageError(f"{where}: no values (expected {key}=V1,V2,...)")
@@ -171,7 +171,7 @@ def parse_grid(texts: list[str]) -> list[Axis]:
     keys = [a.key for a in axes]
     for k in keys:
         if keys.count(k) > 1:
-            raise UsageError(f"--grid: key {k!r} is given more than once")
+            raise UsageError(f"grid key {k!r} is given more than once")
     return axes
 
 
@@ -182,21 +182,21 @@ def parse_seeds(text: str) -> tuple[int, ...]:
         m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", item)
         if not m:
             raise UsageError(
-                f"--seeds {text!r}: expected A-B, A, or a list of them (seeds are whole numbers >= 0)"
+                f"seeds={text!r}: expected A-B, A, or a list of them (seeds are whole numbers >= 0)"
             )
         a = int(m.group(1))
         b = a if m.group(2) is None else int(m.group(2))
         if b < a:
-            raise UsageError(f"--seeds {text!r}: empty range ({a} > {b})")
+            raise UsageError(f"seeds={text!r}: empty range ({a} > {b})")
         seeds.extend(range(a, b + 1))
     if len(set(seeds)) != len(seeds):
-        raise UsageError(f"--seeds {text!r}: a seed is given more than once")
+        raise UsageError(f"seeds={text!r}: a seed is given more than once")
     return tuple(seeds)
 
 
 def expand(axes: list[Axis], seeds: tuple[int, ...]) -> list[Point]:
     """Every combination of the grid values and the seeds, in a fixed order."""
     if not seeds:
-        raise UsageError("--seeds: no seeds")
+        raise UsageError("seeds=(): no seeds")
     combos = itertools.product(*[[(a.key, v) for v in a.values] for a in axes])
     return [Point(tuple(combo), seed) for combo in combos for seed in seeds]

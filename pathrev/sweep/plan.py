@@ -143,7 +143,7 @@ def plan(
             raise UsageError(f"unknown experiment {k!r} (known: {', '.join(KINDS)})")
     for axis in axes:
         for value in axis.values:
-            _check(scenario, {axis.key: value}, f"--grid {axis.given}={dumps(value)}")
+            _check(scenario, {axis.key: value}, f"grid={axis.given}={dumps(value)}")
     points = expand(list(axes), seed_list)
     if len(axes) > 1:
         seen: set[tuple] = set()
@@ -153,7 +153,7 @@ def plan(
                 _check(
                     scenario,
                     p.overrides(),
-                    "--grid " + " ".join(f"{k}={dumps(v)}" for k, v in p.params),
+                    "grid=" + " ".join(f"{k}={dumps(v)}" for k, v in p.params),
                 )
     return SweepPlan(
         scenario=scenario,
@@ -181,15 +181,18 @@ def run_sweep(
     out: Path | str,
     *,
     keep_runs: bool = False,
-    progress: bool = True,
+    progress: Callable[[int, int], object] | None = None,
     fn: Callable[[Task], Mapping[str, Any]] = run_one,
+    plot: Callable[[Path, Sequence[Axis], list[dict[str, Any]]], object] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every run of ``sweep`` not yet done in ``out``; return all results in order.
 
     ``fn`` is the function a worker calls on a task (:func:`~pathrev.sweep.task.run_one`).
+    ``progress(done, total)`` is called at the start and after each run. Once every run is
+    done, ``results.csv`` is written, and ``plot(path, axes, results)`` draws ``sweep.rrd``
+    (:func:`pathrev.viz.sweep.write_rrd`, which :func:`pathrev.api.sweep` passes: the sweep
+    knows no drawing).
     """
-    from tqdm import tqdm
-
     out = Path(out)
     engine.check()
     store = SweepStore(out)
@@ -198,23 +201,19 @@ def run_sweep(
     done = store.done()
     pending = [t for t in tasks if t.key not in done]
     by_key = {p.key: p for p in sweep.points}
-    with tqdm(
-        total=len(tasks),
-        initial=len(tasks) - len(pending),
-        unit="run",
-        desc="sweep",
-        disable=not progress,
-        dynamic_ncols=True,
-    ) as bar:
-        for i, figures in engine.map(fn, pending):
-            key = pending[i].key
-            store.save(key, finite_json(_result(by_key[key], figures)))
-            bar.update(1)
+    finished = len(tasks) - len(pending)
+    if progress:
+        progress(finished, len(tasks))
+    for i, figures in engine.map(fn, pending):
+        key = pending[i].key
+        store.save(key, finite_json(_result(by_key[key], figures)))
+        finished += 1
+        if progress:
+            progress(finished, len(tasks))
     results = [_result(p, store.load(p.key)["figures"]) for p in sweep.points]
     write_table(out / CSV, sweep.keys, results)
-    from pathrev.viz.sweep import write_rrd
-
-    write_rrd(out / RRD, sweep.axes, results)
+    if plot is not None:
+        plot(out / RRD, sweep.axes, results)
     return results
 
 
@@ -235,10 +234,10 @@ def check_objective(name: str) -> str:
     'brier'
     >>> check_objective("speed")
     Traceback (most recent call last):
-    pathrev.errors.UsageError: --objective: unknown figure 'speed' (known: success_rate, balanced_accuracy, precision, recall, brier)
+    pathrev.errors.UsageError: objective='speed': unknown figure 'speed' (known: success_rate, balanced_accuracy, precision, recall, brier)
     """
     if name not in OBJECTIVES:
-        raise UsageError(f"--objective: unknown figure {name!r} (known: {', '.join(OBJECTIVES)})")
+        raise UsageError(f"objective={name!r}: unknown figure {name!r} (known: {', '.join(OBJECTIVES)})")
     return name
 
 

@@ -21,7 +21,7 @@ sweep on any engine writes the same bytes.
 ['s0-abc']
 >>> store.open({"grid": [["local.eps_rev", [50, 200]]], "seeds": [0]})
 Traceback (most recent call last):
-pathrev.sweep.results.SweepMismatch: ...sweep.json: a different sweep is in this folder (grid differs); resume with the same parameters or use another --out
+pathrev.sweep.results.SweepMismatch: ...sweep.json: a different sweep is in this folder (grid differs); resume with the same parameters or use another out=DIR
 """
 
 from __future__ import annotations
@@ -71,12 +71,12 @@ class SweepStore:
                 keys = [k for k in sorted(set(have) | set(want)) if have.get(k) != want.get(k)]
                 raise SweepMismatch(
                     f"{path}: a different sweep is in this folder ({', '.join(keys)} differs); "
-                    "resume with the same parameters or use another --out"
+                    "resume with the same parameters or use another out=DIR"
                 )
         else:
             if self.root.exists() and any(self.root.iterdir()):
                 raise SweepMismatch(
-                    f"{self.root}: the folder is not empty and holds no {SWEEP}; use another --out"
+                    f"{self.root}: the folder is not empty and holds no {SWEEP}; use another out=DIR"
                 )
             atomic_write_json(path, want)
         self.runs.mkdir(parents=True, exist_ok=True)
