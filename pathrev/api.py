@@ -251,7 +251,7 @@ def explore(
 
     >>> import tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     result = explore("wall-run", runs=3, seed=2, out=tmp, territorial=False)
+    ...     result = explore(runs=3, seed=2, out=tmp, territorial=False)
     ...     sorted(p.name for p in result.out.iterdir())
     ['events.jsonl', 'session.rrd', 'summary.json', 'tree.json']
     >>> result.summary["runs"], result.summary["territorial"], len(result.tree) > 1

@@ -31,7 +31,7 @@ from typing import Any
 
 from pathrev.environments.base import Environment
 from pathrev.errors import RecordingError, ScenarioError, UsageError
-from pathrev.experiments import sensors as logical_sensors
+from pathrev.environments import logical as logical_sensors
 from pathrev.experiments.actor import Actor
 from pathrev.experiments.panel import Panel
 from pathrev.experiments.replay import Tally, rescore, summarize
@@ -46,9 +46,8 @@ from pathrev.recording import (
     read_events,
 )
 from pathrev.scenarios import Scenario, from_dict
-from pathrev.scenarios._table import Table
 from pathrev.scenarios.local import LocalSpec
-from pathrev.scenarios.local import parse as parse_local
+from pathrev.scenarios.local import from_table as local_table
 from pathrev.theory.actions import actions as named_actions
 
 #: The type of an event that records a fault on a robot's serial line (not a run's message).
@@ -140,10 +139,7 @@ def spec_of(header: dict, overrides: Mapping[str, Any] | None = None) -> LocalSp
         )
     table.update(overrides or {})
     source = f"{header.get('source', '<recording>')} (as recorded)"
-    t = Table(table, source, "local")
-    spec = parse_local(t)
-    t.done()
-    return spec
+    return local_table(table, source)
 
 
 def build_panel(names: Sequence[str], spec: LocalSpec, seed: int) -> Panel:

@@ -12,7 +12,7 @@ Keys (all optional; ``scenarios/README.md`` has the full list):
   scores the scored actions among its steps (the thesis' x axis counts actions).
 - ``logical`` — how the front and rear logical sensors combine their two sensors: ``"sum"``
   (default, 0–2046, what the thesis' 2D thresholds imply) or ``"mean"`` (0–1023); see
-  :mod:`pathrev.experiments.sensors`.
+  :mod:`pathrev.environments.logical`.
 - the predictors' parameters under the thesis' names: ``d_orig``, ``d_rev``, ``d_move``,
   ``eps_orig``, ``eps_rev``, ``eps_dest``, ``eps_move``, ``alpha``, ``components`` (indices or
   the names ``front``, ``rear``, ``left``, ``right``; ``"all"`` for every sensor),
@@ -111,6 +111,15 @@ _OPTIONAL_KEYS = ("d_move", "eps_move", "move_fraction", "cluster_gap")
 _STRING_KEYS = ("d_orig", "d_rev", "d_move", "select", "join", "on_unknown", "memory")
 
 
+def from_table(data: dict, source: str) -> LocalSpec:
+    """A ``[local]`` table given as a dict (e.g. a recording's), read and validated whole:
+    an unknown key is an error naming ``source`` and the key."""
+    table = Table(data, source, "local")
+    spec = parse(table)
+    table.done()
+    return spec
+
+
 def parse(table: Table) -> LocalSpec:
     """Read a ``[local]`` table into a :class:`LocalSpec`; errors name the file and key."""
     raw_actions = table.raw("actions", "1d")
@@ -134,7 +143,7 @@ def parse(table: Table) -> LocalSpec:
     if censor is not None:
         censor = table.string("censor", choices=known)
     window = table.integer("window", WINDOW, minimum=1)
-    from pathrev.experiments.sensors import DEFAULT, DEFINITIONS
+    from pathrev.environments.logical import DEFAULT, DEFINITIONS
 
     logical = table.string("logical", DEFAULT, choices=DEFINITIONS)
     changes = {}

@@ -102,7 +102,7 @@ def resolve_key(key: str) -> str:
     if not _KEY.match(key) or "." not in key:
         short = ", ".join(SHORT_FORMS)
         raise UsageError(
-            f"grid key {key!r}: unknown (a dotted scenario key such as 'local.eps_rev', or one of {short})"
+            f"unknown grid key {key!r} (a dotted scenario key such as 'local.eps_rev', or one of {short})"
         )
     return key
 

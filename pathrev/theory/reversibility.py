@@ -193,7 +193,7 @@ CRITERIA_1D = Criteria(
 #: 0–1023 no two states are more than ``2 * 1023 = 2046`` apart, so every 2D reversibility
 #: would hold; the thesis' figure fits logical sensors that *sum* their two physical sensors
 #: (0–2046 front and rear: at most ~3235 apart), which is what pathrev's local runs use
-#: (:mod:`pathrev.experiments.sensors`).
+#: (:mod:`pathrev.environments.logical`).
 CRITERIA_2D = Criteria(eps_orig=10000, eps_rev=2200)
 
 

@@ -90,8 +90,8 @@ def _closed_port() -> int:
             ("--engine", "ray", "--address", f"127.0.0.1:{_closed_port()}"),
             "cannot reach a Ray cluster",
         ),
-        ({}, ("--address", "127.0.0.1:6379"), "--address is for the Ray engine"),
-        ({}, ("--objective", "speed"), "--objective: unknown figure 'speed'"),
+        ({}, ("--address", "127.0.0.1:6379"), "--address ADDR is for the Ray engine"),
+        ({}, ("--objective", "speed"), "--objective 'speed': unknown figure"),
         (
             {"grid": ("local.logical=sum,max",)},
             (),

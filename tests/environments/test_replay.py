@@ -10,7 +10,7 @@ from pathrev import scenarios
 from pathrev.environments.replay import ReplayEnvironment
 from pathrev.environments.simbox import SimBox
 from pathrev.errors import RecordingError
-from pathrev.experiments import sensors
+from pathrev.environments import logical as sensors
 from pathrev.experiments.actor import Actor
 from pathrev.experiments.local import LocalConfig, run
 from pathrev.experiments.switch import Switch

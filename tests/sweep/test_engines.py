@@ -127,13 +127,13 @@ def test_reachable_address_passes_the_check():
 )
 def test_malformed_address(address):
     """An address that is not HOST:PORT, ray://HOST:PORT or auto is refused at once."""
-    with pytest.raises(EngineError, match="--address"):
+    with pytest.raises(EngineError, match="address="):
         parse_address(address)
 
 
 def test_make_engine_checks_its_options():
     """--address belongs to Ray; workers must be >= 1; unknown engines are named."""
-    with pytest.raises(EngineError, match="--address is for the Ray engine"):
+    with pytest.raises(EngineError, match="address=ADDR is for the Ray engine"):
         make_engine("local", address="h:1")
     with pytest.raises(EngineError, match="workers"):
         make_engine("local", workers=0)

@@ -65,7 +65,7 @@ def test_values_parse_as_toml_or_words(text, values):
         ("eps_rev=100:50:10", "is empty"),
         ("eps_rev=0:100:0", "STEP must be > 0"),
         ("eps_rev=0:x:1", "not a finite number"),
-        ("eps_rv=1", "unknown key 'eps_rv'"),
+        ("eps_rv=1", "unknown grid key 'eps_rv'"),
         ("=1", "expected KEY=V1,V2"),
     ],
     ids=[
@@ -110,7 +110,7 @@ def test_seeds(text, seeds):
 )
 def test_bad_seeds(text):
     """Bad --seeds, including an empty range, is a UsageError."""
-    with pytest.raises(UsageError, match="--seeds"):
+    with pytest.raises(UsageError, match="seeds="):
         parse_seeds(text)
 
 

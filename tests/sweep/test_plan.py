@@ -58,7 +58,7 @@ def test_bad_keys_and_values_fail_before_any_run(scenario, grid, message):
     """Every grid value is checked against the scenario up front; the error names --grid."""
     with pytest.raises(UsageError, match=message) as info:
         _plan(scenario, grid)
-    assert str(info.value).startswith("--grid ") and "\n" not in str(info.value)
+    assert str(info.value).startswith("grid=") and "\n" not in str(info.value)
 
 
 def test_short_form_on_an_explorer_scenario_says_there_is_no_local_table():
@@ -76,7 +76,9 @@ def test_explorer_scenario_sweeps_the_explorer():
 def test_sweep_writes_table_and_recording(tmp_path, scenario):
     """results.csv has one row per run in plan order; sweep.rrd and sweep.json are written."""
     p = _plan(scenario)
-    results = run_sweep(p, LocalEngine(2), tmp_path, progress=False, fn=sweep_fakes.figures)
+    from pathrev.viz.sweep import write_rrd
+
+    results = run_sweep(p, LocalEngine(2), tmp_path, fn=sweep_fakes.figures, plot=write_rrd)
     lines = (tmp_path / "results.csv").read_text().splitlines()
     assert (
         lines[0] == "local.eps_rev,local.join,seed,steps,collisions,T.success_rate,U.success_rate"

@@ -40,7 +40,9 @@ def swept(tmp_path_factory):
         "0-2",
         steps=10,
     )
-    run_sweep(p, LocalEngine(2), out, progress=False, fn=sweep_fakes.figures)
+    from pathrev.viz.sweep import write_rrd
+
+    run_sweep(p, LocalEngine(2), out, fn=sweep_fakes.figures, plot=write_rrd)
     return out, list(csv.DictReader((out / "results.csv").open()))
 
 

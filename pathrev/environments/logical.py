@@ -1,4 +1,7 @@
-"""The logical sensors of a local run: the state the predictors see (thesis §4.6).
+"""The logical sensors of the Khepera II: the state a local run's predictors see (thesis §4.6).
+
+They belong to the robot (a scenario's ``[local] logical`` names a definition, and the local
+experiments apply it), so they live beside its environments.
 
 The thesis' robot has four logical sensors, ``(front, rear, left, right)``, made of its eight
 proximity sensors. Front and rear each combine the two parallel sensors that look that way
