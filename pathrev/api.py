@@ -311,7 +311,7 @@ def explore(
     interrupted: ses.Interrupted | None = None
     try:
         if viewer:
-            address = spawn_viewer(maps.viewer_binary())
+            address = spawn_viewer(maps.viewer_binary())  # type: ignore[attr-defined]
         if robot is not None:
             from pathrev.environments.port import open_environment
 
