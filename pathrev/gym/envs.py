@@ -113,8 +113,9 @@ class SimBoxEnv(gym.Env):
     """The simulated Khepera II in its box as a Gymnasium environment; see the module's notes.
 
     ``scenario`` is a scenario file (its ``[world]``), a loaded scenario or a world (``None``:
-    the class's default world); ``actions`` names the actions of the ``Discrete`` space, in
-    order (``None``: the class's default set), e.g. ``("a1", "a4")``.
+    the class's default world); ``action_names`` names the actions of the ``Discrete``
+    space, in order (``None``: the class's default set), e.g. ``("a1", "a4")``; they are
+    then the ``actions`` attribute.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": []}

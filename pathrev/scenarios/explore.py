@@ -28,7 +28,8 @@ Keys (all optional; see ``scenarios/README.md``):
 - ``follow`` — how a known child is picked: ``"subtree"`` (default), in proportion to the
   size of its subtree, so walks deepen the paths already explored instead of spreading over
   short ones; ``"weights"``, by the action weights.
-- ``max_depth`` — the longest sequence a random run may test (default 40).
+- ``max_depth`` — the longest sequence a random run may test (default 64,
+  :data:`DEFAULT_MAX_DEPTH`).
 - ``d_rev``, ``components`` — the (hemi)metric on logical-sensor states that both tests use
   (default ``"euclidean"`` over ``"all"`` four sensors; or a list of ``front``, ``rear``,
   ``left``, ``right``, or their indices 0..3).
