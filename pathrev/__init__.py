@@ -43,8 +43,9 @@ from typing import Any
 from pathrev.errors import PathrevError
 
 __version__ = "0.1.0"
-#: The functions of :mod:`pathrev.api`, importable from ``pathrev``.
-API = ("explore", "resume_explore", "local", "resume_local", "sweep")
+#: The functions of :mod:`pathrev.api`, importable from ``pathrev`` (a sweep is
+#: ``pathrev.api.sweep``: ``pathrev.sweep`` is the package).
+API = ("explore", "resume_explore", "local", "resume_local")
 __all__ = ["PathrevError", "__version__", *API]
 
 

@@ -7,7 +7,7 @@
     result.summary["safe"], result.tree, result.out
     pathrev.resume_explore("rec/wall", runs=80)           # 30 runs more
     pathrev.local("local-1d", steps=600, predictors=["IRR", "REW"]).summary
-    pathrev.sweep("local-1d", grid={"eps_rev": [25, 50]}, seeds=range(3), out="sweeps/1d")
+    pathrev.api.sweep("local-1d", grid={"eps_rev": [25, 50]}, seeds=range(3), out="sweeps/1d")
 
 Each command (``pathrev explore``, ``local``, ``sweep``) parses its arguments, calls one of
 these functions and prints what it returns; every option of a command is a parameter here,

@@ -179,7 +179,7 @@ def test_local_and_resume_local(tmp_path, monkeypatch):
         (lambda: pathrev.local(), ValueError, "scenario=PATH is required"),
         (lambda: pathrev.local("local-1d", predictors="IRR"), TypeError, "predictors='IRR'"),
         (lambda: pathrev.local("local-1d", censor="NOPE"), ValueError, "censor='NOPE'"),
-        (lambda: pathrev.sweep("local-1d", seeds="3-1", out="x"), ValueError, "seeds='3-1'"),
+        (lambda: api.sweep("local-1d", seeds="3-1", out="x"), ValueError, "seeds='3-1'"),
     ],
 )
 def test_bad_values_are_standard_errors_naming_the_parameter(tmp_path, monkeypatch, call, error, message):
