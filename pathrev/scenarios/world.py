@@ -26,6 +26,7 @@ from typing import Any
 from pathrev.environments.simbox.world import (
     COLLISIONS,
     SHAPES,
+    TRAVEL_KEYS,
     MotionModel,
     Movable,
     SensorModel,
@@ -77,8 +78,24 @@ def _pairs(table: Table, name: str, integer: bool) -> list[tuple[float, float]]:
 def _motion(table: Table | None) -> MotionModel:
     if table is None:
         return _MOTION
+    given = [k for k in TRAVEL_KEYS if table.has(k)]
+    if table.has("wheel_noise") and given:
+        raise table.error(
+            "wheel_noise",
+            f"the per-action model of older scenarios cannot be combined with "
+            f"'{table.key(given[0])}'; remove wheel_noise to use the travel model",
+        )
     m = MotionModel(
-        wheel_noise=table.number("wheel_noise", _MOTION.wheel_noise, minimum=0),
+        wheel_noise=table.number("wheel_noise", None, minimum=0),
+        slip=table.number("slip", _MOTION.slip, minimum=0),
+        start_stop_mm=table.number("start_stop_mm", _MOTION.start_stop_mm, minimum=0),
+        turn_slip=table.number("turn_slip", _MOTION.turn_slip, minimum=0),
+        wheel_ratio=table.number(
+            "wheel_ratio", _MOTION.wheel_ratio, minimum=0, strict_minimum=True
+        ),
+        wheelbase_ratio=table.number(
+            "wheelbase_ratio", _MOTION.wheelbase_ratio, minimum=0, strict_minimum=True
+        ),
         slide_mm=table.number("slide_mm", _MOTION.slide_mm, minimum=0),
         substep_mm=table.number("substep_mm", _MOTION.substep_mm, minimum=0, strict_minimum=True),
         jam_travel=table.number("jam_travel", _MOTION.jam_travel, minimum=0, maximum=1),

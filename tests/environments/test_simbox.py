@@ -503,3 +503,98 @@ def test_reading_equals_the_plain_reference(x, y, h):
 
 
 _POSTS_BOX = SimBox(_posts_world())
+
+
+# ----------------------------------------------------------------------------- motion noise
+OPEN = ((0, 0), (4000, 0), (4000, 4000), (0, 4000))
+
+
+def _open_world(motion: MotionModel) -> WorldSpec:
+    return world(arena=OPEN, home=(2000, 2000, 0), motion=motion)
+
+
+def _ends(motion: MotionModel, moves, seeds) -> list[Pose]:
+    w = _open_world(motion)
+    out = []
+    for seed in seeds:
+        box = SimBox(w, seed=seed)
+        for m in moves:
+            box.act(m)
+        out.append(box.true_pose)
+    return out
+
+
+def _sd(values) -> float:
+    values = list(values)
+    mean = sum(values) / len(values)
+    return math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))
+
+
+@pytest.mark.parametrize("name", ["a5", "a6", "a7", "a8"])
+def test_travel_model_keeps_the_per_action_spread_of_200_pulse_actions(name):
+    """The default travel model gives the thesis' 200-pulse actions the spread of the older
+    per-action model (σ = 3 % of a wheel's travel): seed by seed the same draws, end poses
+    within a hundredth of a millimetre, and so the same σ of x, y and heading within 1 %."""
+    seeds = range(400)
+    new = _ends(MotionModel(), [action(name)], seeds)
+    old = _ends(MotionModel(wheel_noise=0.03), [action(name)], seeds)
+    for a, b in zip(new, old, strict=True):
+        assert (a.x, a.y, a.heading) == pytest.approx((b.x, b.y, b.heading), abs=0.01)
+    for part in ("x", "y", "heading"):
+        s_new = _sd(getattr(p, part) for p in new)
+        s_old = _sd(getattr(p, part) for p in old)
+        assert s_new == pytest.approx(s_old, rel=0.01)
+
+
+def test_travel_model_heading_spread_of_a_200_pulse_step():
+    """The heading σ of one a5 is what the model says: each wheel's σ is
+    √(slip² · 16 + 2 start_stop²) ≈ 0.48 mm, so the heading's √2 · 0.48 / 53 rad ≈ 0.73°
+    (a little less: the draws are clipped at ±3σ). 2000 seeds: the estimate's own σ is ~1.6 %."""
+    m = MotionModel()
+    wheel = math.sqrt(m.slip**2 * 16 + 2 * m.start_stop_mm**2)
+    expected = math.sqrt(2) * wheel / 53.0
+    ends = _ends(m, [action("a5")], range(2000))
+    assert _sd(p.heading for p in ends) == pytest.approx(expected, rel=0.05)
+
+
+def test_one_long_move_drifts_as_much_as_many_short_ones():
+    """The error follows the travel: one 2400-pulse move over 192 mm ends with about the heading
+    σ of twelve 200-pulse steps (within 15 %, 1000 seeds), where the per-action model gave it
+    √12 ≈ 3.5 times as much."""
+    seeds = range(1000)
+    steps = _sd(p.heading for p in _ends(MotionModel(), [action("a5")] * 12, seeds))
+    long = _sd(p.heading for p in _ends(MotionModel(), [Action("long", 2400, 2400)], seeds))
+    assert long / steps == pytest.approx(1.0, abs=0.15)
+    old_steps = _sd(p.heading for p in _ends(MotionModel(wheel_noise=0.03), [action("a5")] * 12, seeds))
+    old_long = _sd(
+        p.heading for p in _ends(MotionModel(wheel_noise=0.03), [Action("long", 2400, 2400)], seeds)
+    )
+    assert old_long / old_steps > 2.5
+
+
+def test_turn_slip_adds_heading_noise_per_radian():
+    """``turn_slip`` adds a random walk of the heading per radian turned: a turn in place
+    spreads more, a straight move not at all."""
+    seeds = range(300)
+    quiet = MotionModel(slip=0.0, start_stop_mm=0.0)
+    skid = MotionModel(slip=0.0, start_stop_mm=0.0, turn_slip=0.05)
+    assert _sd(p.heading for p in _ends(quiet, [action("a6")], seeds)) < 1e-9
+    spread = _sd(p.heading for p in _ends(skid, [action("a6")], seeds))
+    assert spread == pytest.approx(0.05 * math.sqrt(400 * MM_PER_PULSE / 53), rel=0.15)
+    assert _sd(p.heading for p in _ends(skid, [action("a5")], seeds)) < 1e-9
+
+
+def test_systematic_errors_bend_and_scale_without_randomness():
+    """UMBmark's systematic errors: unequal wheel diameters curve a straight move, a wrong
+    wheelbase scales every turn; the encoders (odometry) still report the nominal move."""
+    quiet = {"slip": 0.0, "start_stop_mm": 0.0}
+    ratio = 1.01
+    box = SimBox(_open_world(MotionModel(wheel_ratio=ratio, **quiet)))
+    out = box.act(Action("long", 2400, 2400))
+    dl, dr = 192 * 2 / (1 + ratio), 192 * 2 * ratio / (1 + ratio)
+    assert out.true_pose.heading == pytest.approx((dr - dl) / 53.0)
+    assert out.pose.heading == pytest.approx(0.0, abs=1e-12)
+    box = SimBox(_open_world(MotionModel(wheelbase_ratio=1.05, **quiet)))
+    out = box.act(action("a6"))
+    assert out.true_pose.heading == pytest.approx(32 / 53.0 / 1.05)
+    assert out.pose.heading == pytest.approx(32 / 53.0)

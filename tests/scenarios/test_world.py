@@ -128,6 +128,16 @@ size = [30, 50]
         ),
         ("[world.sensors]\nloudness = 3", "world.sensors.loudness", "unknown key"),
         ("[world.motion]\nwheel_noise = -0.1", "world.motion.wheel_noise", ">= 0"),
+        ("[world.motion]\nslip = -0.1", "world.motion.slip", ">= 0"),
+        ("[world.motion]\nstart_stop_mm = -1", "world.motion.start_stop_mm", ">= 0"),
+        ("[world.motion]\nturn_slip = 'lots'", "world.motion.turn_slip", "expected a number"),
+        ("[world.motion]\nwheel_ratio = 0", "world.motion.wheel_ratio", "> 0"),
+        ("[world.motion]\nwheelbase_ratio = -1", "world.motion.wheelbase_ratio", "> 0"),
+        (
+            "[world.motion]\nwheel_noise = 0.03\nslip = 0.1",
+            "world.motion.wheel_noise",
+            "cannot be combined with 'world.motion.slip'",
+        ),
         ("[world.motion]\nsubstep_mm = 0", "world.motion.substep_mm", "> 0"),
         (
             "[[world.movables]]\nshape = 'circle'\ncenter = [250, 175]\nradius = -5",
@@ -243,3 +253,16 @@ def test_contact_options_are_read_and_checked(tmp_path):
     bad.write_text(body + "[world.motion]\ncontact_slip = 1.5\n")
     with pytest.raises(ScenarioError, match="contact_slip"):
         load(bad)
+
+
+def test_motion_travel_model_keys():
+    """The travel model's keys are read; with none given, the defaults of MotionModel."""
+    base = "[world]\narena = [[0, 0], [500, 0], [500, 350], [0, 350]]\nhome = [250, 175, 0]\n"
+    m = loads(
+        base + "[world.motion]\nslip = 0.2\nstart_stop_mm = 0.3\nturn_slip = 0.01\n"
+        "wheel_ratio = 1.01\nwheelbase_ratio = 0.98\n"
+    ).world.motion
+    assert (m.wheel_noise, m.slip, m.start_stop_mm, m.turn_slip) == (None, 0.2, 0.3, 0.01)
+    assert (m.wheel_ratio, m.wheelbase_ratio) == (1.01, 0.98)
+    default = loads(base).world.motion
+    assert default.wheel_noise is None and default.slip > 0 and default.start_stop_mm > 0

@@ -4,8 +4,11 @@ The robot is a disc on two wheels (the numbers of :mod:`pathrev.environments.rob
 turns the wheels in proportion, so the centre follows an arc; the body collides with the
 walls (arena and obstacles) and with movable objects. Ground truth and odometry are kept
 apart: odometry integrates the *encoders*, which report the commanded travel unless the
-wheels stalled, while the true travel of each wheel is the command scaled by per-action
-noise (slip on the floor), so long sequences drift (docs/design.md F6).
+wheels stalled, while the true travel of each wheel is the command plus an error that grows
+with the distance travelled (slip on the floor, a random walk along each wheel's path; plus
+a little at each start and stop, and optionally a systematic error of the wheels' diameters
+or the wheelbase: :class:`~pathrev.environments.simbox.world.MotionModel`), so long
+sequences drift (docs/design.md F6).
 
 A move is followed as chords of its arc, each swept in closed form against the walls and
 objects near the robot (a grid of the walls tells which are near, so a move in open space
@@ -143,7 +146,14 @@ class SimBox(Environment):
         self._baselines = tuple(float(b) for b in s.baselines)
         self._noise = float(s.noise)
         m = world.motion
-        self._wheel_noise = float(m.wheel_noise)
+        self._motion = m
+        self._legacy = m.wheel_noise is not None
+        self._slip2 = m.slip * m.slip
+        self._start_stop2 = 2.0 * m.start_stop_mm * m.start_stop_mm
+        self._turn_slip = float(m.turn_slip)
+        r = float(m.wheel_ratio)
+        self._diameter = (2.0 / (1.0 + r), 2.0 * r / (1.0 + r))
+        self._base_ratio = float(m.wheelbase_ratio)
         self._slide = float(m.slide_mm)
         self._substep = float(m.substep_mm)
         self._jam_travel = float(m.jam_travel)
@@ -267,17 +277,8 @@ class SimBox(Environment):
             al, ar = round(cl * f), round(cr * f)
             collided = True
         else:
-            sigma = self._wheel_noise
-            zl, zr = table[idx], table[idx + 1]
-            if not -3.0 <= zl <= 3.0:  # clipped at ±3σ
-                zl = 3.0 if zl > 0.0 else -3.0
-            if not -3.0 <= zr <= 3.0:
-                zr = 3.0 if zr > 0.0 else -3.0
-            frac, contact, full = self._move(
-                cl * MM_PER_PULSE * (1 + sigma * zl),
-                cr * MM_PER_PULSE * (1 + sigma * zr),
-                (cl + cr) * (MM_PER_PULSE / 2),
-            )
+            dl, dr = self._true_travel(cl, cr, table[idx], table[idx + 1], table[idx + 2])
+            frac, contact, full = self._move(dl, dr, (cl + cr) * (MM_PER_PULSE / 2))
             if contact is None or full:
                 al, ar = cl, cr
             else:  # the wheels stall, spinning on the floor for contact_slip of the rest
@@ -305,6 +306,43 @@ class SimBox(Environment):
             },
         )
 
+    def _true_travel(
+        self, cl: int, cr: int, zl: float, zr: float, zt: float
+    ) -> tuple[float, float]:
+        """The wheels' true travel (mm) for a command of ``cl``, ``cr`` pulses, given standard
+        normals ``zl``, ``zr`` (each wheel) and ``zt`` (the turn), each clipped at ±3σ.
+
+        The travel model (see :class:`~pathrev.environments.simbox.world.MotionModel`): each
+        wheel's error is a random walk along its path, ``N(0, slip² |d| + 2 start_stop²)``;
+        the turn gains ``N(0, turn_slip² |θ|)``; the wheels' diameters and the wheelbase may be
+        off (systematic). The legacy model scales each wheel by ``1 + wheel_noise z``.
+        """
+        if not -3.0 <= zl <= 3.0:  # clipped at ±3σ
+            zl = 3.0 if zl > 0.0 else -3.0
+        if not -3.0 <= zr <= 3.0:
+            zr = 3.0 if zr > 0.0 else -3.0
+        left, right = cl * MM_PER_PULSE, cr * MM_PER_PULSE
+        if self._legacy:
+            sigma = self._motion.wheel_noise
+            return left * (1 + sigma * zl), right * (1 + sigma * zr)
+        kl, kr = self._diameter
+        slip2, ends = self._slip2, self._start_stop2
+        # The error takes the travel's sign, so a draw ``z`` lengthens a move either way (as
+        # the per-action model did: its 200-pulse moves see the same numbers as before).
+        copysign, sqrt = math.copysign, math.sqrt
+        dl = left * kl + (zl * copysign(sqrt(slip2 * abs(left) + ends), left) if left else 0.0)
+        dr = right * kr + (zr * copysign(sqrt(slip2 * abs(right) + ends), right) if right else 0.0)
+        turn = (dr - dl) / self._base_ratio
+        if self._turn_slip and left != right:
+            if not -3.0 <= zt <= 3.0:
+                zt = 3.0 if zt > 0.0 else -3.0
+            theta = abs(right - left) / WHEEL_BASE_MM
+            turn += zt * self._turn_slip * math.sqrt(theta) * WHEEL_BASE_MM
+        if turn == dr - dl:
+            return dl, dr
+        ds = (dl + dr) / 2
+        return ds - turn / 2, ds + turn / 2
+
     def close(self) -> None:
         """Nothing to release."""
 
@@ -313,7 +351,7 @@ class SimBox(Environment):
 
         For a speed-mode Khepera (the virtual one advances the wheels as time passes): the
         body moves and collides as in :meth:`act`, but no action is counted, so the world's
-        jams, reboots and wheel noise (which are per action) do not apply. Returns the travel
+        jams, reboots and wheel noise (drawn per action) do not apply. Returns the travel
         the encoders saw and whether the wheels stalled on a contact (under the ``slip``
         collision model, and while pushing an object along, they turn on).
         """

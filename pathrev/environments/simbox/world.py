@@ -5,8 +5,8 @@ A :class:`WorldSpec` is checked once when it is built: a bad one raises :class:`
 table, so the scenario reader can name file and key.
 
 >>> w = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(40, 310, 0))
->>> w.collision, w.motion.wheel_noise, w.sensors.rays
-('stop', 0.03, 3)
+>>> w.collision, w.motion.slip, w.sensors.rays
+('stop', 0.115, 3)
 >>> WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(20, 310, 0))
 Traceback (most recent call last):
 pathrev.environments.simbox.world.WorldError: home: the robot's body (radius 35 mm) at (20, 310) overlaps a wall (nearest 20.0 mm away)
@@ -74,16 +74,44 @@ class Movable:
         )
 
 
+#: The travel model's defaults, calibrated so that a 200-pulse wheel move (16 mm, the thesis'
+#: a5-a8) keeps the spread of the per-action model of earlier versions (σ = 3 % of the travel,
+#: 0.48 mm a wheel): ``slip² · 16 + 2 · start_stop_mm² ≈ 0.48²``.
+START_STOP_MM = 0.1
+SLIP = 0.115
+
+
 @dataclass(frozen=True)
 class MotionModel:
     """How the wheels move the robot.
 
-    ``wheel_noise`` is the relative σ of each wheel's true travel per action (gaussian, clipped
-    at ±3σ): 0.03 puts nearly all moves within 0.91–1.09 of the command, as in the simulators
-    of docs/khepera.md, and makes long sequences drift (docs/design.md F6). The encoders still
-    report the command: the difference is slip on the floor. ``slide_mm`` bounds the slide
-    along a surface after a stall; ``substep_mm`` is the step of the search along a move
-    that pushes an object.
+    The encoders report the command; the wheels' true travel differs from it (slip on the
+    floor), so long sequences drift (docs/design.md F6). The error follows the travel, not
+    the number of actions (UMBmark's split of odometry error into non-systematic and
+    systematic parts):
+
+    - ``slip`` (mm per √mm): each wheel's error is a random walk along its path, of σ
+      ``slip · √d`` after ``d`` mm, so its variance grows with the distance travelled, and
+      with the angle turned (a turn in place of θ rad runs each wheel 26.5 θ mm);
+    - ``start_stop_mm``: σ of the error each start and each stop of a wheel adds (twice a
+      move), what accelerating and braking slip;
+    - ``turn_slip`` (rad per √rad, default 0): an extra random walk of the heading per radian
+      the command turns (skidding on turns), beyond what the wheels' own slip gives;
+    - ``wheel_ratio``: systematic, the right wheel's true diameter over the left's (UMBmark's
+      E_d; 1: equal); their mean is the nominal one;
+    - ``wheelbase_ratio``: systematic, the true wheelbase over the nominal 53 mm (E_b).
+
+    A wheel's random error is gaussian, clipped at ±3σ. With the defaults (``slip`` 0.115,
+    ``start_stop_mm`` 0.1) a 200-pulse wheel move has σ = 0.48 mm, the spread of the per-action
+    model of earlier versions (3 % of 16 mm), while one 2400-pulse move ends about as spread
+    as twelve of 200 pulses (``benchmarks/motion.py``).
+
+    ``wheel_noise`` (``None`` by default) is that older per-action model: the relative σ of
+    each wheel's travel per action. Given, it replaces the travel model (the other noise keys
+    must then stay at their defaults), so older scenarios and recordings run as they did.
+
+    ``slide_mm`` bounds the slide along a surface after a stall; ``substep_mm`` is the step of
+    the search along a move that pushes an object.
     ``jam_travel`` is the largest fraction of a command the encoders make during a jam.
 
     ``wall_friction`` is the friction coefficient between the body and a wall: a move that
@@ -98,14 +126,33 @@ class MotionModel:
     position error of a stall large, as the thesis reports of its robot (§4.3: the encoder
     reward of RL and REW saw collisions, "wheel slippage is not an issue"). Neither is tuned
     to any result.
+
+    >>> m = MotionModel()
+    >>> round((m.slip**2 * 16 + 2 * m.start_stop_mm**2) ** 0.5, 3), m.wheel_noise
+    (0.481, None)
     """
 
-    wheel_noise: float = 0.03
+    wheel_noise: float | None = None
+    slip: float = SLIP
+    start_stop_mm: float = START_STOP_MM
+    turn_slip: float = 0.0
+    wheel_ratio: float = 1.0
+    wheelbase_ratio: float = 1.0
     slide_mm: float = 1.0
     substep_mm: float = 1.0
     jam_travel: float = 0.05
     wall_friction: float = 0.3
     contact_slip: float = 0.1
+
+
+#: The keys of the travel model, which the per-action ``wheel_noise`` replaces.
+TRAVEL_KEYS: tuple[str, ...] = (
+    "slip",
+    "start_stop_mm",
+    "turn_slip",
+    "wheel_ratio",
+    "wheelbase_ratio",
+)
 
 
 @dataclass(frozen=True)
@@ -227,8 +274,24 @@ def _check(w: WorldSpec) -> None:
         if not getattr(w, name) >= 0:
             raise WorldError(name, f"must be >= 0, got {getattr(w, name)!r}")
     m = w.motion
+    if m.wheel_noise is not None:
+        if not m.wheel_noise >= 0:
+            raise WorldError("motion.wheel_noise", f"must be >= 0, got {m.wheel_noise!r}")
+        default = MotionModel()
+        for name in TRAVEL_KEYS:
+            if getattr(m, name) != getattr(default, name):
+                raise WorldError(
+                    "motion.wheel_noise",
+                    f"the per-action model of older scenarios cannot be combined with "
+                    f"motion.{name}; remove wheel_noise to use the travel model",
+                )
+    for name in ("wheel_ratio", "wheelbase_ratio"):
+        if not getattr(m, name) > 0:
+            raise WorldError(f"motion.{name}", f"must be > 0, got {getattr(m, name)!r}")
     for name, low in (
-        ("wheel_noise", 0),
+        ("slip", 0),
+        ("start_stop_mm", 0),
+        ("turn_slip", 0),
         ("slide_mm", 0),
         ("jam_travel", 0),
         ("wall_friction", 0),
