@@ -358,5 +358,27 @@ def run(args: argparse.Namespace) -> int:
         f"{plural(p['scored'], 'local test')} ({p['abstentions']} abstained)"
         + (f"; censor refused {p['refused']}" if p["censor"] else "")
     )
+    print(
+        f"robot time {_duration(summary['robot_time_s'])} (a Khepera II's moves at its "
+        "default speed profile and its sensor reads)"
+        + (
+            f"; this session took {_duration(summary['wall_time_s'])}"
+            if summary.get("wall_time_s") is not None
+            else ""
+        )
+    )
     report_faults(args, line)
     return 0
+
+
+def _duration(seconds: float) -> str:
+    """A duration for people.
+
+    >>> _duration(42.25), _duration(754), _duration(25_200)
+    ('42.2 s', '12.6 min', '7.00 h')
+    """
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.2f} h"

@@ -28,7 +28,7 @@ with its source:
   ``Action("C", dl, dr)`` when ``C`` arrives -- so a move's jams, reboots and wheel noise are
   the simulator's, the same at every time scale -- and the counters then follow the speed
   profile set by ``J`` (K-Team defaults 20, 64: accelerate, cruise, decelerate; see
-  :func:`~pathrev.environments.khepera.protocol.profile_travel`) to where the backend's move
+  :func:`~pathrev.environments.khepera.timing.profile_travel`) to where the backend's move
   ended: a blocked wheel stops short of its target, as a stalled motor does. ``E`` reads the
   speed along the profile. Decided where a Khepera II would differ: ``N`` during a position
   move reads the body at the move's end (the backend moved it there at once); a ``C`` during
@@ -98,7 +98,7 @@ from typing import Self
 import numpy as np
 
 from pathrev.environments.base import Environment
-from pathrev.environments.khepera import protocol
+from pathrev.environments.khepera import protocol, timing
 from pathrev.environments.simbox import SimBox, WorldSpec
 from pathrev.errors import ProtocolError
 from pathrev.theory.actions import Action
@@ -187,7 +187,7 @@ class _Move:
         """Pulses travelled at robot time ``now`` (at time scale 0, the move is done at once)."""
         if scale == 0:
             return self.limit
-        done = protocol.profile_travel(now - self.began, self.distance, self.vmax, self.acc)
+        done = timing.profile_travel(now - self.began, self.distance, self.vmax, self.acc)
         return min(self.limit, done)
 
     def at(self, now: float, scale: float) -> float:

@@ -174,7 +174,113 @@ def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
         "max_depth": max((len(e["sequence"]) for e in done), default=0),
         "line_faults": line_faults(events),
         "predictor": predictor_summary(header, done),
+        **times(events),
     }
+
+
+def times(events: Iterable[dict]) -> dict:
+    """``robot_time_s``: a Khepera II's time for the runs' commanded moves and sensor reads
+    (:func:`~pathrev.environments.khepera.timing.robot_seconds`, the default ``J`` profile);
+    and ``wall_time_s``: the time the runs really took on a robot's port (``None`` elsewhere).
+
+    Each run counts as its last attempt did (a run cut by a kill and run again on resume
+    counts once, as in an uninterrupted session). Its moves are its ``action`` events'
+    ``commanded`` travel, its reads the ``reads`` of its ``run_end`` (recordings made before
+    reads were counted: :func:`reads_of`); its wall time the ``wall_s`` of its ``run_end``.
+    HOME's placement is not robot time.
+
+    >>> times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
+    ...        {"type": "run_end", "run": 0, "reads": 2}])
+    {'robot_time_s': 0.65, 'wall_time_s': None}
+    """
+    from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
+
+    moves: dict[int, float] = {}
+    runs: dict[int, dict] = {}
+    ends: dict[int, dict] = {}
+    for e in events:
+        kind = e.get("type")
+        if kind == "run":
+            r = int(e["run"])
+            moves[r] = 0.0
+            runs[r] = e
+        elif kind == "action":
+            r = int(e["run"])
+            left, right = e["commanded"]
+            moves[r] = moves.get(r, 0.0) + move_seconds(left, right)
+        elif kind == "run_end":
+            ends[int(e["run"])] = e
+    total = 0.0
+    walls = []
+    for r, end in ends.items():
+        reads = end.get("reads")
+        if reads is None:
+            reads = reads_of(runs.get(r, {}), end)
+        total += moves.get(r, 0.0) + int(reads) * READ_SECONDS
+        if end.get("wall_s") is not None:
+            walls.append(float(end["wall_s"]))
+    return {
+        "robot_time_s": round(total, 2),
+        "wall_time_s": round(sum(walls), 2) if walls else None,
+    }
+
+
+def reads_of(run: dict, end: dict) -> int:
+    """The sensor reads a run of a recording without read counts made: HOME's, before the
+    last action of a sequence of two or more, before the action tried after a sequence,
+    after the action tested, after its counter-action, and at the end of a longer reverse
+    path (what the explorer of those recordings read).
+
+    >>> reads_of({"sequence": ["a5", "a5"], "candidates": ["a6"]}, {"sequence": ["a5", "a5", "a6"]})
+    6
+    >>> reads_of({"sequence": [], "candidates": []}, {"sequence": []})
+    1
+    """
+    prefix = len(run.get("sequence") or ())
+    tested = len(end.get("sequence") or ())
+    if tested == 0:
+        return 1
+    return 1 + (prefix >= 2) + (prefix > 0 and bool(run.get("candidates"))) + 2 + (tested > 1)
+
+
+class _Counted:
+    """An environment whose sensor reads are counted (:attr:`reads`); all else passes through."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.reads = 0
+
+    def read(self):
+        self.reads += 1
+        return self.inner.read()
+
+    def __getattr__(self, name: str):
+        return getattr(self.inner, name)
+
+
+class _Stamp:
+    """Stamps each ``run_end`` event with the sensor reads of its run (``reads``) and, on a
+    robot's port, the wall-clock seconds since the previous run ended (``wall_s``, HOME's
+    placement included) before ``append`` records it."""
+
+    def __init__(self, env: _Counted, append: Callable[[dict], dict], wall: bool) -> None:
+        import time
+
+        self.env, self.append, self.wall = env, append, wall
+        self._clock = time.monotonic
+        self._since = self._clock()
+
+    def __call__(self, event: dict) -> dict:
+        kind = event.get("type")
+        if kind == "run":
+            self.env.reads = 0
+        elif kind == "run_end":
+            event = {**event, "reads": self.env.reads}
+            if self.wall:
+                now = self._clock()
+                event["wall_s"] = round(now - self._since, 3)
+                self._since = now
+        return self.append(event)
 
 
 def forward_collisions(events: Iterable[dict]) -> dict[int, int]:
@@ -408,13 +514,15 @@ def run(
         for e in events:
             for obs in observers:
                 obs(e)
+        counted = _Counted(environment)
+        on_port = (header.get("options") or {}).get("environment") == "khepera"
         explorer = Explorer(
-            environment,
+            counted,
             spec,
             seed=seed,
             territorial=territorial,
             tree=replay(events),
-            record=log.append,
+            record=_Stamp(counted, log.append, wall=on_port),
             observers=observers,
             strategy=strategy,
             predictor=predictor,

@@ -105,3 +105,23 @@ def test_summary_counts_the_last_attempt_of_each_run(box, tmp_path):
     assert s["runs"] == 25 and s["nodes"] == len(tree) - 1
     assert s["collisions"] == sum(e["collisions"] for e in ends)
     assert 0 <= s["safe"] <= s["nodes"] and s["back_path_holds"] <= s["runs"]
+
+
+def test_robot_time_from_the_events(tmp_path):
+    """``robot_time_s`` adds up a Khepera II's time for every commanded move and sensor read
+    of the runs; each run_end carries its reads, and the rule for older recordings
+    (:func:`reads_of`) counts the same; the simulator records no wall time."""
+    from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
+
+    summary = ses.run(load(None), out=tmp_path, seed=1, runs=15)
+    _, events = read_events(tmp_path)
+    starts = {e["run"]: e for e in events if e["type"] == "run"}
+    ends = [e for e in events if e["type"] == "run_end"]
+    assert all(e["reads"] == ses.reads_of(starts[e["run"]], e) for e in ends)
+    assert "wall_s" not in ends[0] and summary["wall_time_s"] is None
+    moves = sum(move_seconds(*e["commanded"]) for e in events if e["type"] == "action")
+    reads = sum(e["reads"] for e in ends)
+    assert reads > 2 * len(ends)
+    assert summary["robot_time_s"] == pytest.approx(moves + reads * READ_SECONDS, abs=0.01)
+    older = [{k: v for k, v in e.items() if k != "reads"} for e in events]
+    assert ses.times(older) == ses.times(events)

@@ -202,4 +202,8 @@ def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
         made = [(e["phase"], e["k"]) for e in actions if e["run"] == r and e["i"] > last_start[r]]
         n = len(end["sequence"])
         assert made == [("forward", k) for k in range(n)] + [("reverse", k) for k in range(n)]
-    assert json.loads((out / "summary.json").read_text())["runs"] == 25
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 25
+    # On a port each run records the time it really took, beside a Khepera II's robot time.
+    assert all(end["wall_s"] >= 0 for end in ends.values())
+    assert summary["wall_time_s"] > 0 and summary["robot_time_s"] > 0

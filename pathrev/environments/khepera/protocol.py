@@ -29,14 +29,19 @@ from __future__ import annotations
 
 import re
 
+from pathrev.environments.khepera.timing import (  # noqa: F401 -- the profile lives there
+    BITS_PER_BYTE,
+    DEFAULT_PROFILE,
+    TICK,
+    profile_seconds,
+    profile_travel,
+)
 from pathrev.errors import ProtocolError, RobotRebooted
 
 #: The baud rates the Khepera II's mode switch offers; 9600 is the usual default.
 BAUDS: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200)
 #: Line settings: 8 data bits, no parity, 2 stop bits, no flow control.
 BYTESIZE, PARITY, STOPBITS = 8, "N", 2
-#: Bits on the wire per byte (start + 8 data + 2 stop): the line-rate figure.
-BITS_PER_BYTE = 11
 
 #: The pathrev-specific command that places a *virtual* Khepera at HOME and zeroes its
 #: counters (reply ``y``). A real Khepera II has no ``Y`` command (it answers
@@ -80,11 +85,6 @@ REPLY_FIELDS: dict[str, int] = {
 #: targets at +-(2**23 - 2)). The position counters themselves are 32 bits (``G``, ``H``).
 MAX_SPEED = 127
 MAX_TARGET = 2**23 - 2
-#: The K-Team default position-mode speed profile: (vmax, acc) per wheel, vmax in pulses per
-#: 10 ms, acc in 1/256 pulse per 10 ms per 10 ms (64: 0.25 pulse/10 ms gained each 10 ms).
-DEFAULT_PROFILE: tuple[int, int, int, int] = (20, 64, 20, 64)
-#: The motion controller's period, seconds: speeds are pulses per this period.
-TICK = 0.01
 
 #: What identifies the reset banner.
 BANNER_MARK = b"ROM of minirobot"
@@ -280,52 +280,3 @@ def line_seconds(nbytes: int, baud: int) -> float:
     0.11
     """
     return nbytes * BITS_PER_BYTE / baud
-
-
-def profile_travel(t: float, distance: float, vmax: float, acc: float) -> float:
-    """Pulses travelled ``t`` seconds into a position move of ``distance`` pulses (>= 0).
-
-    The move follows the Khepera's trapezoidal profile: accelerate at ``acc`` (1/256 pulse
-    per 10 ms per 10 ms) up to ``vmax`` (pulses per 10 ms), cruise, decelerate to stop on
-    the target; a move too short to reach ``vmax`` is a triangle.
-
-    >>> profile_travel(0.0, 3000, 20, 64), profile_travel(10.0, 3000, 20, 64)
-    (0.0, 3000.0)
-    >>> round(profile_travel(0.8, 3000, 20, 64), 6)  # end of the acceleration: 800 pulses
-    800.0
-    """
-    if distance <= 0 or t <= 0:
-        return 0.0
-    v = vmax / TICK  # pulses per second
-    a = acc / 256 / TICK / TICK  # pulses per second per second
-    ramp = v / a  # seconds to reach vmax
-    if a * ramp * ramp >= distance:  # a triangle: vmax is never reached
-        ramp = (distance / a) ** 0.5
-        v = a * ramp
-        cruise = 0.0
-    else:
-        cruise = (distance - a * ramp * ramp) / v
-    if t < ramp:
-        return min(distance, 0.5 * a * t * t)
-    if t < ramp + cruise:
-        return min(distance, 0.5 * a * ramp * ramp + v * (t - ramp))
-    left = 2 * ramp + cruise - t
-    if left <= 0:
-        return float(distance)
-    return max(0.0, distance - 0.5 * a * left * left)
-
-
-def profile_seconds(distance: float, vmax: float, acc: float) -> float:
-    """How long a position move of ``distance`` pulses takes with the profile ``(vmax, acc)``.
-
-    >>> round(profile_seconds(3000, 20, 64), 3), round(profile_seconds(300, 20, 64), 3)
-    (2.3, 0.693)
-    """
-    if distance <= 0:
-        return 0.0
-    v = vmax / TICK
-    a = acc / 256 / TICK / TICK
-    ramp = v / a
-    if a * ramp * ramp >= distance:
-        return 2 * (distance / a) ** 0.5
-    return 2 * ramp + (distance - a * ramp * ramp) / v
