@@ -21,6 +21,8 @@ pathrev.errors.ScenarioError: box.toml: key 'world.home': the robot's body (radi
 
 from __future__ import annotations
 
+from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from pathrev.environments.simbox.world import (
@@ -147,14 +149,43 @@ def _movable(table: Table) -> Movable:
     return obj
 
 
+def _base(source: str) -> Path:
+    """The folder a scenario's relative paths start from: its file's, or the package data's
+    for a shipped or the embedded scenario."""
+    if source.startswith(("<shipped ", "<default ")):
+        return Path(str(resources.files("pathrev.data")))
+    return Path(source).parent
+
+
+def _plan(table: Table, home: list[float]):
+    """The arena and obstacles of ``map`` (a PNG floor plan) at ``mm_per_pixel``."""
+    from pathrev.environments.simbox import floorplan
+
+    if table.has("arena"):
+        raise table.error("map", "give the walls as 'world.map' or as 'world.arena', not both")
+    name = table.string("map")
+    scale = table.number("mm_per_pixel", minimum=0, strict_minimum=True)
+    try:
+        wall = floorplan.read(_base(table.source) / name)
+        return floorplan.walls(wall, scale, (home[0], home[1]))
+    except floorplan.PlanError as exc:
+        raise table.error(exc.key, exc.message) from None
+
+
 def parse(table: Table) -> WorldSpec:
     """Read the ``[world]`` table (the caller checks unknown keys with ``table.done()``)."""
-    arena = _points(table, "arena", table.raw("arena"))
+    home = table.numbers("home", length=3)
+    if table.has("map"):
+        arena, plan_obstacles = _plan(table, home)
+    else:
+        if table.has("mm_per_pixel"):
+            raise table.error("mm_per_pixel", "is the scale of 'world.map', which is not given")
+        arena, plan_obstacles = _points(table, "arena", table.raw("arena")), ()
     obstacles_raw = table.raw("obstacles", [])
     if not isinstance(obstacles_raw, list):
         raise table.error("obstacles", f"expected a list of polygons, got {obstacles_raw!r}")
-    obstacles = [_points(table, f"obstacles[{i}]", p) for i, p in enumerate(obstacles_raw)]
-    home = table.numbers("home", length=3)
+    obstacles = [*plan_obstacles]
+    obstacles += [_points(table, f"obstacles[{i}]", p) for i, p in enumerate(obstacles_raw)]
     movables = [_movable(t) for t in table.tables("movables")]
     d = _WORLD_DEFAULTS
     kwargs: dict[str, Any] = {

@@ -63,6 +63,11 @@ SCENARIOS = {
     "empty-local-actions": ('actions = "1d"', "actions = []", "key 'local.actions'"),
     "empty-explore-actions": ("runs = 3", "runs = 3\nactions = []", "key 'explore.actions'"),
     "no-weight-left": ("runs = 3", "runs = 3\nweights = [0, 0, 0, 0]", "key 'explore.weights'"),
+    "wheel-noise-with-slip": (
+        "[[world.movables]]",
+        "[world.motion]\nwheel_noise = 0.03\nslip = 0.1\n\n[[world.movables]]",
+        "key 'world.motion.wheel_noise'",
+    ),
 }
 
 
@@ -100,6 +105,53 @@ def test_broken_scenario_file(tmp_path, monkeypatch, capsys, command, defect):
     extra = ["--no-progress"] if command == "explore" else []
     err = one_line_exit_2(capsys, [command, *extra, "--scenario", str(path), "--out", "out"])
     assert "x.toml" in err and says in err
+    assert snapshot(tmp_path) == before
+
+
+PLAN = 'map = "plan.png"\nmm_per_pixel = 5'
+#: A defect of a floor plan: (the [world] walls, the image written beside the file, the key).
+PLANS = {
+    "missing-image": (PLAN, None, "key 'world.map'"),
+    "not-a-png": (PLAN, b"GIF89a not an image at all", "key 'world.map'"),
+    "a-jpeg": (PLAN, "JPEG", "key 'world.map'"),
+    "map-and-arena": (PLAN + "\n" + ARENA, "PNG", "key 'world.map'"),
+    "zero-scale": ('map = "plan.png"\nmm_per_pixel = 0', "PNG", "key 'world.mm_per_pixel'"),
+    "negative-scale": ('map = "plan.png"\nmm_per_pixel = -2', "PNG", "key 'world.mm_per_pixel'"),
+    "scale-without-map": (ARENA + "\nmm_per_pixel = 5", None, "key 'world.mm_per_pixel'"),
+    "home-in-a-wall": (PLAN, "PNG", "key 'world.home': (10, 200) is inside a wall of the plan"),
+    "home-off-the-plan": (PLAN.replace("= 5", "= 1"), "PNG", "key 'world.home'"),
+}
+
+
+def _plan_image(kind, path: Path) -> None:
+    """A 130 x 90 pixel room (walls 5 pixels thick) as ``kind`` (``"PNG"``, ``"JPEG"``), or
+    the bytes given."""
+    if kind is None:
+        return
+    if isinstance(kind, bytes):
+        path.write_bytes(kind)
+        return
+    from PIL import Image, ImageDraw
+
+    image = Image.new("L", (130, 90), 0)
+    ImageDraw.Draw(image).rectangle([5, 5, 124, 84], fill=255)
+    image.save(path, format=kind)
+
+
+@pytest.mark.parametrize("defect", list(PLANS), ids=list(PLANS))
+def test_broken_floor_plan(tmp_path, monkeypatch, capsys, defect):
+    """A floor plan that cannot be used: one line naming the file and the key, exit 2, nothing
+    written."""
+    walls, image, says = PLANS[defect]
+    _plan_image(image, tmp_path / "plan.png")
+    path = tmp_path / "x.toml"
+    text = BASE.replace(ARENA, walls).replace(HOME, "home = [10, 200, 0]")
+    path.write_text(text.replace("obstacles = [[[300, 0], [305, 0], [305, 350], [300, 350]]]\n", ""))
+    monkeypatch.chdir(tmp_path)
+    before = snapshot(tmp_path)
+    argv = ["explore", "--no-progress", "--scenario", str(path), "--out", "out"]
+    err = one_line_exit_2(capsys, argv)
+    assert "x.toml" in err and says in err, err
     assert snapshot(tmp_path) == before
 
 

@@ -15,18 +15,25 @@ ROOT = Path(__file__).resolve().parents[2]
 FOLDER = ROOT / "scenarios"
 
 
-def test_the_package_copies_are_the_folders_files():
-    """Every scenarios/*.toml is shipped byte for byte, and nothing else is: they cannot drift."""
+@pytest.mark.parametrize("suffix", [".toml", ".png"])
+def test_the_package_copies_are_the_folders_files(suffix):
+    """Every scenarios/*.toml (and floor plan, *.png) is shipped byte for byte, and nothing
+    else is: they cannot drift. (Other pictures of the folder are the README's, not plans.)"""
     data = resources.files("pathrev.data")
-    shipped = {f.name: f.read_bytes() for f in data.iterdir() if f.name.endswith(".toml")}
-    folder = {p.name: p.read_bytes() for p in FOLDER.glob("*.toml")}
+    shipped = {f.name: f.read_bytes() for f in data.iterdir() if f.name.endswith(suffix)}
+    folder = {p.name: p.read_bytes() for p in FOLDER.glob(f"*{suffix}")}
+    if suffix == ".png":
+        plans = {tomllib.loads(p.read_text()).get("world", {}).get("map") for p in FOLDER.glob("*.toml")}
+        folder = {k: v for k, v in folder.items() if k in plans}
+        assert folder
     assert shipped == folder
 
 
 def test_package_data_ships_every_toml():
-    """A non-editable install carries them: the package data of pathrev.data is every *.toml."""
+    """A non-editable install carries them: the package data of pathrev.data is every *.toml
+    and every floor plan."""
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert "*.toml" in config["tool"]["setuptools"]["package-data"]["pathrev.data"]
+    assert {"*.toml", "*.png"} <= set(config["tool"]["setuptools"]["package-data"]["pathrev.data"])
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in FOLDER.glob("*.toml")))
