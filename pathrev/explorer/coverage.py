@@ -88,6 +88,51 @@ class Grid:
         return float(np.mean(d <= reach))
 
 
+    def first_reached(
+        self, mask: np.ndarray, points: np.ndarray, reach: float = REACH_MM
+    ) -> np.ndarray:
+        """For each cell of ``mask``, the index of the first of ``points`` (in their order)
+        within ``reach`` of it; ``len(points)`` for a cell none reaches.
+
+        >>> g = Grid(np.array([0.0, 10.0, 20.0]), np.array([0.0]), np.ones((1, 3), bool),
+        ...          np.ones((1, 3), bool), 10.0)
+        >>> g.first_reached(g.free, np.array([[20.0, 0.0], [0.0, 0.0]]), reach=5).tolist()
+        [1, 2, 0]
+        """
+        cells = self.points(mask)
+        first = np.full(len(cells), len(points), dtype=int)
+        if len(cells) == 0 or len(points) == 0:
+            return first
+        tree = cKDTree(cells)
+        for k, hits in enumerate(tree.query_ball_point(points, r=reach)):
+            if hits:
+                idx = np.asarray(hits, dtype=int)
+                first[idx] = np.minimum(first[idx], k)
+        return first
+
+
+def walls_found_by_run(world, run_ends: Iterable[Mapping], *, grid: Grid | None = None,
+                       reach: float = REACH_MM) -> tuple[list[int], np.ndarray]:
+    """How ``walls found`` grew over a session: ``(runs, share)``, where ``share[k]`` is the
+    share of the wall band found once run ``runs[k]`` ended (the ``run_end`` events' failed
+    local tests with a true pose, in the order the runs happened).
+    """
+    grid = grid or Grid.of(world)
+    ends = sorted(run_ends, key=lambda e: int(e["run"]))
+    runs = [int(e["run"]) for e in ends]
+    pts, owner = [], []
+    for k, e in enumerate(ends):
+        obs = e.get("observation") or {}
+        if obs.get("local") is False and obs.get("true_pose") is not None:
+            pts.append(obs["true_pose"][:2])
+            owner.append(k)
+    first = grid.first_reached(grid.band, np.array(pts, dtype=float).reshape(-1, 2), reach)
+    owner_of = np.array([*owner, len(ends)], dtype=int)[first]  # the run index, or none
+    cells = max(len(first), 1)
+    counts = np.bincount(owner_of, minlength=len(ends) + 1)[: len(ends)]
+    return runs, np.cumsum(counts) / cells
+
+
 @dataclass(frozen=True)
 class Coverage:
     """What an exploration saw of its arena (see the module docstring); shares in [0, 1]."""

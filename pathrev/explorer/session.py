@@ -193,11 +193,39 @@ def times(events: Iterable[dict]) -> dict:
     ...        {"type": "run_end", "run": 0, "reads": 2}])
     {'robot_time_s': 0.65, 'wall_time_s': None}
     """
+    seconds = run_times(events)
+    walls = [
+        float(e["wall_s"])
+        for e in _last_ends(events).values()
+        if e.get("wall_s") is not None
+    ]
+    return {
+        "robot_time_s": round(sum(seconds.values()), 2),
+        "wall_time_s": round(sum(walls), 2) if walls else None,
+    }
+
+
+def _last_ends(events: Iterable[dict]) -> dict[int, dict]:
+    ends: dict[int, dict] = {}
+    for e in events:
+        if e.get("type") == "run_end":
+            ends[int(e["run"])] = e
+    return ends
+
+
+def run_times(events: Iterable[dict]) -> dict[int, float]:
+    """A Khepera II's time for each finished run (its last attempt), in seconds, by run; see
+    :func:`times`.
+
+    >>> run_times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
+    ...            {"type": "run_end", "run": 0, "reads": 0}])
+    {0: 0.565685424949238}
+    """
     from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
 
+    events = list(events)
     moves: dict[int, float] = {}
     runs: dict[int, dict] = {}
-    ends: dict[int, dict] = {}
     for e in events:
         kind = e.get("type")
         if kind == "run":
@@ -208,21 +236,13 @@ def times(events: Iterable[dict]) -> dict:
             r = int(e["run"])
             left, right = e["commanded"]
             moves[r] = moves.get(r, 0.0) + move_seconds(left, right)
-        elif kind == "run_end":
-            ends[int(e["run"])] = e
-    total = 0.0
-    walls = []
-    for r, end in ends.items():
+    out = {}
+    for r, end in _last_ends(events).items():
         reads = end.get("reads")
         if reads is None:
             reads = reads_of(runs.get(r, {}), end)
-        total += moves.get(r, 0.0) + int(reads) * READ_SECONDS
-        if end.get("wall_s") is not None:
-            walls.append(float(end["wall_s"]))
-    return {
-        "robot_time_s": round(total, 2),
-        "wall_time_s": round(sum(walls), 2) if walls else None,
-    }
+        out[r] = moves.get(r, 0.0) + int(reads) * READ_SECONDS
+    return out
 
 
 def reads_of(run: dict, end: dict) -> int:

@@ -5,24 +5,42 @@
   with bounded retries (:class:`~.driver.Driver`).
 - :mod:`.robot` — :class:`~.robot.Khepera`, the :class:`~pathrev.environments.base.Environment`.
 
-Commands that take ``--port DEVICE --baud B`` call :func:`open_khepera`.
+- :mod:`.timing` — how long the robot takes: moves along the speed profile, sensor reads.
+
+Commands that take ``--port DEVICE --baud B`` call :func:`open_khepera`. The driver and the
+robot (and pyserial with them) are imported when first used, so that the pure modules
+(:mod:`.protocol`, :mod:`.timing`) cost nothing more to import.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
-from pathrev.environments.khepera.driver import (
-    DEFAULT_RETRIES,
-    DEFAULT_TIMEOUT,
-    Driver,
-    FaultEvent,
-    open_port,
-)
-from pathrev.environments.khepera.robot import HOME_MODES, TOLERANCE, Khepera
-from pathrev.errors import ProtocolError
+if TYPE_CHECKING:
+    from pathrev.environments.khepera.driver import Driver, FaultEvent, open_port
+    from pathrev.environments.khepera.robot import Khepera
 
 __all__ = ["Driver", "FaultEvent", "Khepera", "open_khepera", "open_port"]
+
+_LAZY = {
+    "Driver": "driver",
+    "FaultEvent": "driver",
+    "open_port": "driver",
+    "DEFAULT_RETRIES": "driver",
+    "DEFAULT_TIMEOUT": "driver",
+    "Khepera": "robot",
+    "HOME_MODES": "robot",
+    "TOLERANCE": "robot",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module = importlib.import_module(f"{__name__}.{_LAZY[name]}")
+        return getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def open_khepera(
@@ -30,9 +48,9 @@ def open_khepera(
     baud: int = 9600,
     home: str = "prompt",
     *,
-    timeout: float = DEFAULT_TIMEOUT,
-    retries: int = DEFAULT_RETRIES,
-    tolerance: int = TOLERANCE,
+    timeout: float | None = None,
+    retries: int | None = None,
+    tolerance: int | None = None,
     on_event: Callable[[FaultEvent], None] | None = None,
     **options,
 ) -> Khepera:
@@ -44,6 +62,18 @@ def open_khepera(
     :class:`~pathrev.errors.ProtocolError` (the robot does not answer properly); the port
     is closed again when initialisation fails.
     """
+    from pathrev.environments.khepera.driver import (
+        DEFAULT_RETRIES,
+        DEFAULT_TIMEOUT,
+        Driver,
+        open_port,
+    )
+    from pathrev.environments.khepera.robot import HOME_MODES, TOLERANCE, Khepera
+    from pathrev.errors import ProtocolError
+
+    timeout = DEFAULT_TIMEOUT if timeout is None else timeout
+    retries = DEFAULT_RETRIES if retries is None else retries
+    tolerance = TOLERANCE if tolerance is None else tolerance
     if home not in HOME_MODES:
         raise ValueError(f"unknown home mode {home!r} (known: {', '.join(HOME_MODES)})")
     driver = Driver(open_port(port, baud), timeout=timeout, retries=retries, on_event=on_event)

@@ -1,0 +1,26 @@
+"""Coverage over a session: the walls found, run after run, end at the tree's figure."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from pathrev.explorer import coverage, session
+from pathrev.recording import read_events
+from pathrev.scenarios import load
+
+
+def test_walls_found_by_run_ends_at_the_trees_figure(tmp_path):
+    """Replayed in the order runs happened, the share of the wall band found never falls, and
+    after the last run it is what the finished tree measures."""
+    scenario = load(None)
+    session.run(scenario, out=tmp_path, seed=2, runs=60)
+    tree = json.loads((tmp_path / "tree.json").read_text())
+    _, events = read_events(tmp_path)
+    ends = [e for e in events if e["type"] == "run_end"]
+    runs, share = coverage.walls_found_by_run(scenario.world, ends)
+    assert runs == list(range(60)) and np.all(np.diff(share) >= 0)
+    final = coverage.measure(scenario.world, tree["nodes"]).walls_found
+    assert final > 0 and share[-1] == pytest.approx(final)
