@@ -70,7 +70,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--seeds", type=arenas.seeds, default=arenas.seeds("0-19"))
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--arenas", default=",".join(arenas.ARENAS))
+    ap.add_argument("--arenas", default=",".join(arenas.DEFAULT_ARENAS))
     args = ap.parse_args(argv)
     names = args.arenas.split(",")
     unknown = [a for a in names if a not in arenas.ARENAS]

@@ -349,7 +349,13 @@ def run(args: argparse.Namespace) -> int:
         f"{plural(summary['nodes'], 'node')}, {summary['safe']} safe, "
         f"{summary['irreversible_frontier']} on the irreversible frontier; "
         f"{plural(summary['sequence_collision_runs'], 'run')} whose sequence collided, "
-        f"{summary['reverse_only_collision_runs']} whose reverse path alone did"
+        f"{summary['reverse_only_collision_runs']} whose reverse path alone did; "
+        f"robot time {_duration(summary['robot_time_s'])}"
+        + (
+            f" (it took {_duration(summary['wall_time_s'])})"
+            if summary.get("wall_time_s") is not None
+            else ""
+        )
     )
     p = summary["predictor"]
     ba = "-" if p["balanced_accuracy"] is None else f"{p['balanced_accuracy']:.2f}"
@@ -357,15 +363,6 @@ def run(args: argparse.Namespace) -> int:
         f"predictor {p['name']}: balanced accuracy {ba} over "
         f"{plural(p['scored'], 'local test')} ({p['abstentions']} abstained)"
         + (f"; censor refused {p['refused']}" if p["censor"] else "")
-    )
-    print(
-        f"robot time {_duration(summary['robot_time_s'])} (a Khepera II's moves at its "
-        "default speed profile and its sensor reads)"
-        + (
-            f"; this session took {_duration(summary['wall_time_s'])}"
-            if summary.get("wall_time_s") is not None
-            else ""
-        )
     )
     report_faults(args, line)
     return 0

@@ -56,6 +56,9 @@ def test_default_explore_writes_the_recording(tmp_path, monkeypatch, capsys):
     assert "12 runs (directed)" in out and "nodes" in out and "safe" in out
     assert "irreversible frontier" in out and "whose sequence collided" in out
     assert "predictor IRR: balanced accuracy" in out
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["robot_time_s"] > 0 and summary["wall_time_s"] is None  # the simulator
+    assert f"robot time {summary['robot_time_s']:.1f} s" in out  # 12 runs: under a minute
     header, events = read_events(folder)
     assert header["kind"] == "explore" and header["runs"] == 12 and header["seed"] == 0
     assert header["scenario"]["world"]["home"] == [40, 310, 0]
