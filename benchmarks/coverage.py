@@ -2,9 +2,9 @@
 
 For the default box and five other arenas of ``scenarios/`` (the box with a partition, the box
 with a pillar, two rooms joined by a corridor 100 mm wide, a 1500 × 1050 mm room, an L-shaped
-room), 5 seeds and 1000 runs each (2000 in the large room), every strategy side by side — the thesis' walk and
-the directed strategy — and the directed strategy in territorial mode, with and without
-``--censor IRR``. Ground truth is the simulator's ``true_pose`` kept in each observation of
+room), 5 seeds and 1000 runs each (2000 in the large room), every strategy side by side — the
+thesis' walk and the directed strategy — and the directed strategy in territorial mode, with
+and without ``--censor IRR``. Ground truth is the simulator's ``true_pose`` kept in each observation of
 ``tree.json`` (:mod:`pathrev.explorer.coverage`). For each arena and variant it prints, as the
 median and the worst seed:
 

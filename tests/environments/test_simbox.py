@@ -548,7 +548,7 @@ def test_travel_model_keeps_the_per_action_spread_of_200_pulse_actions(name):
 
 def test_travel_model_heading_spread_of_a_200_pulse_step():
     """The heading σ of one a5 is what the model says: each wheel's σ is
-    √(slip² · 16 + 2 start_stop²) ≈ 0.48 mm, so the heading's √2 · 0.48 / 53 rad ≈ 0.73°
+    √(slip² · 16 + 2 start_stop²) ≈ 0.48 mm, so the heading's √2 · 0.48 / 53 rad, 0.73°
     (a little less: the draws are clipped at ±3σ). 2000 seeds: the estimate's own σ is ~1.6 %."""
     m = MotionModel()
     wheel = math.sqrt(m.slip**2 * 16 + 2 * m.start_stop_mm**2)
@@ -565,10 +565,9 @@ def test_one_long_move_drifts_as_much_as_many_short_ones():
     steps = _sd(p.heading for p in _ends(MotionModel(), [action("a5")] * 12, seeds))
     long = _sd(p.heading for p in _ends(MotionModel(), [Action("long", 2400, 2400)], seeds))
     assert long / steps == pytest.approx(1.0, abs=0.15)
-    old_steps = _sd(p.heading for p in _ends(MotionModel(wheel_noise=0.03), [action("a5")] * 12, seeds))
-    old_long = _sd(
-        p.heading for p in _ends(MotionModel(wheel_noise=0.03), [Action("long", 2400, 2400)], seeds)
-    )
+    old = MotionModel(wheel_noise=0.03)
+    old_steps = _sd(p.heading for p in _ends(old, [action("a5")] * 12, seeds))
+    old_long = _sd(p.heading for p in _ends(old, [Action("long", 2400, 2400)], seeds))
     assert old_long / old_steps > 2.5
 
 

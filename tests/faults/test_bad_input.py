@@ -146,7 +146,8 @@ def test_broken_floor_plan(tmp_path, monkeypatch, capsys, defect):
     _plan_image(image, tmp_path / "plan.png")
     path = tmp_path / "x.toml"
     text = BASE.replace(ARENA, walls).replace(HOME, "home = [10, 200, 0]")
-    path.write_text(text.replace("obstacles = [[[300, 0], [305, 0], [305, 350], [300, 350]]]\n", ""))
+    partition = "obstacles = [[[300, 0], [305, 0], [305, 350], [300, 350]]]\n"
+    path.write_text(text.replace(partition, ""))
     monkeypatch.chdir(tmp_path)
     before = snapshot(tmp_path)
     argv = ["explore", "--no-progress", "--scenario", str(path), "--out", "out"]

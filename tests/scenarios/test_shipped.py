@@ -23,7 +23,8 @@ def test_the_package_copies_are_the_folders_files(suffix):
     shipped = {f.name: f.read_bytes() for f in data.iterdir() if f.name.endswith(suffix)}
     folder = {p.name: p.read_bytes() for p in FOLDER.glob(f"*{suffix}")}
     if suffix == ".png":
-        plans = {tomllib.loads(p.read_text()).get("world", {}).get("map") for p in FOLDER.glob("*.toml")}
+        worlds = [tomllib.loads(p.read_text()).get("world", {}) for p in FOLDER.glob("*.toml")]
+        plans = {w.get("map") for w in worlds}
         folder = {k: v for k, v in folder.items() if k in plans}
         assert folder
     assert shipped == folder

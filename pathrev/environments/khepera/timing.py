@@ -97,7 +97,9 @@ def move_seconds(
     (0.0, 2.0)
     """
     vmax_l, acc_l, vmax_r, acc_r = profile
-    return max(profile_seconds(abs(left), vmax_l, acc_l), profile_seconds(abs(right), vmax_r, acc_r))
+    return max(
+        profile_seconds(abs(left), vmax_l, acc_l), profile_seconds(abs(right), vmax_r, acc_r)
+    )
 
 
 def robot_seconds(
