@@ -96,10 +96,21 @@ def make_header(*, seed: int, runs: int, scenario, options: dict) -> dict:
         "seed": int(seed),
         "runs": int(runs),
         "scenario": scenario.raw,
-        "scenario_source": scenario.source,
+        "scenario_source": _source(scenario),
         "options": dict(options),
         "recording_id": str(uuid.uuid4()),
     }
+
+
+def _source(scenario) -> str:
+    """Where the scenario came from, as the header keeps it: a scenario whose walls are a floor
+    plan (``map``, a path relative to its file) names its file absolutely, so that the
+    recording finds the plan again when rendered or resumed from another folder."""
+    source = scenario.source
+    world = (scenario.raw or {}).get("world") or {}
+    if "map" in world and Path(source).is_file():
+        return str(Path(source).resolve())
+    return source
 
 
 def write_tree(directory: Path | str, events: Iterable[dict] | None = None) -> SequenceTree:

@@ -125,3 +125,24 @@ def test_robot_time_from_the_events(tmp_path):
     assert summary["robot_time_s"] == pytest.approx(moves + reads * READ_SECONDS, abs=0.01)
     older = [{k: v for k, v in e.items() if k != "reads"} for e in events]
     assert ses.times(older) == ses.times(events)
+
+
+def test_a_floor_plan_session_finds_its_plan_from_anywhere(tmp_path, monkeypatch):
+    """A scenario whose walls are a floor plan is recorded with its file's absolute path, so
+    the recording reads its plan again from another working folder (render, resume)."""
+    import shutil
+    from pathlib import Path
+
+    from pathrev.scenarios import from_dict
+
+    root = Path(__file__).resolve().parents[2] / "scenarios"
+    (tmp_path / "mine").mkdir()
+    for name in ("floorplan.toml", "floorplan.png"):
+        shutil.copy(root / name, tmp_path / "mine" / name)
+    monkeypatch.chdir(tmp_path)
+    ses.run(load("mine/floorplan.toml"), out=tmp_path / "out", seed=0, runs=2)
+    header, _ = read_events(tmp_path / "out")
+    assert Path(header["scenario_source"]).is_absolute()
+    monkeypatch.chdir(tmp_path / "out")
+    world = from_dict(header["scenario"], header["scenario_source"]).world
+    assert world.arena == load(root / "floorplan.toml").world.arena
