@@ -154,6 +154,7 @@ class SimBox(Environment):
         r = float(m.wheel_ratio)
         self._diameter = (2.0 / (1.0 + r), 2.0 * r / (1.0 + r))
         self._base_ratio = float(m.wheelbase_ratio)
+        self._sigma: dict[int, float] = {}  # pulses -> the wheel error's signed σ, mm
         self._slide = float(m.slide_mm)
         self._substep = float(m.substep_mm)
         self._jam_travel = float(m.jam_travel)
@@ -326,12 +327,15 @@ class SimBox(Environment):
             sigma = self._motion.wheel_noise
             return left * (1 + sigma * zl), right * (1 + sigma * zr)
         kl, kr = self._diameter
-        slip2, ends = self._slip2, self._start_stop2
-        # The error takes the travel's sign, so a draw ``z`` lengthens a move either way (as
-        # the per-action model did: its 200-pulse moves see the same numbers as before).
-        copysign, sqrt = math.copysign, math.sqrt
-        dl = left * kl + (zl * copysign(sqrt(slip2 * abs(left) + ends), left) if left else 0.0)
-        dr = right * kr + (zr * copysign(sqrt(slip2 * abs(right) + ends), right) if right else 0.0)
+        sigma = self._sigma
+        sl = sigma.get(cl)
+        if sl is None:
+            sl = sigma[cl] = self._wheel_sigma(left)
+        sr = sigma.get(cr)
+        if sr is None:
+            sr = sigma[cr] = self._wheel_sigma(right)
+        dl = left * kl + zl * sl
+        dr = right * kr + zr * sr
         turn = (dr - dl) / self._base_ratio
         if self._turn_slip and left != right:
             if not -3.0 <= zt <= 3.0:
@@ -342,6 +346,14 @@ class SimBox(Environment):
             return dl, dr
         ds = (dl + dr) / 2
         return ds - turn / 2, ds + turn / 2
+
+    def _wheel_sigma(self, travel: float) -> float:
+        """The σ of a wheel's error for ``travel`` mm, signed as the travel (0 for none): a
+        draw ``z`` then lengthens a move either way, as the per-action model did, so that a
+        200-pulse move sees the same numbers as under it."""
+        if not travel:
+            return 0.0
+        return math.copysign(math.sqrt(self._slip2 * abs(travel) + self._start_stop2), travel)
 
     def close(self) -> None:
         """Nothing to release."""
