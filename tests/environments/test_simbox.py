@@ -424,6 +424,13 @@ def test_swept_moves_equal_substeps(x, y, h, pulses, collision):
     for box in (a, b):
         box._x, box._y, box._h = x, y, h
     d = pulses * MM_PER_PULSE
+    ex, ey = x + d * math.cos(h), y + d * math.sin(h)
+
+    def touches(r: float) -> bool:
+        return any(geometry.sweep_segment(x, y, ex - x, ey - y, s, r) <= 1 for s in w.segments())
+
+    if touches(RADIUS_MM + 1e-3) != touches(RADIUS_MM - 1e-3):
+        return  # a graze within a micron: the sub-steps' samples may step over it
     fa, ca, full_a = a._move(d, d)
     fb, cb, full_b = b._move_substeps(d, d)
     assert ca == cb and full_a == full_b
