@@ -76,7 +76,8 @@ jams = []
 reboots = []
 
 [world.motion]
-wheel_noise = 0.03
+slip = 0.115
+start_stop_mm = 0.1
 slide_mm = 1.0
 
 [world.sensors]
