@@ -148,7 +148,13 @@ def run(args: argparse.Namespace) -> int:
         f"{plural(summary['nodes'], 'node')}, {summary['safe']} safe, "
         f"{summary['irreversible_frontier']} on the irreversible frontier; "
         f"{plural(summary['sequence_collision_runs'], 'run')} whose sequence collided, "
-        f"{summary['reverse_only_collision_runs']} whose reverse path alone did"
+        f"{summary['reverse_only_collision_runs']} whose reverse path alone did; "
+        f"robot time {_duration(summary['robot_time_s'])}"
+        + (
+            f" (it took {_duration(summary['wall_time_s'])})"
+            if summary.get("wall_time_s") is not None
+            else ""
+        )
     )
     p = summary["predictor"]
     ba = "-" if p["balanced_accuracy"] is None else f"{p['balanced_accuracy']:.2f}"
@@ -159,3 +165,16 @@ def run(args: argparse.Namespace) -> int:
     )
     report_faults(result.line)
     return 0
+
+
+def _duration(seconds: float) -> str:
+    """A duration for people.
+
+    >>> _duration(42.25), _duration(754), _duration(25_200)
+    ('42.2 s', '12.6 min', '7.00 h')
+    """
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.2f} h"

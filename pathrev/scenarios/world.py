@@ -21,11 +21,14 @@ pathrev.errors.ScenarioError: box.toml: key 'world.home': the robot's body (radi
 
 from __future__ import annotations
 
+from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from pathrev.environments.simbox.world import (
     COLLISIONS,
     SHAPES,
+    TRAVEL_KEYS,
     MotionModel,
     Movable,
     SensorModel,
@@ -77,8 +80,24 @@ def _pairs(table: Table, name: str, integer: bool) -> list[tuple[float, float]]:
 def _motion(table: Table | None) -> MotionModel:
     if table is None:
         return _MOTION
+    given = [k for k in TRAVEL_KEYS if table.has(k)]
+    if table.has("wheel_noise") and given:
+        raise table.error(
+            "wheel_noise",
+            f"the per-action model of older scenarios cannot be combined with "
+            f"'{table.key(given[0])}'; remove wheel_noise to use the travel model",
+        )
     m = MotionModel(
-        wheel_noise=table.number("wheel_noise", _MOTION.wheel_noise, minimum=0),
+        wheel_noise=table.number("wheel_noise", None, minimum=0),
+        slip=table.number("slip", _MOTION.slip, minimum=0),
+        start_stop_mm=table.number("start_stop_mm", _MOTION.start_stop_mm, minimum=0),
+        turn_slip=table.number("turn_slip", _MOTION.turn_slip, minimum=0),
+        wheel_ratio=table.number(
+            "wheel_ratio", _MOTION.wheel_ratio, minimum=0, strict_minimum=True
+        ),
+        wheelbase_ratio=table.number(
+            "wheelbase_ratio", _MOTION.wheelbase_ratio, minimum=0, strict_minimum=True
+        ),
         slide_mm=table.number("slide_mm", _MOTION.slide_mm, minimum=0),
         substep_mm=table.number("substep_mm", _MOTION.substep_mm, minimum=0, strict_minimum=True),
         jam_travel=table.number("jam_travel", _MOTION.jam_travel, minimum=0, maximum=1),
@@ -130,14 +149,43 @@ def _movable(table: Table) -> Movable:
     return obj
 
 
+def _base(source: str) -> Path:
+    """The folder a scenario's relative paths start from: its file's, or the package data's
+    for a shipped or the embedded scenario."""
+    if source.startswith(("<shipped ", "<default ")):
+        return Path(str(resources.files("pathrev.data")))
+    return Path(source).parent
+
+
+def _plan(table: Table, home: list[float]):
+    """The arena and obstacles of ``map`` (a PNG floor plan) at ``mm_per_pixel``."""
+    from pathrev.environments.simbox import floorplan
+
+    if table.has("arena"):
+        raise table.error("map", "give the walls as 'world.map' or as 'world.arena', not both")
+    name = table.string("map")
+    scale = table.number("mm_per_pixel", minimum=0, strict_minimum=True)
+    try:
+        wall = floorplan.read(_base(table.source) / name)
+        return floorplan.walls(wall, scale, (home[0], home[1]))
+    except floorplan.PlanError as exc:
+        raise table.error(exc.key, exc.message) from None
+
+
 def parse(table: Table) -> WorldSpec:
     """Read the ``[world]`` table (the caller checks unknown keys with ``table.done()``)."""
-    arena = _points(table, "arena", table.raw("arena"))
+    home = table.numbers("home", length=3)
+    if table.has("map"):
+        arena, plan_obstacles = _plan(table, home)
+    else:
+        if table.has("mm_per_pixel"):
+            raise table.error("mm_per_pixel", "is the scale of 'world.map', which is not given")
+        arena, plan_obstacles = _points(table, "arena", table.raw("arena")), ()
     obstacles_raw = table.raw("obstacles", [])
     if not isinstance(obstacles_raw, list):
         raise table.error("obstacles", f"expected a list of polygons, got {obstacles_raw!r}")
-    obstacles = [_points(table, f"obstacles[{i}]", p) for i, p in enumerate(obstacles_raw)]
-    home = table.numbers("home", length=3)
+    obstacles = [*plan_obstacles]
+    obstacles += [_points(table, f"obstacles[{i}]", p) for i, p in enumerate(obstacles_raw)]
     movables = [_movable(t) for t in table.tables("movables")]
     d = _WORLD_DEFAULTS
     kwargs: dict[str, Any] = {

@@ -105,3 +105,44 @@ def test_summary_counts_the_last_attempt_of_each_run(box, tmp_path):
     assert s["runs"] == 25 and s["nodes"] == len(tree) - 1
     assert s["collisions"] == sum(e["collisions"] for e in ends)
     assert 0 <= s["safe"] <= s["nodes"] and s["back_path_holds"] <= s["runs"]
+
+
+def test_robot_time_from_the_events(tmp_path):
+    """``robot_time_s`` adds up a Khepera II's time for every commanded move and sensor read
+    of the runs; each run_end carries its reads, and the rule for older recordings
+    (:func:`reads_of`) counts the same; the simulator records no wall time."""
+    from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
+
+    summary = ses.run(load(None), out=tmp_path, seed=1, runs=15)
+    _, events = read_events(tmp_path)
+    starts = {e["run"]: e for e in events if e["type"] == "run"}
+    ends = [e for e in events if e["type"] == "run_end"]
+    assert all(e["reads"] == ses.reads_of(starts[e["run"]], e) for e in ends)
+    assert "wall_s" not in ends[0] and summary["wall_time_s"] is None
+    moves = sum(move_seconds(*e["commanded"]) for e in events if e["type"] == "action")
+    reads = sum(e["reads"] for e in ends)
+    assert reads > 2 * len(ends)
+    assert summary["robot_time_s"] == pytest.approx(moves + reads * READ_SECONDS, abs=0.01)
+    older = [{k: v for k, v in e.items() if k != "reads"} for e in events]
+    assert ses.times(older) == ses.times(events)
+
+
+def test_a_floor_plan_session_finds_its_plan_from_anywhere(tmp_path, monkeypatch):
+    """A scenario whose walls are a floor plan is recorded with its file's absolute path, so
+    the recording reads its plan again from another working folder (render, resume)."""
+    import shutil
+    from pathlib import Path
+
+    from pathrev.scenarios import from_dict
+
+    root = Path(__file__).resolve().parents[2] / "scenarios"
+    (tmp_path / "mine").mkdir()
+    for name in ("floorplan.toml", "floorplan.png"):
+        shutil.copy(root / name, tmp_path / "mine" / name)
+    monkeypatch.chdir(tmp_path)
+    ses.run(load("mine/floorplan.toml"), out=tmp_path / "out", seed=0, runs=2)
+    header, _ = read_events(tmp_path / "out")
+    assert Path(header["scenario_source"]).is_absolute()
+    monkeypatch.chdir(tmp_path / "out")
+    world = from_dict(header["scenario"], header["scenario_source"]).world
+    assert world.arena == load(root / "floorplan.toml").world.arena
