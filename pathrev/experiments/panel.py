@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from pathrev.predictors import Transition
-from pathrev.theory.actions import Action, action
+from pathrev.theory.actions import Action, parse_move
 
 
 def transition(event: dict) -> Transition:
@@ -20,7 +20,7 @@ def transition(event: dict) -> Transition:
     return Transition(
         role=event["role"],
         before=tuple(float(v) for v in event["before"]),
-        action=action(event["action"]),
+        action=parse_move(event["action"]),
         after=tuple(float(v) for v in event["after"]),
         commanded=tuple(int(v) for v in event["commanded"]),
         achieved=tuple(int(v) for v in event["achieved"]),

@@ -36,7 +36,7 @@ from collections.abc import Iterable, Sequence
 from pathrev.experiments.panel import Panel
 from pathrev.experiments.switch import SCORED_ROLES
 from pathrev.predictors.scores import score
-from pathrev.theory.actions import action
+from pathrev.theory.actions import parse_move
 
 #: Actions (steps) per window of the score series (the thesis' "every 100 actions").
 WINDOW = 100
@@ -53,7 +53,7 @@ def rescore(events: Iterable[dict], panel: Panel) -> list[dict]:
     for event in events:
         if event.get("type") == "action":
             if event["role"] in SCORED_ROLES:
-                state, act = tuple(event["before"]), action(event["action"])
+                state, act = tuple(event["before"]), parse_move(event["action"])
                 event = {
                     **event,
                     "predictions": panel.predict_all(state, act),

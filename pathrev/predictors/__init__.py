@@ -43,11 +43,21 @@ AXES: dict[str, tuple[str, str, str, bool]] = {
 }
 
 
-def build(name: str, params: PredictorParams | None = None, seed: int = 0) -> Predictor:
+def build(
+    name: str, params: PredictorParams | None = None, seed: int = 0, space=None
+) -> Predictor:
     """The predictor called ``name`` (one of :data:`NAMES`) with ``params`` and ``seed``.
+
+    ``space`` is the :class:`~pathrev.theory.actions.ActionSpace` of the actions it will be
+    asked about: ``None`` (or a discrete space) for named actions as in the thesis; a
+    continuous one (:class:`~pathrev.theory.actions.WheelMoves`) makes the learners match
+    actions by ``d_act <= eps_act``. RND and MAJ never look at the action.
 
     >>> build("RL2", seed=4)
     <RL2: regions, reversibility feedback, learns per reversibility>
+    >>> from pathrev.theory.actions import WheelMoves
+    >>> build("IRR", space=WheelMoves(limit=1000, eps=40)).space
+    WheelMoves(limit=1000, eps=40.0)
     """
     params = PredictorParams() if params is None else params
     if not isinstance(params, PredictorParams):
@@ -56,7 +66,14 @@ def build(name: str, params: PredictorParams | None = None, seed: int = 0) -> Pr
     if name in AXES:
         rep, fb, learns, strong = AXES[name]
         return compose(
-            name, params, seed, representation=rep, feedback=fb, learns=learns, strong=strong
+            name,
+            params,
+            seed,
+            representation=rep,
+            feedback=fb,
+            learns=learns,
+            strong=strong,
+            space=space,
         )
     if name == "RND":
         return Random(name, seed)
@@ -66,9 +83,13 @@ def build(name: str, params: PredictorParams | None = None, seed: int = 0) -> Pr
 
 
 def build_all(
-    names: Iterable[str] | str = NAMES, params: PredictorParams | None = None, seed: int = 0
+    names: Iterable[str] | str = NAMES,
+    params: PredictorParams | None = None,
+    seed: int = 0,
+    space=None,
 ) -> dict[str, Predictor]:
-    """The named predictors by name, in the order given (a comma-separated string works too).
+    """The named predictors by name, in the order given (a comma-separated string works too);
+    ``space`` as for :func:`build`.
 
     >>> list(build_all("RL, MAJ"))
     ['RL', 'MAJ']
@@ -82,7 +103,7 @@ def build_all(
     for name in names:
         if name in built:
             raise ValueError(f"predictor {name!r} named twice")
-        built[name] = build(name, params, seed)
+        built[name] = build(name, params, seed, space)
     return built
 
 

@@ -34,8 +34,7 @@ from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from pathrev.theory.actions import Action, is_counter
-from pathrev.theory.actions import action as _action
+from pathrev.theory.actions import Action, is_counter, parse_move
 from pathrev.theory.metrics import as_state as _state
 
 #: The roles of a transition in the Actor's cycle (§4.6.1): ``"action"`` and ``"counter"``
@@ -64,7 +63,9 @@ class Transition:
     counter-action) or ``"explore"`` (the exploration move, observed but not scored).
     ``before`` and ``after`` are the states (logical sensors ``(front, rear, left, right)``);
     ``commanded`` and ``achieved`` the wheel travel ``(left, right)`` in pulses; ``collided`` the
-    real result. ``action`` may be given by name; it is stored as an :class:`Action`.
+    real result. ``action`` may be given by name (a thesis action ``a1``…``a8`` or a wheel move
+    ``"(left,right)"``, :func:`~pathrev.theory.actions.parse_move`); it is stored as an
+    :class:`Action`.
 
     >>> Transition("jump", (0,), "a1", (0,), (1, 1), (1, 1), False)
     Traceback (most recent call last):
@@ -82,7 +83,7 @@ class Transition:
     def __post_init__(self) -> None:
         if self.role not in ROLES:
             raise ValueError(f"unknown transition role {self.role!r} (known: {', '.join(ROLES)})")
-        act = self.action if isinstance(self.action, Action) else _action(self.action)
+        act = self.action if isinstance(self.action, Action) else parse_move(self.action)
         set_ = object.__setattr__
         set_(self, "action", act)
         set_(self, "before", _state(self.before, "before"))
@@ -219,5 +220,5 @@ def generator(seed: int, name: str) -> np.random.Generator:
 
 
 def action_name(act: Action | str) -> str:
-    """The key predictors file experiences under: the action's name."""
+    """The key predictors file experiences of discrete actions under: the action's name."""
     return act if isinstance(act, str) else act.name

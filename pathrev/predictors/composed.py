@@ -94,18 +94,19 @@ from pathrev.predictors.base import (
     action_name,
     generator,
 )
+from pathrev.predictors.grid import ActionGrid
 from pathrev.predictors.memory import memory as _memory
 from pathrev.predictors.params import PredictorParams
 from pathrev.theory import reversibility as theory
-from pathrev.theory.actions import Action
+from pathrev.theory.actions import Action, Same, WheelDistance, parse_move
 from pathrev.theory.metrics import continuous_verdict, distance, within
 
 REPRESENTATIONS: tuple[str, ...] = ("continuous", "regions")
 FEEDBACKS: tuple[str, ...] = ("reversibility", "reward")
 LEARNS: tuple[str, ...] = ("reversibility", "step")
 
-#: One experience: (state, action name, value).
-Experience = tuple[State, str, float]
+#: One experience: (state, action, value).
+Experience = tuple[State, Action, float]
 
 
 def reward(transition: Transition) -> float:
@@ -139,16 +140,20 @@ class Reversibility:
     #: Larger values are worse (used to break ties between clusters pessimistically).
     worse_high = True
 
-    def __init__(self, params: PredictorParams, strong: bool = False):
+    def __init__(self, params: PredictorParams, strong: bool = False, space=None):
         self.eps_rev = params.eps_rev
         self.strong = strong
         self.move_fraction = params.move_fraction
-        #: The theory's criteria (``eps_orig`` is the memory's search radius, not used here).
+        #: The theory's criteria (``eps_orig`` is the memory's search radius and ``d_act``,
+        #: ``eps_act`` the action index's, not used here; they are recorded for the reader).
+        continuous = _continuous(space)
         self.criteria = theory.Criteria(
             d_rev=distance(params.d_rev, params.components),
             eps_rev=params.eps_rev,
             d_move=distance(params.move_metric, params.components),
             eps_move=params.move_threshold,
+            d_act=WheelDistance() if continuous else Same(),
+            eps_act=space.eps if continuous else 0.0,
         )
         self.gap = params.eps_rev if params.cluster_gap is None else params.cluster_gap
 
@@ -180,7 +185,7 @@ class Reversibility:
         raise ValueError("reversibility feedback can only learn per reversibility")
 
     def from_reversibility(self, r: Experienced) -> list[Experience]:
-        return [(r.s0, r.a0.name, self.value(r))]
+        return [(r.s0, r.a0, self.value(r))]
 
     def success(self, v: float) -> bool:
         return within(v, self.eps_rev) and not math.isinf(v)
@@ -206,12 +211,12 @@ class Reward:
         self.gap = 1.0 if params.cluster_gap is None else params.cluster_gap
 
     def from_step(self, t: Transition) -> list[Experience]:
-        return [(t.before, t.action.name, reward(t))]
+        return [(t.before, t.action, reward(t))]
 
     def from_reversibility(self, r: Experienced) -> list[Experience]:
         return [
-            (r.forward.before, r.a0.name, reward(r.forward)),
-            (r.reverse.before, r.a1.name, reward(r.reverse)),
+            (r.forward.before, r.a0, reward(r.forward)),
+            (r.reverse.before, r.a1, reward(r.reverse)),
         ]
 
     def success(self, v: float) -> bool:
@@ -278,12 +283,27 @@ def largest_cluster(values: Sequence[float], gap: float, worse_high: bool) -> li
 # -- state representations ----------------------------------------------------------------
 
 
+def _continuous(space) -> bool:
+    """Whether ``space`` is a continuous family (its actions are matched by ``d_act``)."""
+    return space is not None and bool(space.continuous)
+
+
+def _answer_order(hits: list) -> list:
+    """Hits ``(distance, n, item)`` sorted as a memory answers: by distance, newer first."""
+    return sorted(hits, key=lambda h: (h[0], -h[1]))
+
+
 class NearestExperiences:
-    """Continuous states: per action, a memory of experiences searched by ``d_orig``."""
+    """Continuous states: the experiences of the queried action, searched by ``d_orig``.
+
+    Discrete actions (``space`` ``None`` or discrete): one memory per action name, as in the
+    thesis. Continuous actions: the experiences of every move whose ``d_act`` to the queried
+    move is at most ``eps_act``; see the module docstring for the index.
+    """
 
     name = "continuous"
 
-    def __init__(self, params: PredictorParams, feedback):
+    def __init__(self, params: PredictorParams, feedback, space=None):
         self.params = params
         self.feedback = feedback
         self._memories: dict = {}
@@ -293,25 +313,76 @@ class NearestExperiences:
         self._join = params.join
         self._pct = params.join_percentile
         self._cluster = params.cluster
+        self.space = space if _continuous(space) else None
+        self._count = 0  # experiences learned: the global insertion order of a continuous memory
+        self._grid = None
+        self._all = None
+        if self.space is not None:
+            p = params
+            if p.memory == "linear":
+                self._all = _memory("linear", p.d_orig, p.components)
+            else:
+                self._grid = ActionGrid(
+                    self.space.eps, lambda: _memory(p.memory, p.d_orig, p.components)
+                )
 
-    def learn(self, state: State, name: str, value: float) -> None:
+    def learn(self, state: State, act: Action | str, value: float) -> None:
+        if self.space is not None:
+            item = (self._count, act, value)
+            self._count += 1
+            mem = self._all if self._grid is None else self._grid.bucket(act)
+            mem.add(state, item)
+            return
+        name = action_name(act)
         mem = self._memories.get(name)
         if mem is None:
             p = self.params
             mem = self._memories[name] = _memory(p.memory, p.d_orig, p.components)
         mem.add(state, value)
 
-    def value(self, state: State, name: str) -> float | None:
-        """The joined value ``v_prediction`` of the selected experiences, or ``None``."""
-        mem = self._memories.get(name)
+    def hits(self, state: State, act: Action | str) -> list:
+        """The selected experiences as hits ``(distance, n, value)`` in answer order.
+
+        ``n`` is the insertion index among the experiences of the action's memory (discrete
+        actions) or among all experiences (continuous actions).
+        """
+        if self.space is not None:
+            return self._hits_continuous(state, act)
+        mem = self._memories.get(action_name(act))
         if mem is None:
-            return None
+            return []
         if self._select == "nearest":
-            hits = mem.nearest(state, self._k, self._radius)
-        elif self._select == "within":
-            hits = mem.within(state, self._radius)
+            return mem.nearest(state, self._k, self._radius)
+        if self._select == "within":
+            return mem.within(state, self._radius)
+        return mem.recent(state, self._k, self._radius)
+
+    def _hits_continuous(self, state: State, act: Action) -> list:
+        space, k, radius, select = self.space, self._k, self._radius, self._select
+        eps, dist = space.eps, space.distance
+
+        def near(item) -> bool:
+            return dist(act, item[1]) <= eps
+
+        found: list = []
+        if self._grid is None:  # the reference: one scan of every experience
+            found = [(d, item[0], item) for d, _, item in self._all.within(state, radius)
+                     if near(item)]  # fmt: skip
+            if select == "nearest":
+                return [(d, n, item[2]) for d, n, item in found[:k]]
         else:
-            hits = mem.recent(state, self._k, self._radius)
+            for mem in self._grid.near(act):
+                found.extend(_select_in(mem, state, select, k, radius, near))
+        if select == "count":
+            found = sorted(found, key=lambda h: h[1])[-k:]
+        found = _answer_order(found)
+        if select == "nearest":
+            found = found[:k]
+        return [(d, n, item[2]) for d, n, item in found]
+
+    def value(self, state: State, act: Action | str) -> float | None:
+        """The joined value ``v_prediction`` of the selected experiences, or ``None``."""
+        hits = self.hits(state, act)
         if not hits:
             return None
         values = sorted(h[2] for h in hits)
@@ -321,21 +392,53 @@ class NearestExperiences:
             return math.fsum(values) / len(values)
         return percentile(values, self._pct)
 
-    def estimate(self, state: State, name: str) -> bool | None:
-        v = self.value(state, name)
+    def estimate(self, state: State, act: Action | str) -> bool | None:
+        v = self.value(state, act)
         return None if v is None else self.feedback.success(v)
 
     def size(self) -> int:
         """Experiences stored, over all actions."""
+        if self.space is not None:
+            return self._count
         return sum(len(m) for m in self._memories.values())
 
 
+def _select_in(mem, state: State, select: str, k: int, radius: float, near) -> list:
+    """One bucket's share of a continuous query: hits ``(distance, n, item)`` whose item
+    passes ``near``, enough of them for the merged answer.
+
+    ``"within"``: all of them. ``"nearest"`` (``"count"``): the first ``k`` in the bucket's
+    answer (recency) order. A bucket is asked for ``k`` hits, then four times as many until
+    ``k`` pass ``near`` or the bucket has no more within ``radius``: the hits that pass are a
+    prefix of the bucket's order, so its first ``k`` passing hits are the answer's candidates.
+    """
+    if select == "within":
+        return [(d, item[0], item) for d, _, item in mem.within(state, radius) if near(item)]
+    ask = mem.nearest if select == "nearest" else mem.recent
+    want = k
+    while True:
+        hits = ask(state, want, radius)
+        good = [(d, item[0], item) for d, _, item in hits if near(item)]
+        if len(good) >= k or len(hits) < want:
+            if select == "nearest":
+                return good[:k]
+            return sorted(good, key=lambda h: h[1])[-k:]
+        want *= 4
+
+
 class Regions:
-    """Discrete states: RL's accumulating table ``Q(region, action)``."""
+    """Discrete states: RL's accumulating table ``Q(region, action)``.
+
+    With continuous actions, ``Q(region, a)`` is the sum, in the order learned, of the updates
+    ``alpha * r`` of the experiences in the region whose action lies within ``eps_act`` of
+    ``a``: with ``eps_act = 0`` exactly the thesis' table of each move, with ``eps_act = inf``
+    one value per region. The updates are filed by region and, within it, by the action grid
+    (:class:`~pathrev.predictors.grid.ActionGrid`; ``memory = "linear"``: a plain list).
+    """
 
     name = "regions"
 
-    def __init__(self, params: PredictorParams, feedback):
+    def __init__(self, params: PredictorParams, feedback, space=None):
         self.params = params
         self.feedback = feedback
         self._alpha = params.alpha
@@ -343,6 +446,10 @@ class Regions:
         self._top = params.regions - 1
         self._components = params.components
         self._q: dict[tuple, float] = {}
+        self.space = space if _continuous(space) else None
+        self._linear = params.memory == "linear"
+        self._updates: dict[tuple, object] = {}  # region -> ActionGrid of lists, or a list
+        self._count = 0
 
     def region(self, state: State) -> tuple[int, ...]:
         """The region of ``state``: one interval index per component, clamped to the range.
@@ -357,17 +464,43 @@ class Regions:
         w, top = self._width, self._top
         return tuple(min(top, max(0, int(x // w))) for x in xs)
 
-    def learn(self, state: State, name: str, value: float) -> None:
-        key = (self.region(state), name)
+    def learn(self, state: State, act: Action | str, value: float) -> None:
+        if self.space is not None:
+            region = self.region(state)
+            store = self._updates.get(region)
+            if store is None:
+                store = self._updates[region] = [] if self._linear else ActionGrid(
+                    self.space.eps, list
+                )
+            update = (self._count, act, self._alpha * self.feedback.signed(value))
+            self._count += 1
+            (store if self._linear else store.bucket(act)).append(update)
+            return
+        key = (self.region(state), action_name(act))
         self._q[key] = self._alpha * self.feedback.signed(value) + self._q.get(key, 0.0)
 
-    def value(self, state: State, name: str) -> float | None:
+    def q(self, state: State, act: Action | str) -> float:
+        """``Q(region(state), action)``: 0 when never updated."""
+        if self.space is None:
+            return self._q.get((self.region(state), action_name(act)), 0.0)
+        store = self._updates.get(self.region(state))
+        if store is None:
+            return 0.0
+        eps, dist = self.space.eps, self.space.distance
+        lists = [store] if self._linear else store.near(act)
+        updates = sorted(u for b in lists for u in b if dist(act, u[1]) <= eps)
+        q = 0.0
+        for _, _, du in updates:
+            q = du + q
+        return q
+
+    def value(self, state: State, act: Action | str) -> float | None:
         """``Q(region(state), action)``; ``None`` while it is 0 (never updated, or cancelled)."""
-        q = self._q.get((self.region(state), name), 0.0)
+        q = self.q(state, act)
         return None if q == 0 else q
 
-    def estimate(self, state: State, name: str) -> bool | None:
-        q = self._q.get((self.region(state), name), 0.0)
+    def estimate(self, state: State, act: Action | str) -> bool | None:
+        q = self.q(state, act)
         if q > 0:
             return True
         if q < 0:
@@ -375,7 +508,9 @@ class Regions:
         return None
 
     def size(self) -> int:
-        """Region-action pairs with a value."""
+        """Region-action pairs with a value (continuous actions: updates stored)."""
+        if self.space is not None:
+            return self._count
         return len(self._q)
 
 
@@ -398,17 +533,30 @@ class Composed:
         self._abstain = on_unknown == "abstain"
         self._pairing = Pairing()
         self._every_step = learns == "step"
+        self._continuous = getattr(representation, "space", None) is not None
+
+    @property
+    def space(self):
+        """The continuous action space the predictor matches actions in (``None``: by name)."""
+        return getattr(self.representation, "space", None)
+
+    def _act(self, action: Action | str) -> Action | str:
+        """The queried action as the representation files it: a move parsed from its name
+        with continuous actions, else the action (or its name) as given."""
+        if self._continuous and isinstance(action, str):
+            return parse_move(action)
+        return action
 
     def predict(self, state: State, action: Action | str) -> bool | None:
         """``True`` = success predicted, ``False`` = collision, ``None`` = abstain."""
-        est = self.representation.estimate(state, action_name(action))
+        est = self.representation.estimate(state, self._act(action))
         if est is None and not self._abstain:
             return bool(self._rng.random() < 0.5)
         return est
 
     def value(self, state: State, action: Action | str) -> float | None:
         """The number behind the prediction (``v_prediction`` or ``Q``), ``None`` if unknown."""
-        return self.representation.value(state, action_name(action))
+        return self.representation.value(state, self._act(action))
 
     def verdict(self, state: State, action: Action | str) -> float | None:
         """The continuous verdict in ``[-1, 1]`` (§3.5) of ``v_prediction``: for continuous
@@ -416,7 +564,7 @@ class Composed:
         ``Q`` sums verdicts and is no verdict itself; rewards have none) and when unknown."""
         if not isinstance(self.representation, NearestExperiences):
             return None
-        v = self.representation.value(state, action_name(action))
+        v = self.representation.value(state, self._act(action))
         return None if v is None else self.feedback.verdict(v)
 
     def observe(self, transition: Transition) -> None:
@@ -429,8 +577,8 @@ class Composed:
                 return
             learned = self.feedback.from_reversibility(r)
         learn = self.representation.learn
-        for state, name, value in learned:
-            learn(state, name, value)
+        for state, act, value in learned:
+            learn(state, act, value)
 
     def __repr__(self) -> str:
         return (
@@ -453,8 +601,14 @@ def compose(
     feedback: str,
     learns: str,
     strong: bool = False,
+    space=None,
 ) -> Composed:
     """A predictor named ``name`` made along the three axes.
+
+    ``space`` is the :class:`~pathrev.theory.actions.ActionSpace` of the actions it is asked
+    about: ``None`` or a discrete one files experiences by action name (the thesis); a
+    continuous one (:class:`~pathrev.theory.actions.WheelMoves`) matches them by its
+    ``d_act`` and ``eps_act``.
 
     >>> compose("X", PredictorParams(), 0, representation="regions", feedback="reward",
     ...         learns="reversibility")
@@ -471,6 +625,9 @@ def compose(
         raise ValueError(f"reversibility feedback learns per reversibility, not learns={learns!r}")
     if strong and feedback != "reversibility":
         raise ValueError("the strong-holding test needs reversibility feedback")
-    fb = Reversibility(params, strong=strong) if feedback == "reversibility" else Reward(params)
+    fb = Reversibility(params, strong=strong, space=space) if feedback == "reversibility" else (
+        Reward(params)
+    )
     rep_cls = NearestExperiences if representation == "continuous" else Regions
-    return Composed(name, rep_cls(params, fb), fb, learns, generator(seed, name), params.on_unknown)
+    rep = rep_cls(params, fb, space)
+    return Composed(name, rep, fb, learns, generator(seed, name), params.on_unknown)
