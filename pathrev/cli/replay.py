@@ -51,7 +51,8 @@ def register(subparsers) -> None:
         default=[],
         metavar="KEY=VALUE",
         help="change a [local] parameter (eps_rev, eps_orig, eps_move, alpha, components, "
-        "d_rev, select, k, join, percentile, window, ...); repeatable",
+        "d_rev, select, k, join, percentile, window, eps_act of continuous actions, ...); "
+        "repeatable",
     )
     p.add_argument(
         "--out",
@@ -76,10 +77,10 @@ def parse_overrides(items: list[str]) -> dict:
     Traceback (most recent call last):
     pathrev.errors.UsageError: --set steps: not a parameter a replay can change (known: d_orig, ...)
     """
-    from pathrev.scenarios.local import PARAM_KEYS
+    from pathrev.scenarios.local import PARAM_KEYS, REPLAY_ACTION_KEYS
     from pathrev.scenarios.values import parse_value
 
-    allowed = (*PARAM_KEYS, "window")
+    allowed = (*PARAM_KEYS, *REPLAY_ACTION_KEYS, "window")
     out: dict = {}
     for item in items:
         key, sep, value = item.partition("=")

@@ -23,6 +23,11 @@ Decisions where the thesis is silent:
   permutations of the action set per cycle (the action, then the exploration move); the
   draw is the permutation's first element. A cycle's choices thus depend only on
   ``(seed, cycle)`` and what the censor says, so a resumed run equals an uninterrupted one.
+- **Continuous actions** (:class:`RandomMoves`, ``actions = "wheels"``): the same generator
+  draws :data:`TRIES` random wheel moves for the action, then as many for the exploration
+  move, each wheel's pulses uniform over ``[low, high]``; they play the part of the
+  permutation (the first is the draw, the others what a censor tries next). The counter-action
+  negates both wheels, named ``"(left,right)"`` as every move is.
 - **Censoring** (``censor``, an oracle like :class:`~pathrev.experiments.panel.Panel` with
   one predictor, fed by the Switch like any observer): a drawn action that the censor
   predicts will *fail* is refused (a ``"refused"`` message) and the next one of the
@@ -30,16 +35,28 @@ Decisions where the thesis is silent:
   the set, the first draw is executed anyway, announced by a ``"forced"`` message — the
   robot must move for the experiment to go on, and the censor sees the result and learns.
   The counter-action is never censored: it is the experiment's probe of reversibility.
+
+>>> moves = RandomMoves(-300, 300)
+>>> [a.name for a in moves.draw(cycle_rng(7, 3), 3)] == [
+...     a.name for a in moves.draw(cycle_rng(7, 3), 3)]
+True
+>>> all(-300 <= w <= 300 for a in moves.draw(cycle_rng(1, 0), 50) for w in a.wheels)
+True
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from pathrev.experiments.switch import Oracle, Switch
-from pathrev.theory.actions import Action, counter
+from pathrev.theory.actions import Action, counter, move
+
+#: Random wheel moves drawn per role and cycle: the first is executed, the others are what a
+#: censor may try instead (the part a permutation plays for discrete actions).
+TRIES = 8
 
 
 def cycle_rng(seed: int, cycle: int) -> np.random.Generator:
@@ -52,34 +69,55 @@ def cycle_rng(seed: int, cycle: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), int(cycle)])
 
 
+@dataclass(frozen=True)
+class RandomMoves:
+    """Continuous actions: relative wheel moves whose pulses are uniform over ``[low, high]``,
+    each wheel on its own (``low <= high``, whole pulses)."""
+
+    low: int
+    high: int
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.low, int) and isinstance(self.high, int)) or self.low > self.high:
+            raise ValueError(f"a move range needs whole pulses low <= high, got {self!r}")
+
+    def draw(self, rng: np.random.Generator, n: int) -> list[Action]:
+        """``n`` random moves from ``rng``."""
+        wheels = rng.integers(self.low, self.high, size=(n, 2), endpoint=True)
+        return [move(int(left), int(right)) for left, right in wheels.tolist()]
+
+
 class Actor:
-    """Drives the Switch through cycles of action, counter-action and exploration move."""
+    """Drives the Switch through cycles of action, counter-action and exploration move.
+
+    ``actions`` is the set of discrete actions to draw from, or :class:`RandomMoves`.
+    """
 
     def __init__(
         self,
         switch: Switch,
-        actions: Sequence[Action],
+        actions: Sequence[Action] | RandomMoves,
         seed: int,
         censor: Oracle | None = None,
         censor_name: str | None = None,
     ) -> None:
-        if not actions:
+        self.moves = actions if isinstance(actions, RandomMoves) else None
+        if self.moves is None and not actions:
             raise ValueError("the Actor needs at least one action")
         self.switch = switch
-        self.actions = tuple(actions)
+        self.actions = () if self.moves is not None else tuple(actions)
         self.seed = int(seed)
         self.censor = censor
         self.censor_name = censor_name
         self.cycle = 0
 
-    def _draw(self, order: np.ndarray, role: str, cycle: int) -> tuple[Action, bool]:
-        """The action to execute from a permutation: ``(action, forced)``."""
-        first = self.actions[int(order[0])]
+    def _draw(self, candidates: Sequence[Action], role: str, cycle: int) -> tuple[Action, bool]:
+        """The action to execute from the cycle's candidates, in order: ``(action, forced)``."""
+        first = candidates[0]
         if self.censor is None:
             return first, False
         state = self.switch.state
-        for index in order:
-            candidate = self.actions[int(index)]
+        for candidate in candidates:
             verdicts = self.censor.predict_all(state, candidate)
             if any(v is False for v in verdicts.values()):
                 self.switch.emit(
@@ -102,8 +140,12 @@ class Actor:
         if switch.steps >= limit:
             return
         rng = cycle_rng(self.seed, c)
-        first_order = rng.permutation(len(self.actions))
-        explore_order = rng.permutation(len(self.actions))
+        if self.moves is not None:
+            first_order = self.moves.draw(rng, TRIES)
+            explore_order = self.moves.draw(rng, TRIES)
+        else:
+            first_order = [self.actions[int(i)] for i in rng.permutation(len(self.actions))]
+            explore_order = [self.actions[int(i)] for i in rng.permutation(len(self.actions))]
         if switch.state is None:
             switch.read(c)
         # Steps 1-4: a random action, queried, executed, scored.

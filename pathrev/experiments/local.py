@@ -49,7 +49,6 @@ from pathrev.scenarios import Scenario
 from pathrev.scenarios._table import Table
 from pathrev.scenarios.local import LocalSpec
 from pathrev.scenarios.local import parse as parse_local
-from pathrev.theory.actions import actions as named_actions
 
 #: The type of an event that records a fault on a robot's serial line (not a run's message).
 LINE = "line"
@@ -107,7 +106,7 @@ def make_header(config: LocalConfig, environment: str = "simbox") -> dict:
         "scenario": finite_json(config.scenario.raw),
         "predictors": list(names),
         "censor": censor,
-        "actions": list(spec.actions),
+        "actions": "wheels" if spec.continuous else list(spec.actions),
         "window": spec.window,
         "logical": spec.logical,
         "params": finite_json(asdict(spec.params)),
@@ -141,7 +140,7 @@ def build_panel(names: Sequence[str], spec: LocalSpec, seed: int) -> Panel:
     """Freshly built predictors, by name, with the spec's parameters."""
     from pathrev.predictors import build_all
 
-    built = build_all(list(names), spec.params, int(seed))
+    built = build_all(list(names), spec.params, int(seed), space=spec.space)
     if isinstance(built, Mapping):
         return Panel(built)
     return Panel({p.name: p for p in built})
@@ -163,6 +162,10 @@ def replay(
     rescored = rescore(events, build_panel(names, spec, header.get("seed", 0)))
     summary = summarize(header, rescored, window=spec.window, names=names)
     summary["params"] = finite_json(asdict(spec.params))
+    if spec.continuous:
+        summary["actions"] = finite_json(
+            {"family": "wheels", "move_range": list(spec.move_range), "eps_act": spec.space.eps}
+        )
     summary["overrides"] = finite_json(dict(overrides or {}))
     return summary, rescored
 
@@ -234,7 +237,7 @@ def execute(
     switch = Switch(environment, chain, predictors=panel, logical=logical)
     actor = Actor(
         switch,
-        named_actions(header["actions"]),
+        spec.choices(),
         seed,
         censor=censor,
         censor_name=header.get("censor"),

@@ -56,6 +56,28 @@ State representation — how experiences answer a query:
   ``(eps_rev - d) / (eps_rev + d)`` in ``[-1, 1]`` of §3.5 (``-1`` for an infinite value), a
   decision of ours: RL2 weighs a clear reversal more than a marginal one, as RL's reward does.
 
+Actions — which experiences answer a query about the action ``a`` (the pentuple's fourth
+test, docs/design.md "Actions"): with discrete actions (``space`` ``None`` or a
+:class:`~pathrev.theory.actions.Discrete` space), the experiences of ``a`` itself, filed by
+name — the thesis, unchanged. With continuous actions (a
+:class:`~pathrev.theory.actions.WheelMoves` space), the experiences of every move ``a'`` with
+``d_act(a, a') <= eps_act``:
+
+- *continuous* states file each experience in the memory of its move's cell of an
+  :class:`~pathrev.predictors.grid.ActionGrid` (square cells of side ``eps_act`` over the
+  wheel plane; ``eps_act = 0``: one memory per move, ``inf``: one memory). A query asks the
+  memories of the at most 3 × 3 cells the ball around ``a`` touches for their nearest (or
+  most recent, or all) experiences within ``eps_orig``, keeps those with ``d_act <=
+  eps_act`` — asking a memory for more when too few pass — and merges them by distance, the
+  newer first, as one memory of all experiences would answer. ``memory = "linear"`` is the
+  reference: one scan of every experience, filtered by ``d_act``; both select the same
+  experiences.
+- *regions*: ``Q(region, a)`` is the sum, in the order learned, of the updates ``alpha * r``
+  of the region's experiences whose action lies within ``eps_act`` of ``a`` (filed by
+  region, then by the same grid). With ``eps_act = 0`` it is the thesis' table of each move;
+  a move drawn at random is rarely drawn again, so it is ``eps_act`` that lets RL and RL2
+  learn anything.
+
 Unknown situations are answered by ``on_unknown``: ``None`` (abstain) or a coin from the
 predictor's own generator.
 

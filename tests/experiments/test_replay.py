@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import gzip
 import json
+from pathlib import Path
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from pathrev.errors import RecordingError
-from pathrev.experiments.local import build_panel, replay, spec_of
+from pathrev.experiments.local import build_panel, replay, spec_of, summarize_dir
 from pathrev.experiments.replay import rescore, summarize, windows
 from pathrev.recording import read_events
 
@@ -113,3 +115,17 @@ def test_summary_counts_add_up(events):
     assert x["correct"] <= x["predictions"]
     assert x["success_rate"] == (x["correct"] / scored if scored else 0.0)
     assert s["collisions"] == sum(e["collided"] for e in events) and s["steps"] == len(events)
+
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+@pytest.mark.parametrize("name", ["local-1d-seed4", "local-2d-tuned-seed4"])
+def test_a_recording_of_discrete_actions_replays_to_its_summary_byte_for_byte(tmp_path, name):
+    """Recordings made before continuous actions existed (450 steps of local-1d and
+    local-2d-tuned, seed 4, with their summary.json as it was written then) replay to the
+    very same bytes: discrete actions are filed by name as they always were."""
+    events = gzip.decompress((DATA / f"{name}.events.jsonl.gz").read_bytes())
+    (tmp_path / "events.jsonl").write_bytes(events)
+    summarize_dir(tmp_path)
+    assert (tmp_path / "summary.json").read_bytes() == (DATA / f"{name}.summary.json").read_bytes()

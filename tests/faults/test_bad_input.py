@@ -63,6 +63,12 @@ SCENARIOS = {
     "empty-local-actions": ('actions = "1d"', "actions = []", "key 'local.actions'"),
     "empty-explore-actions": ("runs = 3", "runs = 3\nactions = []", "key 'explore.actions'"),
     "no-weight-left": ("runs = 3", "runs = 3\nweights = [0, 0, 0, 0]", "key 'explore.weights'"),
+    "wheel-moves-beyond-the-robot": (
+        'actions = "1d"',
+        'actions = "wheels"\nmove_range = [-3000000, 300]',
+        "key 'local.move_range'",
+    ),
+    "negative-eps-act": ('actions = "1d"', 'actions = "wheels"\neps_act = -5', "key 'local.eps_act'"),
 }
 
 
@@ -119,6 +125,7 @@ VALUES = {
     "unknown-scenario-file": (["explore", "--scenario", "no-such.toml"], "no-such.toml"),
     "unknown-predictor-in-replay": (["replay", "DIR", "--predictors", "NOPE"], "'NOPE'"),
     "unknown-replay-key": (["replay", "DIR", "--set", "loudness=3"], "loudness"),
+    "eps-act-for-discrete-actions": (["replay", "DIR", "--set", "eps_act=50"], "local.eps_act"),
     "resume-with-another-scenario": (["local", "--resume", "--scenario", "BOX"], "--scenario"),
 }
 

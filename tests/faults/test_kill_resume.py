@@ -21,12 +21,22 @@ from waiting import wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 S1D = str(ROOT / "scenarios" / "local-1d.toml")
+S2DC = str(ROOT / "scenarios" / "local-2d-continuous.toml")
 
 EXPLORE = ["explore", "--no-progress", "--runs", "120", "--seed", "5"]
 #: The thesis' walk with a censor: every strategy, and the predictor's refusals, resume too.
 EXPLORE_THESIS = [*EXPLORE, "--strategy", "thesis", "--censor", "IRR", "--territorial"]
 LOCAL = ["local", "--scenario", S1D, "--steps", "1500", "--seed", "2", "--predictors", "IRR,REW2"]
-COMMANDS = {"explore": EXPLORE, "local": LOCAL, "explore-thesis-censor": EXPLORE_THESIS}
+#: Continuous actions: each cycle's random wheel moves come from (seed, cycle) too.
+LOCAL_CONTINUOUS = [
+    "local", "--scenario", S2DC, "--steps", "900", "--seed", "3", "--predictors", "IRR,RL2",
+]  # fmt: skip
+COMMANDS = {
+    "explore": EXPLORE,
+    "local": LOCAL,
+    "explore-thesis-censor": EXPLORE_THESIS,
+    "local-continuous": LOCAL_CONTINUOUS,
+}
 
 #: Kill points: ``("start", 0)``, as soon as the process exists (nothing written yet), or
 #: ``("lines", fraction)`` of the uninterrupted run's lines written (``1.0``: every event
@@ -115,9 +125,9 @@ def _json(path: Path):
 @pytest.mark.parametrize(
     "command, point",
     [(c, p) for c in ("explore", "local") for p in POINTS]
-    + [("explore-thesis-censor", p) for p in ("half", "twice")],
+    + [(c, p) for c in ("explore-thesis-censor", "local-continuous") for p in ("half", "twice")],
     ids=[f"{c}-{p}" for c in ("explore", "local") for p in POINTS]
-    + [f"explore-thesis-censor-{p}" for p in ("half", "twice")],
+    + [f"{c}-{p}" for c in ("explore-thesis-censor", "local-continuous") for p in ("half", "twice")],
 )
 def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, point):
     """SIGKILL at this point, then the same command with --resume: tree.json (explore),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -165,3 +166,55 @@ def test_repository_scenarios(name, eps_rev, eps_orig, dim):
     assert (p.eps_rev, p.eps_orig, s.local.dimension) == (eps_rev, eps_orig, dim)
     assert p.d_orig == p.d_rev == "euclidean" and p.eps_dest == math.inf and p.alpha == 0.1
     assert s.world.jams
+
+
+# -- continuous actions ---------------------------------------------------------------------
+
+
+def test_wheels_are_continuous_2d_actions():
+    """actions = "wheels": random moves in move_range, matched within eps_act, 2D defaults."""
+    from pathrev.theory.actions import WheelMoves
+
+    s = spec(actions="wheels", move_range=[-400, 250], eps_act=75)
+    assert s.continuous and s.actions == () and s.move_range == (-400, 250)
+    assert isinstance(s.space, WheelMoves) and s.space.eps == 75.0 and s.dimension == 2
+    assert s.params.eps_orig == 10000.0
+    assert spec(actions="wheels", eps_act="inf").space.eps == math.inf
+    assert not spec(actions="2d").continuous
+
+
+@pytest.mark.parametrize(
+    "table, says",
+    [
+        ({"move_range": [-2000000, 300]}, "beyond the robot's limit"),
+        ({"move_range": [0, 1048577]}, "beyond the robot's limit"),
+        ({"move_range": [300, -300]}, "low must be <= high"),
+        ({"move_range": [0, 0]}, "null move"),
+        ({"move_range": [1.5, 300]}, "whole numbers"),
+        ({"move_range": [100]}, "[low, high]"),
+        ({"eps_act": -1}, "must be >= 0"),
+        ({"eps_act": "far"}, "expected a number"),
+    ],
+    ids=["beyond-limit-low", "beyond-limit-high", "reversed", "null", "fraction", "one-number",
+         "negative-eps-act", "eps-act-not-a-number"],
+)  # fmt: skip
+def test_continuous_errors_name_the_key(table, says):
+    """A move range the robot cannot execute, a negative eps_act: errors naming the key."""
+    key = "local." + next(iter(table))
+    with pytest.raises(ScenarioError, match=rf"x\.toml: key '{key}': .*{re.escape(says)}"):
+        spec(actions="wheels", **table)
+
+
+@pytest.mark.parametrize("key, value", [("move_range", [-300, 300]), ("eps_act", 50)])
+def test_discrete_actions_take_no_action_threshold(key, value):
+    """move_range and eps_act belong to continuous actions: with "2d" they are errors."""
+    with pytest.raises(ScenarioError, match=rf"'local.{key}': only continuous actions"):
+        spec(actions="2d", **{key: value})
+
+
+def test_the_continuous_scenario():
+    """local-2d-continuous.toml: the 2D world of local-2d.toml with random wheel moves."""
+    s = scenarios.load(ROOT / "local-2d-continuous.toml")
+    two = scenarios.load(ROOT / "local-2d.toml")
+    assert s.local.continuous and s.local.steps == two.local.steps
+    assert s.raw["world"] == two.raw["world"]
