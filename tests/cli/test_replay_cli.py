@@ -175,3 +175,26 @@ def test_bad_options_exit_2(recording, tmp_path, capsys, args, says):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and says in err
     assert not out.exists()
+
+
+def test_a_continuous_recording_replays(tmp_path, capsys):
+    """A recording of random wheel moves replays to its own summary; --set eps_act replays it
+    with another action threshold; a negative one is one line naming the key, nothing written."""
+    s2dc = str(ROOT / "scenarios" / "local-2d-continuous.toml")
+    out = tmp_path / "run"
+    argv = ["local", "--scenario", s2dc, "--steps", "150", "--seed", "1", "--out", str(out),
+            "--predictors", "IRR,RL2,MAJ"]  # fmt: skip
+    assert cli.main(argv) == 0
+    written = (out / "summary.json").read_bytes()
+    assert cli.main(["replay", str(out)]) == 0
+    assert (out / "summary.json").read_bytes() == written
+    assert cli.main(["replay", str(out), "--set", "eps_act=inf", "--out", str(tmp_path / "w")]) == 0
+    wide = json.loads((tmp_path / "w" / "summary.json").read_text())
+    assert wide["actions"]["eps_act"] == "inf"  # strict JSON has no infinity
+    capsys.readouterr()
+    before = sorted(p.name for p in out.iterdir())
+    assert cli.main(["replay", str(out), "--set", "eps_act=-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "local.eps_act" in err
+    assert sorted(p.name for p in out.iterdir()) == before
+    assert (out / "summary.json").read_bytes() == written
