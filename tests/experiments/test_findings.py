@@ -73,3 +73,15 @@ def test_thesis_2d_thresholds_hide_every_collision(tmp_path, scenario_named, run
     s = run_local(tmp_path, scenario_named("local-2d.toml"), seed=0, steps=900, predictors=("IRR",))
     irr = s["predictors"]["IRR"]
     assert irr["recall"] == 0.0 and irr["balanced_accuracy"] == pytest.approx(0.5, abs=0.01)
+
+
+@pytest.mark.parametrize("seed", SEEDS, ids=lambda s: f"seed-{s}")
+def test_irr_above_the_base_rate_with_continuous_actions(tmp_path, scenario_named, run_local, seed):
+    """Random wheel moves (local-2d-continuous.toml), before the jam: IRR's balanced accuracy
+    beats MAJ's by 0.12 or more (0.65-0.66 against 0.50 at 1500 steps on these seeds; 0.68-0.69
+    over the scenario's 6000 steps, README)."""
+    scenario = scenario_named("local-2d-continuous.toml")
+    s = run_local(tmp_path, scenario, seed=seed, steps=1500, predictors=("IRR", "MAJ"))
+    ba = {n: v["balanced_accuracy"] for n, v in s["predictors"].items()}
+    assert ba["MAJ"] == pytest.approx(0.5, abs=0.01)
+    assert ba["IRR"] >= ba["MAJ"] + 0.12
