@@ -40,7 +40,8 @@ pathrev.errors.ScenarioError: x.toml: key 'local.eps_rev': a threshold must be >
 
 Continuous actions:
 
->>> spec = parse(Table({"actions": "wheels", "move_range": [-250, 250], "eps_act": 60}, "x.toml", "local"))
+>>> table = {"actions": "wheels", "move_range": [-250, 250], "eps_act": 60}
+>>> spec = parse(Table(table, "x.toml", "local"))
 >>> spec.continuous, spec.move_range, spec.space.eps, spec.dimension
 (True, (-250, 250), 60.0, 2)
 >>> parse(Table({"actions": "wheels", "move_range": [0, 2000000]}, "x.toml", "local"))
@@ -69,12 +70,13 @@ WINDOW = 100
 SHORTHANDS = {"1d": ACTIONS_1D, "2d": ACTIONS_2D}
 #: The value of ``actions`` for continuous actions: random relative wheel moves.
 WHEELS = "wheels"
-#: Default ``move_range`` of continuous actions, pulses per wheel.
-MOVE_RANGE = (-300, 300)
+#: Default ``move_range`` of continuous actions, pulses per wheel: local-2d-continuous.toml's,
+#: which says why.
+MOVE_RANGE = (-500, 500)
 #: The action keys a replay may change: the threshold, not the moves that were made.
 REPLAY_ACTION_KEYS: tuple[str, ...] = ("eps_act",)
-#: Default ``eps_act`` of continuous actions, pulses.
-EPS_ACT = 60.0
+#: Default ``eps_act`` of continuous actions, pulses: local-2d-continuous.toml's.
+EPS_ACT = 250.0
 #: The predictor parameters a ``[local]`` table may set.
 PARAM_KEYS: tuple[str, ...] = tuple(f.name for f in fields(PredictorParams))
 

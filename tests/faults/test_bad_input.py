@@ -68,7 +68,9 @@ SCENARIOS = {
         'actions = "wheels"\nmove_range = [-3000000, 300]',
         "key 'local.move_range'",
     ),
-    "negative-eps-act": ('actions = "1d"', 'actions = "wheels"\neps_act = -5', "key 'local.eps_act'"),
+    "negative-eps-act": (
+        'actions = "1d"', 'actions = "wheels"\neps_act = -5', "key 'local.eps_act'"
+    ),
 }
 
 

@@ -127,7 +127,8 @@ def _json(path: Path):
     [(c, p) for c in ("explore", "local") for p in POINTS]
     + [(c, p) for c in ("explore-thesis-censor", "local-continuous") for p in ("half", "twice")],
     ids=[f"{c}-{p}" for c in ("explore", "local") for p in POINTS]
-    + [f"{c}-{p}" for c in ("explore-thesis-censor", "local-continuous") for p in ("half", "twice")],
+    + [f"{c}-{p}" for c in ("explore-thesis-censor", "local-continuous")
+       for p in ("half", "twice")],
 )
 def test_killed_then_resumed_equals_uninterrupted(whole, tmp_path, command, point):
     """SIGKILL at this point, then the same command with --resume: tree.json (explore),
