@@ -3,7 +3,8 @@
 With continuous actions (:class:`~pathrev.theory.actions.WheelMoves`) an experience of the
 move ``a'`` answers a query about ``a`` when ``d_act(a, a') <= eps_act`` (docs/design.md,
 "Actions"). The predictors file their experiences in *buckets*, one for each cell of a square
-grid of the ``(left, right)`` plane whose side is ``eps_act`` pulses; a query looks only at
+grid of the ``(left, right)`` plane whose side is ``eps_act`` pulses (1 pulse when ``eps_act``
+is smaller: moves are whole pulses, and a finer grid would only cost more); a query looks only at
 the buckets of the cells that a ball of radius ``eps_act`` around ``a`` touches (at most 3 × 3,
 fewer where a corner cell lies wholly outside the ball), and the caller filters what they hold
 by the exact ``d_act``. The grid only proposes; it never decides.
@@ -54,6 +55,8 @@ class ActionGrid(Generic[B]):
         if math.isnan(eps) or eps < 0:
             raise ValueError(f"eps_act must be >= 0, got {eps!r}")
         self.eps = eps
+        #: The side of a cell: ``eps``, but at least one pulse.
+        self.side = max(eps, 1.0)
         self._make = make
         self._cells: dict[tuple, B] = {}
 
@@ -64,7 +67,8 @@ class ActionGrid(Generic[B]):
             return (int(act.left), int(act.right))
         if math.isinf(eps):
             return ()
-        return (math.floor(act.left / eps), math.floor(act.right / eps))
+        side = self.side
+        return (math.floor(act.left / side), math.floor(act.right / side))
 
     def bucket(self, act: Action) -> B:
         """The bucket of ``act``'s cell (made empty the first time)."""
@@ -81,22 +85,23 @@ class ActionGrid(Generic[B]):
             b = self._cells.get(self.key(act))
             return [] if b is None else [b]
         left, right = float(act.left), float(act.right)
+        side = self.side
         reach = eps * (1 + _SLACK) + _SLACK
         out = []
         cells = self._cells
         # One cell more on each side than the ball needs: floor() of a rounded quotient may
         # put a move on a boundary in the neighbouring cell; the box test below drops the rest.
-        i_lo, i_hi = math.floor((left - eps) / eps) - 1, math.floor((left + eps) / eps) + 1
-        j_lo, j_hi = math.floor((right - eps) / eps) - 1, math.floor((right + eps) / eps) + 1
+        i_lo, i_hi = math.floor((left - eps) / side) - 1, math.floor((left + eps) / side) + 1
+        j_lo, j_hi = math.floor((right - eps) / side) - 1, math.floor((right + eps) / side) + 1
         for i in range(i_lo, i_hi + 1):
-            dx = max(i * eps - left, 0.0, left - (i + 1) * eps)
+            dx = max(i * side - left, 0.0, left - (i + 1) * side)
             if dx > reach:
                 continue
             for j in range(j_lo, j_hi + 1):
                 b = cells.get((i, j))
                 if b is None:
                     continue
-                dy = max(j * eps - right, 0.0, right - (j + 1) * eps)
+                dy = max(j * side - right, 0.0, right - (j + 1) * side)
                 if math.hypot(dx, dy) <= reach:
                     out.append(b)
         return out

@@ -200,10 +200,15 @@ def test_rl2_sums_the_updates_of_the_region_within_eps_act(stream, x, a, eps):
     assert rl2.representation.q(x, a) == q
 
 
+any_move = st.one_of(moves, st.builds(move, st.integers(-1000, 1000), st.integers(-1000, 1000)))
+
+
 @given(
-    points=st.lists(moves, max_size=30),
-    query=moves,
-    eps=st.sampled_from([0.0, 0.5, 49.0, 50.0, 50.000001, 70.71, 100.0, 333.3, math.inf]),
+    points=st.lists(any_move, max_size=30),
+    query=any_move,
+    eps=st.sampled_from(
+        [0.0, 1e-300, 0.5, 49.0, 50.0, 50.000001, 70.71, 100.0, 333.3, 1e300, math.inf]
+    ),
 )
 def test_the_grid_never_hides_a_near_action(points, query, eps):
     """Every stored move within eps_act of the query is in a bucket the grid proposes."""
