@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathrev.experiments.switch import Oracle, Switch
-from pathrev.theory.actions import Action, counter, move
+from pathrev.theory.actions import Action, RandomMoves, counter
 
 #: Random wheel moves drawn per role and cycle: the first is executed, the others are what a
 #: censor may try instead (the part a permutation plays for discrete actions).
@@ -69,22 +69,6 @@ def cycle_rng(seed: int, cycle: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), int(cycle)])
 
 
-@dataclass(frozen=True)
-class RandomMoves:
-    """Continuous actions: relative wheel moves whose pulses are uniform over ``[low, high]``,
-    each wheel on its own (``low <= high``, whole pulses)."""
-
-    low: int
-    high: int
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.low, int) and isinstance(self.high, int)) or self.low > self.high:
-            raise ValueError(f"a move range needs whole pulses low <= high, got {self!r}")
-
-    def draw(self, rng: np.random.Generator, n: int) -> list[Action]:
-        """``n`` random moves from ``rng``."""
-        wheels = rng.integers(self.low, self.high, size=(n, 2), endpoint=True)
-        return [move(int(left), int(right)) for left, right in wheels.tolist()]
 
 
 class Actor:

@@ -166,13 +166,19 @@ def replay(
     names = check_predictors(names) if names else tuple(header.get("predictors") or spec.predictors)
     rescored = rescore(events, build_panel(names, spec, header.get("seed", 0)))
     summary = summarize(header, rescored, window=spec.window, names=names)
+    return _with_spec(summary, spec, overrides), rescored
+
+
+def _with_spec(summary: dict, spec: LocalSpec, overrides: Mapping[str, Any] | None) -> dict:
+    """The summary's keys that come from the spec: its parameters, its continuous action
+    family (continuous runs only), and the overrides of a replay."""
     summary["params"] = finite_json(asdict(spec.params))
     if spec.continuous:
         summary["actions"] = finite_json(
             {"family": "wheels", "move_range": list(spec.move_range), "eps_act": spec.space.eps}
         )
     summary["overrides"] = finite_json(dict(overrides or {}))
-    return summary, rescored
+    return summary
 
 
 def summarize_dir(
@@ -263,11 +269,7 @@ def execute(
 def live_summary(header: dict, tally: Tally) -> dict:
     """``summary.json`` of a run from its live :class:`Tally`: what :func:`replay` of its
     recording with its own parameters gives."""
-    spec = spec_of(header)
-    summary = tally.summary(header)
-    summary["params"] = finite_json(asdict(spec.params))
-    summary["overrides"] = {}
-    return summary
+    return _with_spec(tally.summary(header), spec_of(header), None)
 
 
 def record(

@@ -39,6 +39,7 @@ from pathrev.experiments.panel import Panel
 from pathrev.experiments.switch import SCORED_ROLES
 from pathrev.predictors.scores import score
 from pathrev.theory.actions import parse_move
+from pathrev.theory.actions import parse_move
 
 #: Actions (steps) per window of the score series (the thesis' "every 100 actions").
 WINDOW = 100
@@ -207,7 +208,7 @@ class Tally:
             if event.get("role") in SCORED_ROLES:
                 self.scored_roles += 1
                 if self.panel is not None:
-                    verdicts = self.panel.verdicts(tuple(event["before"]), action(event["action"]))
+                    verdicts = self.panel.verdicts(tuple(event["before"]), parse_move(event["action"]))
                 else:
                     verdicts = event.get("verdicts")
                 self.marks.append(

@@ -115,7 +115,7 @@ class LocalSpec:
 
     def choices(self):
         """What the Actor draws from: the named actions, or the random wheel moves."""
-        from pathrev.experiments.actor import RandomMoves
+        from pathrev.theory.actions import RandomMoves
         from pathrev.theory.actions import actions as named
 
         if self.move_range is not None:

@@ -39,6 +39,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Action:
@@ -415,3 +417,26 @@ class WheelMoves:
 #: The thesis' 1D and 2D action spaces (§4.6.1).
 THESIS_1D = Discrete.thesis(ACTIONS_1D)
 THESIS_2D = Discrete.thesis(ACTIONS_2D)
+
+
+@dataclass(frozen=True)
+class RandomMoves:
+    """A sampler of the wheel-move family, the local experiment's continuous actions: moves
+    whose pulses are uniform over ``[low, high]``, each wheel on its own (``low <= high``,
+    whole pulses).
+
+    >>> [a.name for a in RandomMoves(-300, 300).draw(np.random.default_rng(0), 2)]
+    ['(211,82)', '(7,-138)']
+    """
+
+    low: int
+    high: int
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.low, int) and isinstance(self.high, int)) or self.low > self.high:
+            raise ValueError(f"a move range needs whole pulses low <= high, got {self!r}")
+
+    def draw(self, rng: np.random.Generator, n: int) -> list[Action]:
+        """``n`` random moves from ``rng``."""
+        wheels = rng.integers(self.low, self.high, size=(n, 2), endpoint=True)
+        return [move(int(left), int(right)) for left, right in wheels.tolist()]
