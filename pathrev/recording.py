@@ -80,8 +80,24 @@ def finite_json(value: Any) -> Any:
 
 
 def dumps(value: Any) -> str:
-    """One line of strict JSON for ``value`` (non-finite floats as strings)."""
-    return json.dumps(finite_json(value), allow_nan=False, separators=(",", ":"))
+    """One line of strict JSON for ``value`` (non-finite floats as strings).
+
+    Most events hold finite numbers only: they are encoded in one pass, and only a value that
+    the strict encoder refuses (a non-finite float somewhere) is walked by
+    :func:`finite_json` and encoded again. Both ways give the same text for every value.
+
+    >>> dumps({"eps": (1.5, float("-inf")), "n": 3})
+    '{"eps":[1.5,"-inf"],"n":3}'
+    """
+    return _strict(value, separators=(",", ":"))
+
+
+def _strict(value: Any, **options: Any) -> str:
+    """``json.dumps`` of ``value`` with non-finite floats as strings: one pass when it can."""
+    try:
+        return json.dumps(value, allow_nan=False, **options)
+    except ValueError:  # a non-finite float somewhere: walk the value, then encode it
+        return json.dumps(finite_json(value), allow_nan=False, **options)
 
 
 class EventLog:
@@ -255,5 +271,5 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
 
 def atomic_write_json(path: Path | str, obj: Any) -> None:
     """Write ``obj`` as indented strict JSON to ``path`` atomically."""
-    text = json.dumps(finite_json(obj), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    text = _strict(obj, indent=2, sort_keys=False) + "\n"
     atomic_write_bytes(path, text.encode())

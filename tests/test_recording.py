@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pathrev.errors import RecordingError
-from pathrev.recording import EventLog, atomic_write_json, read_events
+from pathrev.recording import EventLog, atomic_write_json, dumps, finite_json, read_events
 
 
 def _log(path, n):
@@ -115,3 +118,66 @@ def test_two_logs_on_one_file_the_second_is_refused(tmp_path):
     first.close()
     header, events = read_events(path)
     assert header["seed"] == 1 and len(events) == 1
+
+
+# JSON-like values as events hold them: numbers of every kind (NaN and infinities among
+# them), strings, None, and lists, tuples and dicts nested in each other.
+_scalars = (
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.sampled_from([math.inf, -math.inf, math.nan, 0.0, -0.0, 1e308])
+    | st.text(max_size=8)
+)
+_values = st.recursive(
+    _scalars,
+    lambda inner: st.lists(inner, max_size=4)
+    | st.lists(inner, max_size=4).map(tuple)
+    | st.dictionaries(st.text(max_size=6), inner, max_size=4),
+    max_leaves=30,
+)
+
+
+def _walked(value) -> str:
+    """The line as every value was written before the fast path: walked, then encoded."""
+    return json.dumps(finite_json(value), allow_nan=False, separators=(",", ":"))
+
+
+@settings(max_examples=400, deadline=None)
+@given(_values)
+def test_dumps_writes_what_the_walk_writes(value):
+    """The one-pass encoding gives the walked encoding's text, finite or not, for any nesting."""
+    assert dumps(value) == _walked(value)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.dictionaries(st.text(max_size=6), _values, max_size=4), max_size=5))
+def test_logged_bytes_are_those_of_the_walk(tmp_path_factory, events):
+    """The bytes of ``events.jsonl`` are, line by line, the walked encoding of each event."""
+    path = tmp_path_factory.mktemp("log") / "events.jsonl"
+    header = {"kind": "local", "eps": math.inf}
+    with EventLog.create(path, header) as log:
+        for e in events:
+            log.append({"type": "step", **e})
+    want = [_walked({"type": "session", "version": 1, **header})]
+    want += [_walked({"type": "step", **e, "i": i}) for i, e in enumerate(events)]
+    assert path.read_bytes() == "".join(w + "\n" for w in want).encode()
+
+
+def test_non_finite_values_are_written_as_strings():
+    """NaN and the infinities, at any depth, become the strings the reader expects."""
+    line = dumps({"a": [1.0, (math.nan, {"b": -math.inf})], "c": math.inf})
+    assert line == '{"a":[1.0,["nan",{"b":"-inf"}]],"c":"inf"}'
+    with pytest.raises(ValueError):  # a non-finite key is refused, as before
+        dumps({math.inf: 1})
+
+
+@settings(max_examples=60, deadline=None)
+@given(_values)
+def test_atomic_json_writes_what_the_walk_writes(tmp_path_factory, value):
+    """Derived JSON files, too, hold the walked encoding's text."""
+    path = tmp_path_factory.mktemp("json") / "x.json"
+    atomic_write_json(path, value)
+    want = json.dumps(finite_json(value), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    assert path.read_text() == want
