@@ -1,7 +1,8 @@
 """Nearest-experience search: the k-d tree index against the plain scan it must equal.
 
-Both memories (:mod:`pathrev.predictors.memory`) are filled with the same 10^4, 10^5 and
-10^6 sensor-like states — the 2D setup's four logical sensors, each at the noise floor
+Both memories (:mod:`pathrev.predictors.memory`) are filled with the same 2 x 10^3,
+5 x 10^3, 10^4, 10^5 and 10^6 sensor-like states (the two smallest are the sizes a session of
+1000 to 3000 runs reaches: there the index's size rule answers by a scan) — the 2D setup's four logical sensors, each at the noise floor
 (0–15, many exact repeats) with probability 0.7 and anywhere in 0–1023 otherwise — and
 asked the same queries, drawn from the same distribution, of IRR's kinds:
 
@@ -32,10 +33,11 @@ all ``queries``, and its figure is the median over the same sample). ``same_pred
 true when every query asked of both memories gave identical hits (distances, indices, values,
 order).
 
-Run: ``python benchmarks/neighbours.py [--sizes 10000,100000,1000000] [--queries 300]
-[--interleaved 3000]``.
-The last line of output is a JSON object with ``speedup_at_1e5``, ``same_predictions``, the
-index's and the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
+Run: ``python benchmarks/neighbours.py [--sizes 2000,5000,10000,100000,1000000]
+[--queries 300] [--interleaved 3000]``.
+The last line of output is a JSON object with ``speedup_at_1e5``, ``speedup_by_size`` (the
+scan's summed median time over the index's, per size), ``same_predictions``, the index's and
+the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
 """
 
 from __future__ import annotations
@@ -168,7 +170,7 @@ def measure(size: int, queries: int, linear_queries: int, interleaved: int, seed
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", default="10000,100000,1000000")
+    ap.add_argument("--sizes", default="2000,5000,10000,100000,1000000")
     ap.add_argument("--queries", type=int, default=300)
     ap.add_argument(
         "--linear-queries-1e6",
@@ -202,6 +204,7 @@ def main(argv=None) -> int:
     summary = {
         "benchmark": "neighbours",
         "speedup_at_1e5": by_size[100_000]["speedup"] if 100_000 in by_size else None,
+        "speedup_by_size": {str(r["size"]): r["speedup"] for r in results},
         "same_predictions": all(r["same"] for r in results),
         "sizes": results,
     }

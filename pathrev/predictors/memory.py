@@ -67,20 +67,46 @@ def _k(k: int) -> int:
     return int(k)
 
 
-def _distances(rows: np.ndarray, q: tuple[float, ...], p: int) -> np.ndarray:
-    """Distances from ``q`` to each row: the one formula both memories use.
+def _distances(cols: np.ndarray, q: np.ndarray, p: int) -> np.ndarray:
+    """Distances from ``q`` (a column, shape ``(dim, 1)``) to each point of ``cols`` (one
+    column a point, shape ``(dim, m)``): the formula both memories use.
 
-    Column by column, in component order, so the floating-point result of a row does not
-    depend on how many rows are computed together.
+    The differences of every component in one vectorised pass, squared (or made absolute),
+    then summed in component order, ``((t0 + t1) + t2) + ...``, and for p = 2 the square
+    root. The points are stored component by component (one row of ``cols`` a component),
+    so that each pass runs along contiguous memory. The result for a point depends only on
+    it and ``q``: not on how many points are computed together, nor on the way
+    (:func:`_distance` computes the same numbers without numpy, for a handful of points).
     """
-    acc = None
-    for j, qj in enumerate(q):
-        d = rows[:, j] - qj
-        t = d * d if p == 2 else np.abs(d)
-        acc = t if acc is None else acc + t
-    if acc is None:
-        return np.zeros(len(rows))
-    return np.sqrt(acc) if p == 2 else acc
+    t = cols - q
+    if p == 2:
+        t *= t
+    else:
+        np.abs(t, out=t)
+    acc = t[0].copy() if len(t) == 1 else t[0] + t[1]
+    for j in range(2, len(t)):
+        acc += t[j]
+    return np.sqrt(acc, out=acc) if p == 2 else acc
+
+
+def _distance(row: tuple[float, ...], q: tuple[float, ...], p: int) -> float:
+    """:func:`_distances` of one row, in plain Python: the same operations in the same order.
+
+    >>> rows = np.array([[0.1, 0.7, 3.3], [1e-3, 2e5, -7.25]])
+    >>> q = (0.3, -0.2, 1.0)
+    >>> all(_distances(rows.T, np.array(q)[:, None], p)[i] == _distance(tuple(rows[i]), q, p)
+    ...     for p in (1, 2) for i in range(2))
+    True
+    """
+    acc = 0.0  # 0.0 + t0 is t0 exactly: the sum is ((t0 + t1) + t2) + ..., as in the arrays
+    if p == 2:
+        for a, b in zip(row, q):
+            t = a - b
+            acc += t * t
+        return math.sqrt(acc)
+    for a, b in zip(row, q):
+        acc += abs(a - b)
+    return acc
 
 
 def _slack(r: float) -> float:
@@ -155,18 +181,18 @@ class LinearMemory(_Base[V]):
 
     def __init__(self, metric: str = "euclidean", components: Sequence[int] | None = None):
         super().__init__(metric, components)
-        self._rows = np.empty((0, 0))
+        self._cols = np.empty((0, 0))  # the points, one column each
 
     def add(self, point: Sequence[float], value: V) -> int:
         """Store an experience; return its insertion index."""
         q = self._project(point)
         n = len(self._values)
-        if n == len(self._rows):
-            grown = np.empty((max(16, 2 * n), len(q)))
+        if n == self._cols.shape[1]:
+            grown = np.empty((len(q), max(16, 2 * n)))
             if n:
-                grown[:n] = self._rows[:n]
-            self._rows = grown
-        self._rows[n] = q
+                grown[:, :n] = self._cols[:, :n]
+            self._cols = grown
+        self._cols[:, n] = q
         self._values.append(value)
         return n
 
@@ -175,7 +201,7 @@ class LinearMemory(_Base[V]):
         n = len(self._values)
         if n == 0:
             return np.empty(0), np.empty(0, dtype=np.intp)
-        d = _distances(self._rows[:n], self._project(point), self._p)
+        d = _distances(self._cols[:, :n], np.array(self._project(point))[:, None], self._p)
         idx = np.flatnonzero(d <= radius)
         return d[idx], idx
 
@@ -202,26 +228,40 @@ class LinearMemory(_Base[V]):
 
 
 class IndexedMemory(_Base[V]):
-    """The same queries as :class:`LinearMemory`, answered through k-d trees.
+    """The same queries as :class:`LinearMemory`, answered through a k-d tree when it pays.
 
     The distinct points are numbered in order of first appearance; each keeps the insertion
-    indices of its experiences, so repeated readings cost no index work. A large tree covers
-    the oldest distinct points, a small tree the next ones, and a linear buffer the newest (a
-    memory with fewer than ``buffer`` distinct points is a plain scan). When a query finds the
-    buffer full, the small tree is rebuilt over itself and the buffer; when the small tree
-    would outgrow a quarter of the large one, the large tree is rebuilt over everything (so
-    adding many experiences before querying builds once).
-    Each point is thus rebuilt into the large tree O(log n) times, and a query visits at most
-    two trees and the buffer. The trees only propose candidates: distances are recomputed by
-    the scan's own formula and ties (same distance) are resolved by insertion index after
-    asking the trees for every point at the tie distance.
+    indices of its experiences, so repeated readings cost no index work.
 
-    >>> mem = IndexedMemory(buffer=4)
+    *Size rule.* A query on a memory of fewer than ``scan_below`` distinct points (4096 by
+    default) scans them: a k-d tree query has a fixed cost of a few tens of microseconds, more
+    than a vectorised pass over a few thousand points costs, so a tree would only be slower.
+    The scan works on the distinct points and stops at the k-th nearest of them, so it is
+    not slower than :class:`LinearMemory`'s either.
+
+    From ``scan_below`` distinct points on, a large tree covers the oldest distinct points, a
+    small tree the next ones, and a linear buffer of at most ``buffer`` points the newest.
+    When a query finds the buffer full, the small tree is rebuilt over itself and the buffer;
+    when the small tree would outgrow a quarter of the large one, the large tree is rebuilt
+    over everything (so adding many experiences before querying builds once). Each point is
+    thus rebuilt into the large tree O(log n) times, and a query asks each tree once.
+
+    The trees only propose candidates: every distance is computed again by the scan's own
+    formula (in plain Python when there are only a few candidates), and ties (same distance)
+    are resolved by insertion index after asking a tree for every point at the tie distance
+    when its candidates might not hold them all.
+
+    >>> mem = IndexedMemory(buffer=4, scan_below=16)
     >>> for i in range(100):
     ...     _ = mem.add((i % 10, i // 10), i)
     >>> mem.nearest((4, 4.5), k=3), len(mem.within((0, 0), 1.0))
     ([(0.5, 54, 54), (0.5, 44, 44), (1.118033988749895, 55, 55)], 3)
     """
+
+    #: Distinct points below which a query scans them instead of asking trees (the size rule).
+    SCAN_BELOW = 4096
+    #: Candidates up to which distances are computed without numpy.
+    FEW = 24
 
     def __init__(
         self,
@@ -229,11 +269,14 @@ class IndexedMemory(_Base[V]):
         components: Sequence[int] | None = None,
         *,
         buffer: int = 512,
+        scan_below: int | None = None,
     ):
         super().__init__(metric, components)
         self._buffer = _k(buffer)
+        self._scan_below = self.SCAN_BELOW if scan_below is None else int(scan_below)
         self._uid: dict[tuple[float, ...], int] = {}  # distinct point -> its number
-        self._upts = np.empty((0, 0))  # distinct points, by number
+        self._ukeys: list[tuple[float, ...]] = []  # distinct points, by number (for Python)
+        self._upts = np.empty((0, 0))  # distinct points, one column each, by number (numpy)
         self._members: list[list[int]] = []  # insertion indices of each distinct point
         self._counts = np.empty(0, dtype=np.intp)  # len(_members[u])
         self._where = np.empty(0, dtype=np.intp)  # distinct point of each insertion index
@@ -250,16 +293,17 @@ class IndexedMemory(_Base[V]):
         uid = self._uid.get(q)
         if uid is None:
             uid = len(self._members)
-            if uid == len(self._upts):
+            if uid == self._upts.shape[1]:
                 cap = max(16, 2 * uid)
-                grown = np.empty((cap, len(q)))
+                grown = np.empty((len(q), cap))
                 counts = np.zeros(cap, dtype=np.intp)
                 if uid:
-                    grown[:uid] = self._upts[:uid]
+                    grown[:, :uid] = self._upts[:, :uid]
                     counts[:uid] = self._counts[:uid]
                 self._upts, self._counts = grown, counts
-            self._upts[uid] = q
+            self._upts[:, uid] = q
             self._uid[q] = uid
+            self._ukeys.append(q)
             self._members.append([n])
         else:
             self._members[uid].append(n)
@@ -275,12 +319,14 @@ class IndexedMemory(_Base[V]):
     def _tree(self, start: int, end: int):
         from scipy.spatial import cKDTree
 
-        tree = cKDTree(self._upts[start:end], balanced_tree=False, compact_nodes=False)
+        points = np.ascontiguousarray(self._upts[:, start:end].T)
+        tree = cKDTree(points, balanced_tree=False, compact_nodes=False, copy_data=False)
         return (tree, start, end)
 
     def _refresh(self) -> None:
         """Index the buffer if it is full (done at query time, so bulk additions build once)."""
-        if len(self._members) - self._indexed >= self._buffer:
+        nu = len(self._members)
+        if nu >= self._scan_below and nu - self._indexed >= min(self._buffer, nu):
             self._rebuild()
 
     def _rebuild(self) -> None:
@@ -297,42 +343,45 @@ class IndexedMemory(_Base[V]):
 
     # -- queries -------------------------------------------------------------------------
 
-    def _exact(self, q, uids: np.ndarray, radius: float):
-        """``uids`` with their exact distances, kept within ``radius``."""
-        d = _distances(self._upts[uids], q, self._p)
-        keep = d <= radius
-        return uids[keep], d[keep]
+    def _query_point(self, point: Sequence[float]):
+        q = self._project(point)
+        self._refresh()
+        return q, np.array(q)[:, None]
 
-    def _ball(self, q, radius: float) -> np.ndarray:
+    def _measure(self, q, qa, uids) -> tuple[list[float], list[int]]:
+        """Exact distances of the distinct points ``uids`` (a list or an array), as lists."""
+        if len(uids) <= self.FEW:
+            uids = list(uids) if isinstance(uids, list) else uids.tolist()
+            keys, p = self._ukeys, self._p
+            return [_distance(keys[u], q, p) for u in uids], uids
+        uids = np.asarray(uids, dtype=np.intp)
+        return _distances(self._upts[:, uids], qa, self._p).tolist(), uids.tolist()
+
+    def _collect(self, pairs: list[tuple[float, int]], k: int | None) -> list[Hit]:
+        """Hits of the experiences of the distinct points ``(distance, number)``, in answer
+        order, the first ``k`` (all when ``None``)."""
+        members, values = self._members, self._values
+        if k is None:
+            hits = [(du, -i) for du, u in pairs for i in members[u]]
+        else:
+            hits = [(du, -i) for du, u in pairs for i in members[u][-k:]]
+        hits.sort()
+        if k is not None:
+            del hits[k:]
+        return [(du, -i, values[-i]) for du, i in hits]
+
+    def _ball(self, qa, radius: float) -> list[np.ndarray | list[int]]:
         """Distinct points that may lie within ``radius`` (a superset), as numbers."""
-        nu = len(self._members)
-        if math.isinf(radius) or not self._indexed:
-            return np.arange(nu)
-        parts = [np.arange(self._indexed, nu)]
+        parts: list[np.ndarray | list[int]] = []
         r = _slack(radius)
         for tree, start, _ in self._trees():
-            found = tree.query_ball_point(q, r, p=self._p)
+            found = tree.query_ball_point(qa[:, 0], r, p=self._p)
             if found:
-                parts.append(np.asarray(found, dtype=np.intp) + start)
-        return np.concatenate(parts)
-
-    def _collect(self, uids: np.ndarray, d: np.ndarray, per_point: int | None, k: int | None):
-        """Hits of the experiences of ``uids`` (at distances ``d``), sorted, the first ``k``."""
-        members, values = self._members, self._values
-        if len(uids) <= 64:
-            pairs = []
-            for u, du in zip(uids.tolist(), d.tolist()):
-                m = members[u] if per_point is None else members[u][-per_point:]
-                pairs.extend((du, -i) for i in m)
-            pairs.sort()
-            if k is not None:
-                pairs = pairs[:k]
-            return [(du, -i, values[-i]) for du, i in pairs]
-        lists = [members[u] if per_point is None else members[u][-per_point:] for u in uids]
-        counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
-        idx = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(counts.sum()))
-        hits = self._hits(np.repeat(d, counts), idx)
-        return hits if k is None else hits[:k]
+                parts.append([i + start for i in found] if start else found)
+        nu = len(self._members)
+        if self._indexed < nu:
+            parts.append(range(self._indexed, nu))
+        return parts
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
         """Every experience at distance ``<= radius``, in answer order.
@@ -344,14 +393,33 @@ class IndexedMemory(_Base[V]):
         n = len(self._values)
         if not n:
             return []
-        q = self._project(point)
-        self._refresh()
-        uids, d = self._exact(q, self._ball(q, radius), radius)
-        if len(uids) > 64 and 8 * int(self._counts[uids].sum()) > n:
-            d = _distances(self._upts[self._where[:n]], q, self._p)
-            idx = np.flatnonzero(d <= radius)
-            return self._hits(d[idx], idx)
-        return self._collect(uids, d, None, None)
+        q, qa = self._query_point(point)
+        nu = len(self._members)
+        if not self._indexed or math.isinf(radius):
+            d = _distances(self._upts[:, :nu], qa, self._p)
+            uids = np.flatnonzero(d <= radius)
+            d = d[uids]
+        else:
+            parts = self._ball(qa, radius)
+            if sum(map(len, parts)) <= self.FEW:
+                dl, ul = self._measure(q, qa, list(chain.from_iterable(parts)))
+                pairs = [(du, u) for du, u in zip(dl, ul) if du <= radius]
+                return self._collect(pairs, None)
+            cand = np.fromiter(chain.from_iterable(parts), dtype=np.intp)
+            d = _distances(self._upts[:, cand], qa, self._p)
+            keep = d <= radius
+            uids, d = cand[keep], d[keep]
+        if len(uids) > 64:
+            if 8 * int(self._counts[uids].sum()) > n:
+                d = _distances(self._upts[:, self._where[:n]], qa, self._p)
+                idx = np.flatnonzero(d <= radius)
+                return self._hits(d[idx], idx)
+            members = self._members
+            lists = [members[u] for u in uids.tolist()]
+            counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
+            idx = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(counts.sum()))
+            return self._hits(np.repeat(d, counts), idx)
+        return self._collect(list(zip(d.tolist(), uids.tolist())), None)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
         """The ``k`` nearest experiences at distance ``<= radius``, in answer order."""
@@ -359,63 +427,74 @@ class IndexedMemory(_Base[V]):
         radius = _radius(radius)
         if not self._values:
             return []
-        q = self._project(point)
-        self._refresh()
-        nu = len(self._members)
+        q, qa = self._query_point(point)
+        nu, start, p = len(self._members), self._indexed, self._p
+        # Candidates: the large tree's k + 1 nearest distinct points; then the points in no
+        # tree, and the small tree's, within the bound the candidates so far give.
+        cand: list[int] = []
+        last = None  # the large tree's (k + 1)-th distance, when it may hide more points
+        if start:
+            tree, _, size = self._big
+            kq = min(k + 1, size)
+            dd, ii = tree.query(qa[:, 0], k=kq, p=p, distance_upper_bound=_slack(radius))
+            if kq == 1:
+                dd, ii = [float(dd)], [int(ii)]
+            else:
+                dd, ii = dd.tolist(), ii.tolist()
+            cand = [i for i in ii if i < size]
+            if len(cand) == kq and kq < size:
+                last = dd[kq - 1]
+        dl, ul = self._measure(q, qa, cand)
+        pairs = sorted((du, u) for du, u in zip(dl, ul) if du <= radius)
+        bound = self._bound(pairs, k, radius)
+        if 0 < nu - start <= self.FEW:  # the points in no tree: a few, without numpy
+            dl, ul = self._measure(q, qa, list(range(start, nu)))
+            pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
+            pairs.sort()
+            bound = self._bound(pairs, k, radius)
+        elif start < nu:  # the points in no tree, in one vectorised pass
+            d = _distances(self._upts[:, start:nu], qa, p)
+            cut = bound
+            if len(d) > k and bound == radius and not self._full(pairs, k):
+                # Not k experiences yet: every point up to the k-th smallest distance.
+                cut = min(cut, float(np.partition(d, k - 1)[k - 1]))
+            at = np.flatnonzero(d <= cut)
+            if len(at):
+                pairs.extend(zip(d[at].tolist(), (at + start).tolist()))
+                pairs.sort()
+                bound = self._bound(pairs, k, radius)
+        if self._small is not None:  # its points within the bound, which they may lower
+            tree, first, _ = self._small
+            found = tree.query_ball_point(qa[:, 0], _slack(bound), p=p)
+            if found:
+                dl, ul = self._measure(q, qa, [i + first for i in found])
+                pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
+                pairs.sort()
+                bound = self._bound(pairs, k, radius)
+        if pairs and pairs[-1][0] > bound:
+            pairs = [pu for pu in pairs if pu[0] <= bound]
+        # The large tree's (k + 1)-th point not clearly beyond the bound may hide ties: ask.
+        if last is not None and last <= _slack(bound):
+            found = self._big[0].query_ball_point(qa[:, 0], _slack(bound), p=p)
+            seen = {u for _, u in pairs}
+            dl, ul = self._measure(q, qa, [u for u in found if u not in seen])
+            pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
+        return self._collect(pairs, k)
+
+    def _full(self, pairs: list[tuple[float, int]], k: int) -> bool:
+        """Whether the points of ``pairs`` hold at least k experiences."""
         members = self._members
-        # Candidates: the whole buffer, and the k + 1 nearest distinct points of each tree.
-        uids = np.arange(self._indexed, nu)
-        d = _distances(self._upts[self._indexed : nu], q, self._p)
-        open_trees = []  # trees whose unseen points may still lie within the bound
-        if self._indexed:
-            ub = _slack(radius)
-            cand: list[int] = []
-            for tree, start, end in self._trees():
-                size = end - start
-                kq = min(k + 1, size)
-                dd, ii = tree.query(q, k=kq, p=self._p, distance_upper_bound=ub)
-                if kq == 1:
-                    dd, ii = [float(dd)], [int(ii)]
-                else:
-                    dd, ii = dd.tolist(), ii.tolist()
-                found = [i + start for i in ii if i < size]
-                cand.extend(found)
-                if len(found) == kq and kq < size:
-                    open_trees.append((tree, start, dd[kq - 1]))
-            if cand:
-                c = np.array(cand, dtype=np.intp)
-                uids = np.concatenate((uids, c))
-                d = np.concatenate((d, _distances(self._upts[c], q, self._p)))
-        if radius != math.inf:
-            keep = d <= radius
-            uids, d = uids[keep], d[keep]
-        if not len(uids) and not open_trees:
-            return []
-        # The distance of the k-th experience among the candidates bounds the answer; the
-        # k nearest distinct candidates hold at least k experiences.
-        if len(uids) > k:
-            near = np.argpartition(d, k - 1)[:k]
-            pairs = sorted(zip(d[near].tolist(), uids[near].tolist()))
-        else:
-            pairs = sorted(zip(d.tolist(), uids.tolist()))
-        bound, total = radius, 0
+        return sum(len(members[u]) for _, u in pairs) >= k
+
+    def _bound(self, pairs: list[tuple[float, int]], k: int, radius: float) -> float:
+        """The distance of the k-th experience of the sorted ``(distance, number)`` pairs, or
+        ``radius`` if they hold fewer than k: no answer lies beyond it."""
+        total, members = 0, self._members
         for dist, u in pairs:
             total += len(members[u])
             if total >= k:
-                bound = dist
-                break
-        # A tree whose (k + 1)-th point is not clearly beyond the bound may hide ties: ask it.
-        keep = d <= bound
-        uids, d = uids[keep], d[keep]
-        extra = []
-        for tree, start, last in open_trees:
-            if last <= _slack(bound):
-                found = tree.query_ball_point(q, _slack(bound), p=self._p)
-                if found:
-                    extra.append(np.asarray(found, dtype=np.intp) + start)
-        if extra:
-            uids, d = self._exact(q, np.unique(np.concatenate([uids, *extra])), bound)
-        return self._collect(uids, d, k, k)
+                return dist
+        return radius
 
     def recent(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
         """The ``k`` most recent experiences at distance ``<= radius``, in answer order.
@@ -427,13 +506,13 @@ class IndexedMemory(_Base[V]):
         n = len(self._values)
         if n == 0:
             return []
-        q = self._project(point)
+        qa = np.array(self._project(point))[:, None]
         found_d: list[np.ndarray] = []
         found_i: list[np.ndarray] = []
         total, end, chunk = 0, n, 4 * k + 60
         while end > 0 and total < k:
             start = max(0, end - chunk)
-            d = _distances(self._upts[self._where[start:end]], q, self._p)
+            d = _distances(self._upts[:, self._where[start:end]], qa, self._p)
             idx = np.flatnonzero(d <= radius)
             found_d.append(d[idx])
             found_i.append(idx + start)

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pathrev.predictors.memory import IndexedMemory, LinearMemory, memory
+from pathrev.predictors.memory import IndexedMemory, LinearMemory, _distance, _distances, memory
 
 METRICS = ["euclidean", "manhattan"]
 
@@ -47,11 +47,16 @@ def workloads(draw):
     radius = draw(st.sampled_from([0.0, 1.0, math.sqrt(2), 2.0, 2.5, math.inf]))
     k = draw(st.integers(min_value=1, max_value=8))
     buffer = draw(st.integers(min_value=1, max_value=8))
-    return dim, points, queries, None if comps is None else tuple(comps), metric, radius, k, buffer
+    # The size rule: scan below this many distinct points (0: trees from the first point).
+    scan = draw(st.sampled_from([0, 1, 7, 30, None]))
+    comps = None if comps is None else tuple(comps)
+    return dim, points, queries, comps, metric, radius, k, (buffer, scan)
 
 
-def fill(points, metric, comps, buffer):
-    lin, idx = LinearMemory(metric, comps), IndexedMemory(metric, comps, buffer=buffer)
+def fill(points, metric, comps, sizes):
+    buffer, scan = sizes
+    lin = LinearMemory(metric, comps)
+    idx = IndexedMemory(metric, comps, buffer=buffer, scan_below=scan)
     for i, p in enumerate(points):
         assert lin.add(p, f"v{i}") == idx.add(p, f"v{i}") == i
     return lin, idx
@@ -96,7 +101,7 @@ def test_linear_follows_the_definition(w):
 )
 def test_interleaved_adds_and_queries_agree(points, queries, k, metric):
     """Queries between adds (across buffer flushes and tree rebuilds) agree with the scan."""
-    lin, idx = LinearMemory(metric), IndexedMemory(metric, buffer=3)
+    lin, idx = LinearMemory(metric), IndexedMemory(metric, buffer=3, scan_below=5)
     for i, p in enumerate(points):
         lin.add(p, i)
         idx.add(p, i)
@@ -105,13 +110,39 @@ def test_interleaved_adds_and_queries_agree(points, queries, k, metric):
             assert idx.within(q, 1.0) == lin.within(q, 1.0)
 
 
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(1, 9).flatmap(
+        lambda dim: st.tuples(
+            st.lists(
+                st.tuples(*[st.floats(-1e6, 1e6, allow_subnormal=True)] * dim),
+                min_size=1,
+                max_size=40,
+            ),
+            st.tuples(*[st.floats(-1e6, 1e6)] * dim),
+        )
+    ),
+    st.sampled_from([1, 2]),
+)
+def test_one_row_and_many_rows_give_the_same_distance(rows_q, p):
+    """The plain-Python distance of a row equals the vectorised one, bit for bit, whatever the
+    number of rows computed together (any floats, any dimension)."""
+    rows, q = rows_q
+    qc = np.array(q)[:, None]
+    many = _distances(np.array(rows).T, qc, p).tolist()
+    alone = [_distances(np.array([r]).T, qc, p)[0] for r in rows]
+    assert many == alone == [_distance(r, q, p) for r in rows]
+
+
 @pytest.mark.parametrize("metric", METRICS)
-def test_large_random_memories_agree(metric):
-    """On 10 000 sensor-like points (heavy repeats) both memories answer 200 queries alike."""
+@pytest.mark.parametrize("size", [3000, 10_000])
+def test_large_random_memories_agree(metric, size):
+    """On sensor-like points (heavy repeats), scanned or in trees (the size rule), both
+    memories answer 200 queries alike."""
     rng = np.random.default_rng(7)
-    floor = rng.integers(0, 12, size=(10_000, 4))
-    spread = rng.integers(0, 1024, size=(10_000, 4))
-    pts = np.where(rng.random((10_000, 1)) < 0.6, floor, spread).astype(float)
+    floor = rng.integers(0, 12, size=(size, 4))
+    spread = rng.integers(0, 1024, size=(size, 4))
+    pts = np.where(rng.random((size, 1)) < 0.6, floor, spread).astype(float)
     lin, idx = LinearMemory(metric), IndexedMemory(metric)
     for i, p in enumerate(pts):
         lin.add(p, i)
@@ -124,7 +155,7 @@ def test_large_random_memories_agree(metric):
 
 def test_ties_go_to_the_newest():
     """Among experiences at the same distance, the most recent are selected first."""
-    for mem in (LinearMemory(), IndexedMemory(buffer=2)):
+    for mem in (LinearMemory(), IndexedMemory(buffer=2, scan_below=0)):
         for i in range(10):
             mem.add((0.0, 0.0), i)
         assert [v for _, _, v in mem.nearest((0, 0), 3)] == [9, 8, 7]
