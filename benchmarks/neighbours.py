@@ -22,19 +22,20 @@ asked the same queries, drawn from the same distribution, of IRR's kinds:
   and those answers are compared.
 
 The memories are filled first (``fill_s``; the index builds its tree at the first query,
-included there). Each workload runs on the index, then on the scan (one after the other, not
-interleaved query by query: a scan streams the whole memory through the caches, which would
-leave every index query cold), and the headline figures are medians over the queries, so a
-burst of load from other processes on a shared machine moves them little; the p99 is given
-beside each median (``*_p99_us``). ``speedup`` per size is the scan's summed median time over
+included there). Each workload alternates between the memories in blocks of ``--block``
+queries (default 25): the index answers a block, then the scan the same block, and so on, so
+that a burst of load from other processes on a shared machine falls on both alike, while
+within a block the queries of one memory follow each other (a scan streams the whole memory
+through the caches; query by query, it would leave every index query cold). The headline
+figures are medians over the queries; the p99 is given beside each median (``*_p99_us``). ``speedup`` per size is the scan's summed median time over
 the index's.
-The linear scan at 10^6 is sampled over fewer queries (``linear_queries``; the index answers
-all ``queries``, and its figure is the median over the same sample). ``same_predictions`` is
+The linear scan at 10^6 is sampled over fewer queries (``linear_queries``, evenly spread; the
+index answers all ``queries``, and its figure is the median over the same sample). ``same_predictions`` is
 true when every query asked of both memories gave identical hits (distances, indices, values,
 order).
 
 Run: ``python benchmarks/neighbours.py [--sizes 2000,5000,10000,100000,1000000]
-[--queries 300] [--interleaved 3000]``.
+[--queries 300] [--interleaved 3000] [--block 25]``.
 The last line of output is a JSON object with ``speedup_at_1e5``, ``speedup_by_size`` (the
 scan's summed median time over the index's, per size), ``same_predictions``, the index's and
 the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
@@ -117,7 +118,9 @@ def figures(t_idx, t_lin, hits) -> dict:
     }
 
 
-def measure(size: int, queries: int, linear_queries: int, interleaved: int, seed: int) -> dict:
+def measure(
+    size: int, queries: int, linear_queries: int, interleaved: int, seed: int, block: int = 25
+) -> dict:
     rng = np.random.default_rng([seed, size])
     qs = states(rng, max(queries, interleaved)).tolist()
     lin, idx, lin_fill, idx_fill = fill(states(rng, size), qs[0])
@@ -134,13 +137,20 @@ def measure(size: int, queries: int, linear_queries: int, interleaved: int, seed
         "nearest": lambda m, j: m.nearest(qs[j], K, EPS_ORIG),
         "within": lambda m, j: m.within(qs[j], RADIUS),
     }
+    sample = sorted(set(np.linspace(0, queries - 1, linear_queries).astype(int).tolist()))
+    asked = set(sample)
     for kind, ask in asks.items():
-        got_idx, t_idx = zip(*(clock(partial(ask, idx, j)) for j in range(queries)), strict=True)
-        got_lin, t_lin = zip(
-            *(clock(partial(ask, lin, j)) for j in range(linear_queries)), strict=True
-        )
-        same = same and list(got_idx[:linear_queries]) == list(got_lin)
-        out[kind] = figures(t_idx[:linear_queries], t_lin, got_idx)
+        got_idx, t_idx = [None] * queries, [0.0] * queries
+        got_lin, t_lin = {}, {}
+        for first in range(0, queries, block):
+            steps = range(first, min(queries, first + block))
+            for j in steps:
+                got_idx[j], t_idx[j] = clock(partial(ask, idx, j))
+            for j in steps:
+                if j in asked:
+                    got_lin[j], t_lin[j] = clock(partial(ask, lin, j))
+        same = same and all(got_idx[j] == got_lin[j] for j in sample)
+        out[kind] = figures([t_idx[j] for j in sample], [t_lin[j] for j in sample], got_idx)
         out[kind]["indexed_all_us"] = round(1e6 * statistics.median(t_idx), 1)
     # Interleaved: every step adds to both memories; the scan answers an even sample of steps.
     sampled = set(np.linspace(0, interleaved - 1, min(linear_queries, interleaved)).astype(int))
@@ -181,13 +191,16 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--interleaved", type=int, default=3000, help="steps of the interleaved workload"
     )
+    ap.add_argument(
+        "--block", type=int, default=25, help="queries of one memory before the other's turn"
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     results = []
     for size in sizes:
         lq = args.queries if size < 1_000_000 else min(args.queries, args.linear_queries_1e6)
-        r = measure(size, args.queries, lq, args.interleaved, args.seed)
+        r = measure(size, args.queries, lq, args.interleaved, args.seed, args.block)
         results.append(r)
         cells = "  ".join(
             f"{kind}: {r[kind]['indexed_us']:.1f} vs {r[kind]['linear_us']:.1f} us "

@@ -18,8 +18,11 @@ p = 1) distance over the chosen ``components`` of the points (all when ``None``)
 :class:`IndexedMemory` answers the same queries exactly — same hits, same order, same
 floating-point distances — using scipy's ``cKDTree`` over the distinct points (a sensor that
 reads the same value again costs no index work), rebuilt in batches, with a small linear
-buffer of the newest points. The trees only propose candidates; every distance is computed
-again by the same code as the scan, so the two cannot disagree by rounding.
+buffer of the newest points; below a few thousand distinct points, where a tree query costs
+more than a scan, it scans (the size rule). The trees only propose candidates; every distance
+is computed again by the same formula as the scan (:func:`_distances`, or :func:`_distance`
+for a few candidates: the same operations in the same order), so the two cannot disagree by
+rounding.
 
 >>> for mem in (LinearMemory(), IndexedMemory()):
 ...     for i, p in enumerate([(0, 0), (3, 4), (0, 0), (6, 8)]):
@@ -233,18 +236,22 @@ class IndexedMemory(_Base[V]):
     The distinct points are numbered in order of first appearance; each keeps the insertion
     indices of its experiences, so repeated readings cost no index work.
 
-    *Size rule.* A query on a memory of fewer than ``scan_below`` distinct points (4096 by
-    default) scans them: a k-d tree query has a fixed cost of a few tens of microseconds, more
-    than a vectorised pass over a few thousand points costs, so a tree would only be slower.
-    The scan works on the distinct points and stops at the k-th nearest of them, so it is
-    not slower than :class:`LinearMemory`'s either.
+    *Size rule.* A k-d tree query has a fixed cost of some tens of microseconds (a
+    k-nearest one about three times a radius one), more than a vectorised pass over a few
+    thousand points costs. So :meth:`nearest` scans the distinct points of a memory of fewer
+    than ``scan_below`` of them (4096 by default), and :meth:`within` one of fewer than a
+    quarter of that; the scan works on the distinct points and takes only those up to the
+    k-th smallest distance, so it is not slower than :class:`LinearMemory`'s either
+    (``benchmarks/neighbours.py`` measures both at 2000 and 5000 experiences).
 
-    From ``scan_below`` distinct points on, a large tree covers the oldest distinct points, a
-    small tree the next ones, and a linear buffer of at most ``buffer`` points the newest.
-    When a query finds the buffer full, the small tree is rebuilt over itself and the buffer;
-    when the small tree would outgrow a quarter of the large one, the large tree is rebuilt
-    over everything (so adding many experiences before querying builds once). Each point is
-    thus rebuilt into the large tree O(log n) times, and a query asks each tree once.
+    Beyond that, a large tree covers the oldest distinct points, a small tree the next ones,
+    and a linear buffer of at most ``buffer`` points the newest. When a query finds the
+    buffer full, the small tree is rebuilt over itself and the buffer; when the small tree
+    would outgrow a quarter of the large one, the large tree is rebuilt over everything (so
+    adding many experiences before querying builds once). Each point is thus rebuilt into the
+    large tree O(log n) times. A :meth:`nearest` query asks the large tree for its 2k nearest
+    distinct points, scans the buffer, and asks the small tree only for its points within
+    the bound those give (a radius query, the cheaper kind).
 
     The trees only propose candidates: every distance is computed again by the scan's own
     formula (in plain Python when there are only a few candidates), and ties (same distance)
@@ -258,7 +265,8 @@ class IndexedMemory(_Base[V]):
     ([(0.5, 54, 54), (0.5, 44, 44), (1.118033988749895, 55, 55)], 3)
     """
 
-    #: Distinct points below which a query scans them instead of asking trees (the size rule).
+    #: Distinct points below which :meth:`nearest` scans them instead of asking the trees;
+    #: :meth:`within` scans below a quarter of it (the size rule).
     SCAN_BELOW = 4096
     #: Candidates up to which distances are computed without numpy.
     FEW = 24
@@ -324,9 +332,10 @@ class IndexedMemory(_Base[V]):
         return (tree, start, end)
 
     def _refresh(self) -> None:
-        """Index the buffer if it is full (done at query time, so bulk additions build once)."""
+        """Index the buffer if it is full (done at query time, so bulk additions build once),
+        from a quarter of ``scan_below`` distinct points on."""
         nu = len(self._members)
-        if nu >= self._scan_below and nu - self._indexed >= min(self._buffer, nu):
+        if nu >= self._scan_below // 4 and nu - self._indexed >= min(self._buffer, nu):
             self._rebuild()
 
     def _rebuild(self) -> None:
@@ -428,24 +437,39 @@ class IndexedMemory(_Base[V]):
         if not self._values:
             return []
         q, qa = self._query_point(point)
-        nu, start, p = len(self._members), self._indexed, self._p
-        # Candidates: the large tree's k + 1 nearest distinct points; then the points in no
-        # tree, and the small tree's, within the bound the candidates so far give.
-        cand: list[int] = []
-        last = None  # the large tree's (k + 1)-th distance, when it may hide more points
+        nu, p = len(self._members), self._p
+        start = self._indexed if nu >= self._scan_below else 0  # the size rule
+        # Candidates: the large tree's 2k nearest distinct points, measured exactly in the
+        # tree's order until the tree's distance is clearly beyond the k-th experience's;
+        # then the points in no tree, and the small tree's, within the bound so far.
+        pairs: list[tuple[float, int]] = []
+        last = None  # the large tree's first distance not measured, when it may hide more
         if start:
             tree, _, size = self._big
-            kq = min(k + 1, size)
+            kq = min(2 * k, size)
             dd, ii = tree.query(qa[:, 0], k=kq, p=p, distance_upper_bound=_slack(radius))
             if kq == 1:
                 dd, ii = [float(dd)], [int(ii)]
             else:
                 dd, ii = dd.tolist(), ii.tolist()
-            cand = [i for i in ii if i < size]
-            if len(cand) == kq and kq < size:
-                last = dd[kq - 1]
-        dl, ul = self._measure(q, qa, cand)
-        pairs = sorted((du, u) for du, u in zip(dl, ul) if du <= radius)
+            keys, members = self._ukeys, self._members
+            best: list[float] = []  # the k smallest distances of experiences so far, sorted
+            for j, u in enumerate(ii):
+                if u >= size:  # no more points within the radius
+                    break
+                if len(best) == k and dd[j] > _slack(best[-1]):
+                    last = dd[j]
+                    break
+                du = _distance(keys[u], q, p)
+                if du <= radius:
+                    pairs.append((du, u))
+                    best.extend([du] * min(k, len(members[u])))
+                    best.sort()
+                    del best[k:]
+            else:
+                if len(ii) == kq and kq < size:
+                    last = dd[kq - 1]
+            pairs.sort()
         bound = self._bound(pairs, k, radius)
         if 0 < nu - start <= self.FEW:  # the points in no tree: a few, without numpy
             dl, ul = self._measure(q, qa, list(range(start, nu)))
@@ -463,7 +487,7 @@ class IndexedMemory(_Base[V]):
                 pairs.extend(zip(d[at].tolist(), (at + start).tolist()))
                 pairs.sort()
                 bound = self._bound(pairs, k, radius)
-        if self._small is not None:  # its points within the bound, which they may lower
+        if start and self._small is not None:  # its points within the bound, which may lower it
             tree, first, _ = self._small
             found = tree.query_ball_point(qa[:, 0], _slack(bound), p=p)
             if found:
