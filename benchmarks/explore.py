@@ -1,19 +1,34 @@
-"""Benchmark: what the Rerun sink costs an exploration, and whether the cost per action stays flat.
+"""Benchmark: what the Rerun sink costs an exploration, whether the cost per action stays flat,
+and what the directed strategy's choice costs as the tree grows.
 
 On the default box, with one seed, it runs sessions of 1000 and 10,000 runs, each once
 without the sink (:func:`pathrev.explorer.session.run`, the events only) and once with it
 (``pathrev explore``, which also draws ``session.rrd`` as the runs go), then ``pathrev render``
-of the 10,000-run recording. Times are this process' CPU time (every thread, Rerun's encoder
-and writer included), steadier on a shared machine than wall time, which is printed beside.
-Rerun is imported before the first timing (``pathrev explore`` pays it once at start-up).
+of the 10,000-run recording, then a session of 30,000 runs with the sink only (``--long``).
+Times are this process' CPU time (every thread, Rerun's encoder and writer included), steadier
+on a shared machine than wall time, which is printed beside. Rerun is imported before the
+first timing (``pathrev explore`` pays it once at start-up).
+
+The choice: synthetic trees of 10^3, 10^4 and 10^5 nodes (:func:`pathrev.explorer.synthetic.
+random_tree`'s shape and planted verdicts, each node given an odometry pose drawn uniformly in
+a 1000 x 700 mm box) are handed to the default scenario's strategy, built and asked through
+its public interface only (``strategies.build``, ``choose``, ``changed``), so that the same
+harness measures any strategy behind it. After one choice that reads the whole tree, each of
+``--choice-runs`` runs asks for a choice (timed, CPU), grows the chosen node by the first
+chosen action (its pose that of its parent moved by a few mm, its local test passed) and tells
+the strategy which nodes changed, as the explorer does.
 
 Prints one line per figure and, last, one JSON line with ``s_per_action`` (``{"with_sink":
 {runs: s}, "without_sink": {runs: s}}``, CPU seconds per executed action), ``sink_overhead``
-(with the sink / without, at the largest size), ``growth`` (``s_per_action`` with the sink at
-the largest size / at the smallest), ``render_overhead`` (``pathrev render`` of the largest
-recording / its session without the sink) and ``rrd_bytes_per_run`` (of the largest).
+(with the sink / without, at the largest of ``--runs``), ``growth`` (``s_per_action`` with the
+sink at the largest of ``--runs`` / at the smallest), ``growth_3e4`` (the same at 30,000 runs /
+at the smallest), ``render_overhead`` (``pathrev render`` of the largest recording of
+``--runs`` / its session without the sink), ``rrd_bytes_per_run`` (of that one),
+``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice) and ``choice_growth``
+(at the most nodes / at the fewest).
 
-    python benchmarks/explore.py [--runs 1000,10000] [--seed S]
+    python benchmarks/explore.py [--runs 1000,10000] [--long 30000] [--seed S]
+        [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--parts sessions,choice]
 """
 
 from __future__ import annotations
@@ -47,13 +62,86 @@ def actions(directory: Path) -> int:
     return sum(1 for e in events if e.get("type") == "action")
 
 
+def posed_tree(nodes: int, seed: int):
+    """A synthetic tree of ``nodes`` nodes whose nodes (but HOME) have odometry poses."""
+    import numpy as np
+
+    from pathrev.explorer import synthetic
+
+    tree = synthetic.random_tree(nodes, seed=seed)
+    rng = np.random.default_rng([seed, nodes])
+    xy = rng.uniform((-500.0, -350.0), (500.0, 350.0), size=(nodes, 2))
+    heading = rng.uniform(-np.pi, np.pi, size=nodes)
+    for n in range(1, nodes):
+        a = tree[n]
+        pose = [float(xy[n, 0]), float(xy[n, 1]), float(heading[n])]
+        tree.observe(n, {"local": a["local"], "back_path": a["back_path"], "pose": pose})
+    return tree
+
+
+def choice_cost(nodes: int, runs: int, seed: int) -> float:
+    """Mean CPU seconds of one choice of the default scenario's strategy on a tree of
+    ``nodes`` nodes that grows by one node a run (see the module docstring)."""
+    import numpy as np
+
+    from pathrev.explorer import strategies
+    from pathrev.scenarios import load
+    from pathrev.scenarios.explore import ExploreSpec
+
+    spec = load(None).explore or ExploreSpec()
+    tree = posed_tree(nodes, seed)
+    strategy = strategies.build(spec)
+    rng = np.random.default_rng(seed)
+    jitter = np.random.default_rng([seed, 1])
+    refused: dict = {}
+    strategy.choose(tree, refused, rng)  # reads the whole tree once
+    spent = 0.0
+    for _ in range(runs):
+        c0 = time.process_time()
+        choice = strategy.choose(tree, refused, rng)
+        spent += time.process_time() - c0
+        changed = [choice.node]
+        if choice.actions:
+            child = tree.extend([choice.actions[0]], choice.node)
+            x, y, h = tree[choice.node]["pose"] or (0.0, 0.0, 0.0)
+            dx, dy, dh = jitter.normal(0.0, (10.0, 10.0, 0.3))
+            pose = [x + float(dx), y + float(dy), h + float(dh)]
+            tree.observe(child, {"local": True, "back_path": True, "pose": pose})
+            changed.append(child)
+        strategy.changed(changed)
+    return spent / runs
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", default="1000,10000", help="session sizes, comma-separated")
+    p.add_argument(
+        "--long", type=int, default=30000, help="runs of the sink-only long session (0: none)"
+    )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--choice-nodes", default="1000,10000,100000", help="tree sizes, comma-separated")
+    p.add_argument("--choice-runs", type=int, default=200, help="choices timed per tree size")
+    p.add_argument("--parts", default="sessions,choice", help="sessions, choice or both")
     args = p.parse_args()
     sizes = sorted(int(v) for v in args.runs.split(","))
+    parts = set(args.parts.split(","))
+    figures: dict[str, object] = {"seed": args.seed}
+    if "choice" in parts:
+        trees = sorted(int(v) for v in args.choice_nodes.split(","))
+        per_run = {n: choice_cost(n, args.choice_runs, args.seed) for n in trees}
+        figures["choice_s_per_run"] = {str(n): float(f"{v:.3g}") for n, v in per_run.items()}
+        figures["choice_growth"] = round(per_run[trees[-1]] / per_run[trees[0]], 2)
+        print(f"choice: {figures['choice_s_per_run']}, growth {figures['choice_growth']}", flush=True)
+    if "sessions" in parts:
+        figures.update(sessions(sizes, args.long, args.seed))
+    for key, value in figures.items():
+        print(f"{key:>24}: {value}")
+    print(json.dumps(figures))
+    return 0
 
+
+def sessions(sizes: list[int], long: int, seed: int) -> dict:
+    """The session figures (see the module docstring)."""
     import rerun  # noqa: F401  (imported once, outside the timings)
 
     from pathrev import cli
@@ -62,13 +150,13 @@ def main() -> int:
 
     box = load(None)
     per_action: dict[str, dict[int, float]] = {"with_sink": {}, "without_sink": {}}
-    figures: dict[str, object] = {"seed": args.seed}
+    figures: dict[str, object] = {}
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         for n in sizes:
             bare, drawn = root / f"bare{n}", root / f"drawn{n}"
-            c0, w0 = timed(ses.run, box, out=bare, seed=args.seed, runs=n)
-            argv = ["explore", "--no-progress", "--runs", str(n), "--seed", str(args.seed)]
+            c0, w0 = timed(ses.run, box, out=bare, seed=seed, runs=n)
+            argv = ["explore", "--no-progress", "--runs", str(n), "--seed", str(seed)]
             c1, w1 = timed(cli.main, [*argv, "--out", str(drawn)])
             k = actions(bare)
             assert k == actions(drawn), "the two sessions differ"
@@ -88,6 +176,19 @@ def main() -> int:
         figures[f"render_s_{big}"] = round(c2, 2)
         figures[f"render_wall_s_{big}"] = round(w2, 2)
         bare_s = per_action["without_sink"][big] * figures[f"actions_{big}"]
+        if long:
+            drawn = root / f"drawn{long}"
+            argv = ["explore", "--no-progress", "--runs", str(long), "--seed", str(seed)]
+            c3, w3 = timed(cli.main, [*argv, "--out", str(drawn)])
+            k = actions(drawn)
+            per_action["with_sink"][long] = c3 / k
+            figures[f"actions_{long}"] = k
+            figures[f"with_sink_s_{long}"] = round(c3, 2)
+            figures[f"with_sink_wall_s_{long}"] = round(w3, 2)
+    if long:
+        figures["growth_3e4" if long == 30000 else f"growth_{long}"] = round(
+            per_action["with_sink"][long] / per_action["with_sink"][sizes[0]], 3
+        )
     figures.update(
         s_per_action={
             key: {str(n): float(f"{v:.3g}") for n, v in sorted(d.items())}
@@ -98,10 +199,7 @@ def main() -> int:
         render_overhead=round(c2 / bare_s, 3),
         rrd_bytes_per_run=round(rrd_bytes / big),
     )
-    for key, value in figures.items():
-        print(f"{key:>24}: {value}")
-    print(json.dumps(figures))
-    return 0
+    return figures
 
 
 if __name__ == "__main__":
