@@ -389,7 +389,7 @@ class IndexedMemory(_Base[V]):
                 parts.append([i + start for i in found] if start else found)
         nu = len(self._members)
         if self._indexed < nu:
-            parts.append(range(self._indexed, nu))
+            parts.append(np.arange(self._indexed, nu))
         return parts
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
@@ -413,22 +413,29 @@ class IndexedMemory(_Base[V]):
             if sum(map(len, parts)) <= self.FEW:
                 dl, ul = self._measure(q, qa, list(chain.from_iterable(parts)))
                 pairs = [(du, u) for du, u in zip(dl, ul) if du <= radius]
-                return self._collect(pairs, None)
-            cand = np.fromiter(chain.from_iterable(parts), dtype=np.intp)
-            d = _distances(self._upts[:, cand], qa, self._p)
-            keep = d <= radius
-            uids, d = cand[keep], d[keep]
-        if len(uids) > 64:
-            if 8 * int(self._counts[uids].sum()) > n:
-                d = _distances(self._upts[:, self._where[:n]], qa, self._p)
-                idx = np.flatnonzero(d <= radius)
-                return self._hits(d[idx], idx)
-            members = self._members
-            lists = [members[u] for u in uids.tolist()]
-            counts = np.fromiter(map(len, lists), dtype=np.intp, count=len(lists))
-            idx = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(counts.sum()))
-            return self._hits(np.repeat(d, counts), idx)
-        return self._collect(list(zip(d.tolist(), uids.tolist())), None)
+                members = self._members
+                if sum(len(members[u]) for _, u in pairs) <= 64:
+                    return self._collect(pairs, None)
+                d = np.array([du for du, _ in pairs])
+                uids = np.array([u for _, u in pairs], dtype=np.intp)
+            else:
+                cand = np.concatenate([np.asarray(x, dtype=np.intp) for x in parts])
+                d = _distances(self._upts[:, cand], qa, self._p)
+                keep = d <= radius
+                uids, d = cand[keep], d[keep]
+        counts = self._counts[uids]
+        total = int(counts.sum())
+        if total <= 64:
+            return self._collect(list(zip(d.tolist(), uids.tolist())), None)
+        if 8 * total > n:
+            d = _distances(self._upts[:, self._where[:n]], qa, self._p)
+            idx = np.flatnonzero(d <= radius)
+            return self._hits(d[idx], idx)
+        members = self._members
+        idx = np.fromiter(
+            chain.from_iterable([members[u] for u in uids.tolist()]), dtype=np.intp, count=total
+        )
+        return self._hits(np.repeat(d, counts), idx)
 
     def nearest(self, point: Sequence[float], k: int, radius: float = math.inf) -> list[Hit]:
         """The ``k`` nearest experiences at distance ``<= radius``, in answer order."""
