@@ -91,8 +91,8 @@ class PredictorParams:
     - ``on_unknown``: ``"abstain"`` (answer ``None``) or ``"random"`` (a seeded coin) when
       nothing applies (IRR, REW: no experience within ``eps_orig``; RL: ``Q = 0``; MAJ: nothing
       seen yet).
-    - ``memory``: ``"indexed"`` (the spatial index) or ``"linear"`` (the reference scan); both
-      give identical answers.
+    - ``memory``: ``"indexed"`` (the spatial index, which scans small memories itself: it is
+      never the slower) or ``"linear"`` (the reference scan); both give identical answers.
     """
 
     d_orig: str = "euclidean"
