@@ -281,7 +281,13 @@ class IndexedMemory(_Base[V]):
     ):
         super().__init__(metric, components)
         self._buffer = _k(buffer)
-        self._scan_below = self.SCAN_BELOW if scan_below is None else int(scan_below)
+        if scan_below is None:
+            scan_below = self.SCAN_BELOW
+        if isinstance(scan_below, bool) or not isinstance(scan_below, (int, np.integer)) or (
+            scan_below < 0
+        ):
+            raise ValueError(f"scan_below must be an integer >= 0, got {scan_below!r}")
+        self._scan_below = int(scan_below)
         self._uid: dict[tuple[float, ...], int] = {}  # distinct point -> its number
         self._ukeys: list[tuple[float, ...]] = []  # distinct points, by number (for Python)
         self._upts = np.empty((0, 0))  # distinct points, one column each, by number (numpy)

@@ -203,3 +203,26 @@ def test_unknown_metric_and_components_out_of_range():
         IndexedMemory("rise")
     with pytest.raises(ValueError, match=r"components \(0, 5\) out of range"):
         LinearMemory(components=(0, 5)).add((1, 2), 0)
+
+
+def test_bad_scan_size_is_named():
+    """A size rule that is not a whole number >= 0 is refused, naming the argument."""
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match="scan_below must be an integer >= 0"):
+            IndexedMemory(scan_below=bad)
+
+
+@pytest.mark.parametrize("scan_below", [0, 10, 10_000])
+def test_the_size_rule_changes_no_answer(scan_below):
+    """Scanned, in trees, or one kind each (a radius search uses the trees from a quarter of
+    the size the k-nearest one does): the answers are those of the scan."""
+    rng = np.random.default_rng(3)
+    pts = rng.integers(0, 6, size=(3000, 3)).astype(float)
+    lin, idx = LinearMemory(), IndexedMemory(buffer=64, scan_below=scan_below)
+    for i, p in enumerate(pts.tolist()):
+        lin.add(p, i)
+        idx.add(p, i)
+        if i % 97 == 0:
+            q = rng.integers(0, 6, size=3).tolist()
+            assert idx.nearest(q, 4, 3.0) == lin.nearest(q, 4, 3.0)
+            assert idx.within(q, 1.5) == lin.within(q, 1.5)
