@@ -334,7 +334,9 @@ class IndexedMemory(_Base[V]):
         from scipy.spatial import cKDTree
 
         points = np.ascontiguousarray(self._upts[:, start:end].T)
-        tree = cKDTree(points, balanced_tree=False, compact_nodes=False, copy_data=False)
+        tree = cKDTree(
+            points, leafsize=64, balanced_tree=False, compact_nodes=False, copy_data=False
+        )
         return (tree, start, end)
 
     def _refresh(self) -> None:
