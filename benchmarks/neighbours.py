@@ -38,7 +38,11 @@ Run: ``python benchmarks/neighbours.py [--sizes 2000,5000,10000,100000,1000000]
 [--queries 300] [--interleaved 3000] [--block 25]``.
 The last line of output is a JSON object with ``speedup_at_1e5``, ``speedup_by_size`` (the
 scan's summed median time over the index's, per size), ``same_predictions``, the index's and
-the scan's growth from 10^4 to 10^6 and per-size timings (microseconds per query).
+the scan's growth from 10^4 to 10^6 (ratios of the per-size medians, measured minutes apart)
+and per-size timings (microseconds per query). ``indexed_growth_1e4_to_1e6_paired`` is the
+index's growth measured again at the end, the 10^4 and the 10^6 memories (as the interleaved
+workload left them) asked the same fresh queries in alternating blocks. ``within``'s answers
+grow with the memory (``mean_hits``), and so does its time; ``nearest``'s do not.
 """
 
 from __future__ import annotations
@@ -175,6 +179,25 @@ def measure(
     lin_total = sum(out[kind]["linear_us"] for kind in KINDS)
     idx_total = sum(out[kind]["indexed_us"] for kind in KINDS)
     out["speedup"] = round(lin_total / idx_total, 1)
+    return out, idx
+
+
+def paired_growth(small: IndexedMemory, big: IndexedMemory, queries: int, block: int, seed: int):
+    """The index's median query time on ``big`` over that on ``small``, the two asked the same
+    queries in alternating blocks (so that a change in the machine's load falls on both)."""
+    qs = states(np.random.default_rng([seed, 7]), queries).tolist()
+    asks = {
+        "nearest": lambda m, j: m.nearest(qs[j], K, EPS_ORIG),
+        "within": lambda m, j: m.within(qs[j], RADIUS),
+    }
+    out = {}
+    for kind, ask in asks.items():
+        times: dict[int, list[float]] = {0: [], 1: []}
+        for first in range(0, queries, block):
+            for which, mem in enumerate((small, big)):
+                for j in range(first, min(queries, first + block)):
+                    times[which].append(clock(partial(ask, mem, j))[1])
+        out[kind] = round(statistics.median(times[1]) / statistics.median(times[0]), 2)
     return out
 
 
@@ -198,10 +221,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     results = []
+    kept: dict[int, IndexedMemory] = {}
     for size in sizes:
         lq = args.queries if size < 1_000_000 else min(args.queries, args.linear_queries_1e6)
-        r = measure(size, args.queries, lq, args.interleaved, args.seed, args.block)
+        r, mem = measure(size, args.queries, lq, args.interleaved, args.seed, args.block)
         results.append(r)
+        if size in (10_000, 1_000_000):
+            kept[size] = mem
         cells = "  ".join(
             f"{kind}: {r[kind]['indexed_us']:.1f} vs {r[kind]['linear_us']:.1f} us "
             f"({r[kind]['speedup']}x, p99 {r[kind]['indexed_p99_us']:.1f} vs "
@@ -227,6 +253,10 @@ def main(argv=None) -> int:
             summary[f"{which}_growth_1e4_to_1e6"] = {
                 kind: round(big[kind][key] / small[kind][key], 1) for kind in KINDS
             }
+    if len(kept) == 2:
+        summary["indexed_growth_1e4_to_1e6_paired"] = paired_growth(
+            kept[10_000], kept[1_000_000], args.queries, args.block, args.seed
+        )
     print(json.dumps(summary))
     return 0
 
