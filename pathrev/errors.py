@@ -45,3 +45,7 @@ class RecordingError(PathrevError):
 
 class UsageError(PathrevError):
     """A command-line value is out of range or names something unknown."""
+
+
+class OutputError(RecordingError):
+    """An output path cannot be written: a file where a folder goes, a folder that cannot be made."""

@@ -34,7 +34,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from pathrev.errors import RecordingError
+from pathrev.errors import OutputError, RecordingError
 
 #: Version of the ``events.jsonl`` format this pathrev reads and writes.
 FORMAT_VERSION = 1
@@ -51,7 +51,7 @@ def new_folder(root: Path | str = "recordings") -> Path:
     started in the same second get two folders (the later one ``<stamp>-2``, ``-3``...)
     and never share one.
     """
-    root = Path(root)
+    root = check_output(root)
     root.mkdir(parents=True, exist_ok=True)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     for n in itertools.count(1):
@@ -62,6 +62,49 @@ def new_folder(root: Path | str = "recordings") -> Path:
             continue
         return out
     raise AssertionError("unreachable")
+
+
+def check_output(path: Path | str, *, file: bool = False) -> Path:
+    """Check, before anything is written, that ``path`` can be an output folder (or, with
+    ``file=True``, an output file); return it as a :class:`~pathlib.Path`.
+
+    A folder may exist already or be made later (its missing parents too), so the check walks
+    up to the nearest existing path: that must be a folder this process can write into. An
+    output file may not be a folder, and its folder is checked the same way. Nothing is created
+    here; a bad path raises :class:`~pathrev.errors.OutputError` with one line naming it.
+
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp()); (d / "notes.txt").touch()
+    >>> check_output(d / "new" / "run") == d / "new" / "run"
+    True
+    >>> check_output(d / "notes.txt")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    pathrev.errors.OutputError: ...notes.txt: a file, not a folder: nothing is written
+    >>> check_output(d / "notes.txt" / "x.png", file=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    pathrev.errors.OutputError: ...notes.txt/x.png: ...notes.txt is a file, not a folder: nothing is written
+    >>> check_output(d, file=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    pathrev.errors.OutputError: ...: a folder, not a file: nothing is written
+    """
+
+    path = Path(path)
+    if file:
+        if path.is_dir():
+            raise OutputError(f"{path}: a folder, not a file: nothing is written")
+        folder = path.parent
+    else:
+        if path.exists() and not path.is_dir():
+            raise OutputError(f"{path}: a file, not a folder: nothing is written")
+        folder = path
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if existing.exists() and not existing.is_dir():
+        raise OutputError(f"{path}: {existing} is a file, not a folder: nothing is written")
+    if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: cannot write into {existing} (permission denied): nothing is written")
+    return path
 
 
 def finite_json(value: Any) -> Any:

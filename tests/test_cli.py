@@ -84,3 +84,80 @@ def test_rust_logging_is_quiet_unless_the_user_set_it(monkeypatch):
     monkeypatch.setenv("RUST_LOG", "debug")
     quiet_rust_logs()
     assert os.environ["RUST_LOG"] == "debug"
+
+
+def _tree_of(root) -> dict:
+    """Every path under ``root`` with its size and modification time (what "nothing written" checks)."""
+    return {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(root.rglob("*"))}
+
+
+BAD_OUTPUTS = [
+    ["explore", "--no-progress", "--runs", "3", "--out", "notes.txt"],
+    ["explore", "--no-progress", "--runs", "3", "--out", "/dev/null/x"],
+    ["explore", "--no-progress", "--runs", "3", "--out", "notes.txt/deeper/x"],
+    ["local", "--no-progress", "--scenario", "local-1d", "--steps", "30", "--out", "notes.txt"],
+    ["local", "--no-progress", "--scenario", "local-1d", "--steps", "30", "--out", "/dev/null/x"],
+    ["sweep", "--scenario", "local-1d", "--seeds", "0", "--steps", "30", "--out", "notes.txt"],
+    ["sweep", "--scenario", "local-1d", "--seeds", "0", "--steps", "30", "--out", "/dev/null/x"],
+]
+
+
+@pytest.mark.parametrize("argv", BAD_OUTPUTS, ids=[" ".join(a) for a in BAD_OUTPUTS])
+def test_a_bad_output_folder_is_one_line_exit_2_and_nothing_written(
+    argv, tmp_path, monkeypatch, capsys
+):
+    """A file where the output folder goes (or above it) is refused with one line naming it."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes.txt").write_text("mine\n")
+    before = _tree_of(tmp_path)
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    out = argv[argv.index("--out") + 1]
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert out in err and "not a folder" in err
+    assert _tree_of(tmp_path) == before
+    assert (tmp_path / "notes.txt").read_text() == "mine\n"
+
+
+def test_the_default_recordings_folder_being_a_file_is_one_line(tmp_path, monkeypatch, capsys):
+    """With no --out, a file named ``recordings`` is refused the same way."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "recordings").write_text("")
+    assert cli.main(["explore", "--no-progress", "--runs", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "recordings: a file, not a folder" in err
+
+
+@pytest.mark.parametrize(
+    "where", ["/dev/null/x.png", "notes.txt/x.png", "shots"], ids=["dev-null", "file", "folder"]
+)
+def test_render_with_a_bad_screenshot_path_writes_nothing(where, tmp_path, monkeypatch, capsys):
+    """``render --screenshot`` to a path that cannot be a PNG file fails in one line before it
+    rebuilds session.rrd: the recording folder is left exactly as it was."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes.txt").write_text("")
+    (tmp_path / "shots").mkdir()
+    assert cli.main(["explore", "--no-progress", "--runs", "2", "--out", "s"]) == 0
+    capsys.readouterr()
+    before = _tree_of(tmp_path)
+    assert cli.main(["render", "s", "--screenshot", where]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and where in err and "nothing is written" in err
+    assert _tree_of(tmp_path) == before
+
+
+def test_render_without_vulkan_says_how_to_install_it(tmp_path, monkeypatch, capsys):
+    """Without a Vulkan driver, ``render --screenshot`` names the packages to install, and
+    writes nothing."""
+    from pathrev.viz import maps
+
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["explore", "--no-progress", "--runs", "2", "--out", "s"]) == 0
+    capsys.readouterr()
+    before = _tree_of(tmp_path)
+    monkeypatch.setattr("ctypes.util.find_library", lambda name: None)
+    assert maps.screenshot_missing() is not None
+    assert cli.main(["render", "s", "--screenshot", "shot.png"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "apt-get install libvulkan1 mesa-vulkan-drivers" in err
+    assert _tree_of(tmp_path) == before

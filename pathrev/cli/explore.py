@@ -203,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
     from pathrev.explorer.explorer import Reseeded, plan, simulator
-    from pathrev.recording import EVENTS, RRD, SUMMARY, TREE, read_events, started
+    from pathrev.recording import EVENTS, RRD, SUMMARY, TREE, check_output, read_events, started
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
     from pathrev.viz import maps
@@ -211,6 +211,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR: the folder of the session to continue")
+    check_output(args.out or "recordings")  # a bad --out is refused before anything is written
     predictor = _predictor(args)
     censor = True if args.censor else None
     if args.connect and not args.viewer:

@@ -155,13 +155,14 @@ def _print_summary(
 def run(args: argparse.Namespace) -> int:
     from pathrev import scenarios
     from pathrev.experiments import local
-    from pathrev.recording import EVENTS, RRD, EventLog, finite_json, started
+    from pathrev.recording import EVENTS, RRD, EventLog, check_output, finite_json, started
 
     names = _names(args.predictors)
     if args.censor is not None:
         local.check_predictors([args.censor], "--censor")
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
+    check_output(args.out or "recordings")  # a bad --out is refused before anything is written
     if args.connect and not args.viewer:
         from pathrev.viz.stream import check_viewer
 

@@ -61,15 +61,17 @@ def renderer(kind: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathrev.errors import RecordingError
-    from pathrev.recording import RRD, read_events
+    from pathrev.recording import RRD, check_output, read_events
 
     directory = Path(args.dir)
     header, events = read_events(directory)
     render = renderer(header.get("kind"))
-    target = Path(args.out) if args.out else directory / RRD
-    if target.is_dir():
-        raise RecordingError(f"{target} is a folder, not a recording file: nothing is written")
+    target = check_output(Path(args.out) if args.out else directory / RRD, file=True)
+    if args.screenshot:  # a picture that cannot be taken is refused before anything is written
+        from pathrev.viz.maps import check_screenshot
+
+        check_output(args.screenshot, file=True)
+        check_screenshot()
     render(header, events, target)
     print(f"wrote {target} ({len(events)} events); open it with: rerun {target}")
     stop = stopped_at(directory, header, events)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from pathrev.cli._args import count
 from pathrev.cli.local import plural
@@ -106,16 +105,17 @@ def _fmt(params: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathrev.recording import check_output
     from pathrev.scenarios import load
     from pathrev.sweep.engines import make_engine
     from pathrev.sweep.plan import check_objective, plan, run_sweep
     from pathrev.sweep.results import CSV, RRD, SweepStore
 
+    out = check_output(args.out)  # a bad --out is refused before anything is written
     objective = check_objective(args.objective)
     engine = make_engine(args.engine, address=args.address, workers=args.workers)
     scenario = load(args.scenario)
     sweep = plan(scenario, args.grid, args.seeds, steps=args.steps, runs=args.runs)
-    out = Path(args.out)
     progress = not args.no_progress and sys.stderr.isatty()
     try:
         results = run_sweep(sweep, engine, out, keep_runs=args.keep_runs, progress=progress)

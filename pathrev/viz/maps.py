@@ -601,6 +601,36 @@ def snapshot_every(runs: int, snapshots: int = 200) -> int:
     return max(1, math.ceil(runs / snapshots))
 
 
+#: How to install what a headless screenshot needs, on Debian or Ubuntu.
+VULKAN_FIX = "apt-get install libvulkan1 mesa-vulkan-drivers"
+
+
+def screenshot_missing() -> str | None:
+    """What a headless screenshot lacks on this machine, said in a few words; ``None`` when
+    the viewer and a Vulkan driver (a loader and at least one ICD) are all there."""
+    import ctypes.util
+    import glob
+
+    if viewer_binary() is None:
+        return "the Rerun viewer is not installed (it ships with rerun-sdk)"
+    if ctypes.util.find_library("vulkan") is None:
+        return f"no Vulkan loader (Debian/Ubuntu: {VULKAN_FIX})"
+    icds = ("/usr/share/vulkan/icd.d/*.json", "/etc/vulkan/icd.d/*.json")
+    if not any(glob.glob(pattern) for pattern in icds):
+        return f"no Vulkan driver (Debian/Ubuntu: {VULKAN_FIX})"
+    return None
+
+
+def check_screenshot() -> None:
+    """Raise :class:`~pathrev.errors.PathrevError` (one line, with the fix) when a screenshot
+    cannot be taken here; callers check before they write anything."""
+    from pathrev.errors import PathrevError
+
+    missing = screenshot_missing()
+    if missing is not None:
+        raise PathrevError(f"cannot take a screenshot: {missing}")
+
+
 def screenshot(
     rrd: str | Path,
     png: str | Path,
@@ -625,9 +655,8 @@ def screenshot(
 
     from pathrev.errors import PathrevError
 
+    check_screenshot()
     exe = viewer_binary()
-    if exe is None:
-        raise PathrevError("cannot take a screenshot: the Rerun viewer is not installed")
     rrd, png = Path(rrd).resolve(), Path(png).resolve()
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -658,8 +687,10 @@ def screenshot(
         while True:
             if proc.poll() is not None:
                 err = proc.stderr.read().decode(errors="replace").strip().splitlines()
+                why = err[-1] if err else proc.returncode
                 raise PathrevError(
-                    f"cannot take a screenshot: the viewer stopped ({err[-1] if err else proc.returncode})"
+                    f"cannot take a screenshot: the viewer stopped ({why}); it needs a working "
+                    f"Vulkan driver (Debian/Ubuntu: {VULKAN_FIX})"
                 )
             if time.monotonic() > deadline:
                 raise PathrevError(

@@ -7,9 +7,6 @@ Skipped, saying which is missing, when they are not installed.
 
 from __future__ import annotations
 
-import ctypes.util
-import glob
-
 import numpy as np
 import pytest
 
@@ -18,15 +15,7 @@ from pathrev.viz import maps
 
 
 def missing_tools() -> str | None:
-    if maps.viewer_binary() is None:
-        return "the Rerun viewer binary (rerun-sdk's rerun_cli) is not installed"
-    if ctypes.util.find_library("vulkan") is None:
-        return "no Vulkan loader (Debian: apt-get install libvulkan1)"
-    if not glob.glob("/usr/share/vulkan/icd.d/*.json") and not glob.glob(
-        "/etc/vulkan/icd.d/*.json"
-    ):
-        return "no Vulkan driver (Debian: apt-get install mesa-vulkan-drivers)"
-    return None
+    return maps.screenshot_missing()
 
 
 pytestmark = pytest.mark.skipif(missing_tools() is not None, reason=str(missing_tools()))
