@@ -45,6 +45,8 @@ class Table:
         self.source = source
         self.prefix = prefix
         self._used: set[str] = set()
+        #: The keys the schema asked about, present or not: what a typo is compared with.
+        self._known: set[str] = set()
 
     def key(self, name: str) -> str:
         """The dotted name of ``name`` in the file."""
@@ -55,11 +57,19 @@ class Table:
         return ScenarioError(f"{self.source}: key '{self.key(name)}': {message}")
 
     def has(self, name: str) -> bool:
+        """Whether the file sets ``name`` (a key of the schema, so a typo may be close to it)."""
+        self._known.add(name)
         return name in self.data
+
+    def allow(self, *names: str) -> None:
+        """Declare keys of the schema that this reading did not ask about (a circle's ``size``),
+        so that a misspelt one still gets a "did you mean"."""
+        self._known.update(names)
 
     def raw(self, name: str, default: Any = _MISSING) -> Any:
         """The value as TOML gave it; required when no default is given."""
         self._used.add(name)
+        self._known.add(name)
         if name not in self.data:
             if default is _MISSING:
                 raise ScenarioError(f"{self.source}: missing key '{self.key(name)}'")
@@ -172,9 +182,21 @@ class Table:
             raise self.error(name, str(exc)) from None
 
     def done(self) -> None:
-        """Raise on the first key that nothing read: a typo, or a key pathrev does not know."""
+        """Raise on the first key that nothing read: a typo, or a key pathrev does not know.
+
+        The "did you mean" is the closest key the schema allows here (every key it read or
+        asked about), not one of the keys the file happens to hold.
+
+        >>> t = Table({"eps_rv": 1, "eps_orig": 2}, "x.toml", "local")
+        >>> for key in ("eps_orig", "eps_rev", "alpha"):
+        ...     _ = t.has(key)
+        >>> _ = t.raw("eps_orig")
+        >>> t.done()
+        Traceback (most recent call last):
+        pathrev.errors.ScenarioError: x.toml: unknown key 'local.eps_rv'; did you mean 'local.eps_rev'?
+        """
         for name in self.data:
             if name not in self._used:
-                close = difflib.get_close_matches(name, sorted(self._used), n=1)
+                close = difflib.get_close_matches(name, sorted(self._known), n=1)
                 hint = f"; did you mean '{self.key(close[0])}'?" if close else ""
                 raise ScenarioError(f"{self.source}: unknown key '{self.key(name)}'{hint}")

@@ -118,6 +118,7 @@ def _sensors(table: Table | None) -> SensorModel:
 
 
 def _movable(table: Table) -> Movable:
+    table.allow("radius", "size")  # either shape's key may be misspelt
     shape = table.string("shape", choices=SHAPES)
     x, y = table.numbers("center", length=2)
     if shape == "circle":

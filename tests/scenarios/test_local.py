@@ -16,6 +16,10 @@ from pathrev.scenarios.local import parse
 ROOT = Path(__file__).resolve().parents[2] / "scenarios"
 
 
+#: The smallest whole scenario: a box and HOME.
+BASE = {"world": {"arena": [[0, 0], [130, 0], [130, 90], [0, 90]], "home": [65, 45, 0]}}
+
+
 def spec(**table):
     t = Table(table, "x.toml", "local")
     s = parse(t)
@@ -147,6 +151,27 @@ def test_unknown_key_is_caught():
     """A typo in the table is an error, not silently ignored."""
     with pytest.raises(ScenarioError, match="local.eps_reverse"):
         spec(eps_reverse=3)
+
+
+@pytest.mark.parametrize(
+    "typo, meant",
+    [("eps_rv", "eps_rev"), ("eps_orgi", "eps_orig"), ("alpah", "alpha"), ("stpes", "steps")],
+)
+@pytest.mark.parametrize("others", [{}, {"eps_rev": 50}, {"eps_orig": 500}], ids=["alone", "rev", "orig"])
+def test_a_misspelt_key_suggests_the_schema_key_it_is_closest_to(typo, meant, others):
+    """The "did you mean" comes from the keys the ``[local]`` table allows, whichever of them
+    the file happens to set."""
+    with pytest.raises(ScenarioError) as info:
+        scenarios.from_dict({**BASE, "local": {**others, typo: 1}}, "x.toml")
+    assert str(info.value) == f"x.toml: unknown key 'local.{typo}'; did you mean 'local.{meant}'?"
+
+
+def test_a_misspelt_key_of_a_movable_suggests_the_other_shape_key_too():
+    """A circle's ``sise`` is close to ``size`` (a box's key): the hint says so."""
+    movable = {"shape": "circle", "center": [30, 45], "radius": 5, "sise": 1}
+    world = {**BASE["world"], "movables": [movable]}
+    with pytest.raises(ScenarioError, match=r"did you mean 'world.movables\[0\].size'"):
+        scenarios.from_dict({**BASE, "world": world}, "x.toml")
 
 
 @pytest.mark.parametrize(
