@@ -109,6 +109,31 @@ def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = 
         )  # fmt: skip
 
 
+#: The options that tune the drive of a robot on a port, by their attribute names.
+PORT_OPTIONS = {"home": "--home", "timeout": "--timeout", "retries": "--retries",
+                "stall_time": "--stall-time"}  # fmt: skip
+
+
+def check_port_options(args: argparse.Namespace) -> None:
+    """Refuse (:class:`UsageError`) an option of the robot's drive given without ``--port``:
+    the simulator would silently ignore it.
+
+    >>> check_port_options(argparse.Namespace(port=None, home="virtual"))
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: --home virtual drives a robot on a port: add --port DEVICE (or leave --home out to use the simulator)
+    >>> check_port_options(argparse.Namespace(port="/dev/pts/3", home="virtual"))
+    """
+    if getattr(args, "port", None):
+        return
+    for key, flag in PORT_OPTIONS.items():
+        value = getattr(args, key, None)
+        if value is not None:
+            raise UsageError(
+                f"{flag} {value} drives a robot on a port: add --port DEVICE "
+                f"(or leave {flag} out to use the simulator)"
+            )
+
+
 class LineEvents:
     """The driver's ``on_event``: line faults as ``"line"`` events, held until :meth:`attach`.
 
@@ -183,35 +208,61 @@ def check_world(robot, scenario, port: str) -> None:
     served = robot.world()
     if served is None or served == world_fingerprint(scenario.world):
         return
-    source = str(getattr(scenario, "source", "") or "")
-    embedded = not source or source.startswith("<")
-    hint = "pathrev khepera-sim" + ("" if embedded else f" --scenario {source}")
+    flag = scenario_flag(scenario)
+    hint = "pathrev khepera-sim" + ("" if flag is None else f" --scenario {flag}")
     raise UsageError(
         f"the virtual Khepera on {port} serves another world than scenario "
         f"{scenario.name!r} names; start it with: {hint}"
     )
 
 
-def report_faults(args: argparse.Namespace, line: LineEvents, stream=None) -> None:
+def scenario_flag(scenario) -> str | None:
+    """What ``--scenario`` names ``scenario`` by on a command line: a shipped scenario by its
+    name, a file by its path; ``None`` for the embedded default (no flag needed).
+
+    >>> from pathrev.scenarios import load
+    >>> scenario_flag(load("box-pillar")), scenario_flag(load(None))
+    ('box-pillar', None)
+    """
+    source = str(getattr(scenario, "source", "") or "")
+    if source.startswith("<shipped ") and source.endswith(".toml>"):
+        return source.removeprefix("<shipped ").removesuffix(".toml>")
+    if not source or source.startswith("<"):
+        return None
+    return source
+
+
+def report_faults(
+    args: argparse.Namespace, line: LineEvents, stream=None, counts: dict | None = None
+) -> None:
     """On a port run, print the reboots, line faults and resent commands the run survived.
+
+    ``counts`` are the faults by kind as ``summary.json`` has them (``line_faults``, every
+    ``"line"`` event of the recording, a resumed session's earlier ones too); without them,
+    ``line``'s own tallies. Every kind but ``reboot`` counts as a line fault, so the line adds up
+    to what ``summary.json`` and ``events.jsonl`` hold.
 
     >>> import argparse
     >>> line = LineEvents()
     >>> line.counts = {"reboot": 2, "timeout": 5, "garbled": 1, "stall": 3}
     >>> report_faults(argparse.Namespace(port="/dev/pts/9"), line, sys.stdout)
-    serial line /dev/pts/9: survived 2 reboots, 6 line faults (5 timeout, 1 garbled), 6 retries
+    serial line /dev/pts/9: survived 2 reboots, 9 line faults (5 timeout, 1 garbled, 3 stall), 6 retries
+    >>> report_faults(argparse.Namespace(port="/dev/pts/9"), line, sys.stdout, {"stall": 2})
+    serial line /dev/pts/9: survived 0 reboots, 2 line faults (2 stall), 0 retries
     >>> report_faults(argparse.Namespace(port=None), line, sys.stdout)  # not a port run
     """
     if not getattr(args, "port", None):
         return
-    counts = line.counts
-    kinds = [k for k in ("timeout", "garbled", "refused") if counts.get(k)]
-    faults = sum(counts.get(k, 0) for k in kinds)
+    counts = dict(line.counts if counts is None else counts)
+    reboots = counts.pop("reboot", 0)
+    kinds = [k for k, n in counts.items() if n]
+    faults = sum(counts[k] for k in kinds)
     driver = getattr(line.robot, "driver", None)
-    retries = driver.resent if driver is not None else faults
+    resent = sum(counts.get(k, 0) for k in ("timeout", "garbled", "refused"))
+    retries = driver.resent if driver is not None else resent
     detail = f" ({', '.join(f'{counts[k]} {k}' for k in kinds)})" if kinds else ""
     print(
-        f"serial line {args.port}: survived {counts.get('reboot', 0)} reboots, "
+        f"serial line {args.port}: survived {reboots} reboots, "
         f"{faults} line faults{detail}, {retries} retries",
         file=stream or sys.stdout,
     )

@@ -199,6 +199,7 @@ class _Live:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from pathrev.cli._env import check_port_options
     from pathrev.cli.local import plural
     from pathrev.errors import UsageError
     from pathrev.explorer import session as ses
@@ -212,6 +213,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR: the folder of the session to continue")
     check_output(args.out or "recordings")  # a bad --out is refused before anything is written
+    check_port_options(args)  # --home and the drive options need --port
     predictor = _predictor(args)
     censor = True if args.censor else None
     if args.connect and not args.viewer:
@@ -359,5 +361,5 @@ def run(args: argparse.Namespace) -> int:
         f"{plural(p['scored'], 'local test')} ({p['abstentions']} abstained)"
         + (f"; censor refused {p['refused']}" if p["censor"] else "")
     )
-    report_faults(args, line)
+    report_faults(args, line, counts=summary.get("line_faults"))
     return 0

@@ -154,6 +154,7 @@ def _print_summary(
 
 def run(args: argparse.Namespace) -> int:
     from pathrev import scenarios
+    from pathrev.cli._env import check_port_options
     from pathrev.experiments import local
     from pathrev.recording import EVENTS, RRD, EventLog, check_output, finite_json, started
 
@@ -163,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise UsageError("--resume needs --out DIR, the folder of the interrupted run")
     check_output(args.out or "recordings")  # a bad --out is refused before anything is written
+    check_port_options(args)  # --home and the drive options need --port
     if args.connect and not args.viewer:
         from pathrev.viz.stream import check_viewer
 
@@ -287,5 +289,5 @@ def run(args: argparse.Namespace) -> int:
         environment.close()
     summary = local.summarize_dir(out)[0]
     _print_summary(summary, out)
-    report_faults(args, line)
+    report_faults(args, line, counts=summary.get("line_faults"))
     return 0

@@ -108,17 +108,23 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 S1D = os.path.join(ROOT, "scenarios", "local-1d.toml")
 
 
-@pytest.mark.parametrize("command", ["local", "explore"])
-def test_a_port_serving_another_world_is_refused(khepera_sim, tmp_path, capsys, command):
-    """local/explore --port refuse a virtual robot of another world: one line, exit 2, no folder."""
+@pytest.mark.parametrize(
+    "command, scenario",
+    [("local", S1D), ("explore", S1D), ("explore", "box-pillar")],
+    ids=["local-file", "explore-file", "explore-shipped"],
+)
+def test_a_port_serving_another_world_is_refused(khepera_sim, tmp_path, capsys, command, scenario):
+    """local/explore --port refuse a virtual robot of another world: one line, exit 2, no
+    folder; the line says how to start the right one (``--scenario`` a path or a shipped name)."""
     from pathrev import cli
 
-    _, path = khepera_sim("--seed", "1")  # the default box, not the 1D corridor
+    _, path = khepera_sim("--seed", "1")  # the default box, not the scenario's world
     out = tmp_path / "run"
     extra = ["--steps", "6"] if command == "local" else ["--runs", "1", "--home", "virtual"]
-    status = cli.main([command, "--scenario", S1D, "--port", path, "--out", str(out), *extra])
+    status = cli.main([command, "--scenario", scenario, "--port", path, "--out", str(out), *extra])
     err = capsys.readouterr().err
-    assert status == 2 and "serves another world" in err and "--scenario" in err
+    assert status == 2 and "serves another world" in err
+    assert err.rstrip().endswith(f"start it with: pathrev khepera-sim --scenario {scenario}")
     assert "Traceback" not in err and not out.exists()
 
 
@@ -139,6 +145,59 @@ def test_a_port_run_ends_with_the_faults_it_survived(khepera_sim, tmp_path, caps
     assert faults.get("reboot", 0) > 0 and faults.get("timeout", 0) > 0
     assert last.startswith(f"serial line {path}: survived {faults['reboot']} reboots, ")
     assert f"{faults['timeout']} timeout" in last and last.endswith(" retries")
+
+
+def test_an_explore_port_run_ends_with_the_line_faults_summary_json_has(
+    khepera_sim, tmp_path, capsys
+):
+    """The last line of an explore run on a port counts every recorded fault (stalls too) as
+    ``summary.json``'s ``line_faults`` and the ``"line"`` events of ``events.jsonl`` do."""
+    import json
+    import re
+
+    from pathrev import cli
+    from pathrev.recording import read_events
+
+    _, path = khepera_sim("--seed", "1")
+    out = tmp_path / "run"
+    argv = ["explore", "--no-progress", "--runs", "20", "--port", path, "--home", "virtual",
+            "--out", str(out)]  # fmt: skip
+    assert cli.main(argv) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    faults = json.loads((out / "summary.json").read_text())["line_faults"]
+    _, events = read_events(out)
+    assert sum(faults.values()) == sum(e["type"] == "line" for e in events) > 0  # stalls here
+    found = re.fullmatch(rf"serial line {re.escape(path)}: survived (\d+) reboots, (\d+) line "
+                         r"faults(?: \((.*)\))?, \d+ retries", last)  # fmt: skip
+    assert found, last
+    assert int(found.group(1)) == faults.get("reboot", 0)
+    assert int(found.group(2)) == sum(n for k, n in faults.items() if k != "reboot")
+    listed = dict(reversed(part.split(" ")) for part in found.group(3).split(", "))
+    assert {k: int(n) for k, n in listed.items()} == {
+        k: n for k, n in faults.items() if k != "reboot"
+    }
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["explore", "--runs", "2", "--home", "virtual"],
+        ["explore", "--runs", "2", "--home", "auto"],
+        ["explore", "--runs", "2", "--retries", "3"],
+        ["local", "--scenario", "local-1d", "--steps", "6", "--timeout", "0.2"],
+    ],
+    ids=["home-virtual", "home-auto", "retries", "local-timeout"],
+)
+def test_a_robot_option_without_a_port_is_refused(argv, tmp_path, monkeypatch, capsys):
+    """``--home`` (and the drive's tuning) without ``--port`` would be ignored by the
+    simulator: one line naming the option, exit 2, nothing recorded."""
+    from pathrev import cli
+
+    monkeypatch.chdir(tmp_path)
+    assert cli.main([*argv, "--out", "run"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "add --port DEVICE" in err and argv[-2] in err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_real_time_by_default_for_a_strict_client(khepera_sim):
