@@ -226,6 +226,8 @@ class ReversibilityShield(gym.Wrapper):
         if is_goal is not None and not callable(is_goal):
             raise ShieldError(f"is_goal must be a function (obs, reward, info), got {is_goal!r}")
         self.is_goal = is_goal
+        if not isinstance(refuse, bool | np.bool_):  # "false" is a string, and truthy
+            raise ShieldError(f"refuse must be True or False, got {refuse!r}")
         self.refuse = bool(refuse)
         try:
             self.seed = check_seed(seed)

@@ -262,6 +262,9 @@ def test_observations_the_metric_cannot_compare_are_refused():
         ({"params": {"eps_rev": 1}}, "params must be PredictorParams"),
         ({"seed": -1}, "a seed must be an integer >= 0"),
         ({"seed": None}, "a seed must be an integer >= 0"),
+        ({"refuse": "false"}, "refuse must be True or False, got 'false'"),
+        ({"refuse": 1}, "refuse must be True or False, got 1"),
+        ({"refuse": None}, "refuse must be True or False, got None"),
     ],
 )
 def test_bad_options_are_one_clear_error(kw, message):
