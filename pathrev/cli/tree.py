@@ -10,8 +10,9 @@ A folder without a tree, an unknown node or an impossible depth exits with statu
 
 What is counted: HOME, the empty sequence, is the tree's root and reversible by definition;
 it is listed in the table of every node but never counted, so the summary's nodes and safe
-nodes are the ``nodes`` and ``safe`` of ``pathrev explore`` and ``summary.json``, and
-``--safe`` lists the safe sequences of at least one action.
+nodes are the ``nodes`` and ``safe`` of ``pathrev explore``, ``summary.json`` and
+:func:`pathrev.explorer.queries.summary`, and ``--safe`` lists the safe sequences of at least
+one action, as :func:`pathrev.explorer.queries.safe` does.
 """
 
 from __future__ import annotations
@@ -83,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         return _emit(format_json([info]) if args.json else format_node(info))
     if args.safe:
         title = "safe (recursively and back-path reversible; HOME not counted)"
-        nodes = [n for n in queries.safe(tree) if n != tree.root]
+        nodes = queries.safe(tree)
     elif args.irreversible:
         title, nodes = "irreversible (first failure along each path)", queries.irreversible(tree)
     elif args.depth is not None:
@@ -94,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         return _emit(format_json(recs))
     if title is None:
-        head = format_summary(summary_without_home(tree)) + "\n"
+        head = format_summary(queries.summary(tree)) + "\n"
     else:
         head = f"{len(recs)} node{'s' if len(recs) != 1 else ''} {title}"
     return _emit(head + ("\n" + format_table(recs) if recs else ""))
@@ -186,25 +187,9 @@ def format_table(recs: list[dict]) -> str:
     return _table(COLUMNS, [_row(r) for r in recs])
 
 
-def summary_without_home(tree) -> dict:
-    """:func:`~pathrev.explorer.queries.summary` of ``tree`` with HOME left out of every count
-    (as ``pathrev explore`` and ``summary.json`` count)."""
-    from pathrev.explorer import queries
-
-    s = queries.summary(tree)
-    home = tree[tree.root]
-    out = {**s, "nodes": s["nodes"] - 1}
-    out["safe"] = len([n for n in queries.safe(tree) if n != tree.root])
-    for key in ("local", "back_path", "recursive"):
-        v = home[key]
-        tally = dict(s[key])
-        tally["untested" if v is None else "true" if v else "false"] -= 1
-        out[key] = tally
-    return out
-
-
 def format_summary(s: dict) -> str:
-    """The tree's counts, a few lines (``s`` as :func:`summary_without_home` gives it)."""
+    """The tree's counts, a few lines (``s`` as :func:`~pathrev.explorer.queries.summary`
+    gives it: HOME not counted)."""
     nodes = f"{s['nodes']} node{'s' if s['nodes'] != 1 else ''} besides HOME"
     lines = [
         (

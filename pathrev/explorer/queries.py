@@ -3,7 +3,10 @@
 ``safe``
     The nodes whose ``recursive`` *and* ``back_path`` are both ``True``: every step of the
     sequence was undone on the spot, and the whole trivial reverse path brought the robot home.
-    HOME is among them (reversible by definition).
+    HOME, the empty sequence, is reversible by definition and is not among them: what is
+    counted is the safe sequences of at least one action, as ``pathrev tree --safe``,
+    ``pathrev explore`` and ``summary.json`` count them (HOME is a node of the tree, never a
+    count).
 ``irreversible``
     The *frontier* of failure: the nodes whose ``recursive`` is ``False`` while their parent's
     is not. That is the first failing step along each path; every node below it is
@@ -24,7 +27,7 @@ and a ``ValueError``), with a message naming the value.
 >>> _ = tree.plant(tree.extend(["a5", "a5"]), local=False, back_path=False)
 >>> _ = tree.plant(tree.extend(["a5", "a5", "a6"]), local=True)
 >>> safe(tree), irreversible(tree), at_depth(tree, 2)
-([0, 1], [2], [2])
+([1], [2], [2])
 """
 
 from __future__ import annotations
@@ -40,8 +43,12 @@ class QueryError(UsageError, ValueError):
 
 
 def safe(tree: SequenceTree) -> list[int]:
-    """The nodes that are recursively *and* back-path reversible, by id."""
-    return [n for n, a in tree.items() if a["recursive"] is True and a["back_path"] is True]
+    """The nodes besides HOME that are recursively *and* back-path reversible, by id."""
+    return [
+        n
+        for n, a in tree.items()
+        if n != tree.root and a["recursive"] is True and a["back_path"] is True
+    ]
 
 
 def irreversible(tree: SequenceTree) -> list[int]:
@@ -112,21 +119,24 @@ def records(tree: SequenceTree, nodes: list[int] | None = None) -> list[dict]:
 
 
 def summary(tree: SequenceTree) -> dict:
-    """Counts over the tree: nodes, deepest, tested, safe, irreversible frontier, and the
-    numbers of True / False / untested ``local``, ``back_path`` and ``recursive`` verdicts.
+    """Counts over the tree, HOME left out of every one: nodes, deepest, visited, safe,
+    irreversible frontier, and the numbers of True / False / untested ``local``,
+    ``back_path`` and ``recursive`` verdicts.
 
     >>> summary(SequenceTree())["nodes"]
-    1
+    0
     """
     counts: dict[str, dict[str, int]] = {}
     for key in ("local", "back_path", "recursive"):
         tally = {"true": 0, "false": 0, "untested": 0}
-        for a in tree.values():
+        for n, a in tree.items():
+            if n == tree.root:
+                continue
             v = a[key]
             tally["untested" if v is None else "true" if v else "false"] += 1
         counts[key] = tally
     return {
-        "nodes": len(tree),
+        "nodes": len(tree) - 1,
         "deepest": max(tree.depths()),
         "visited": sum(1 for n, a in tree.items() if n != HOME and a["visits"] > 0),
         "safe": len(safe(tree)),

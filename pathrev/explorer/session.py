@@ -67,7 +67,7 @@ def counts(tree: SequenceTree) -> dict[str, int]:
     """``{"nodes", "safe", "irreversible_frontier"}`` of a tree (HOME not counted)."""
     return {
         "nodes": tree.G.number_of_nodes() - 1,
-        "safe": len([n for n in queries.safe(tree) if n != tree.root]),
+        "safe": len(queries.safe(tree)),
         "irreversible_frontier": len(queries.irreversible(tree)),
     }
 

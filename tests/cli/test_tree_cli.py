@@ -131,7 +131,23 @@ def test_json_is_a_list_of_node_records(run_dir, capsys, flag):
     }
     assert all(keys <= set(r) for r in recs)
     if flag == ["--safe"]:
-        assert [r["id"] for r in recs] == [n for n in queries.safe(tree) if n != tree.root]
+        assert [r["id"] for r in recs] == queries.safe(tree)
+
+
+def test_the_command_the_api_and_summary_json_count_safe_nodes_alike(tmp_path, capsys):
+    """``pathrev tree --safe``, ``queries.safe``, ``queries.summary`` and ``summary.json`` give
+    one number of safe nodes (HOME, reversible by definition, is counted by none of them)."""
+    run_dir = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "40", "--out", str(run_dir)]) == 0
+    capsys.readouterr()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    tree = SequenceTree.load(run_dir / "tree.json")
+    status, out, _ = tree_cli(capsys, run_dir, "--safe")
+    assert status == 0
+    listed = int(out.split(" ", 1)[0])
+    assert listed == len(queries.safe(tree)) == queries.summary(tree)["safe"] == summary["safe"]
+    assert tree.root not in queries.safe(tree) and listed > 0
+    assert queries.summary(tree)["nodes"] == summary["nodes"] == len(tree) - 1
 
 
 def test_node_shows_path_and_history(run_dir, capsys):

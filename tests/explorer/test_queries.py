@@ -35,7 +35,7 @@ def small() -> SequenceTree:
 
 def test_small_tree_answers(small):
     """On a hand-made tree, each query gives the ids worked out by hand."""
-    assert queries.safe(small) == [0, 1]
+    assert queries.safe(small) == [1]
     assert queries.irreversible(small) == [3, 4]
     assert queries.at_depth(small, 0) == [0]
     assert queries.at_depth(small, 1) == [1, 4]
@@ -45,9 +45,11 @@ def test_small_tree_answers(small):
 @settings(max_examples=60, deadline=None)
 @given(SYNTHETIC)
 def test_safe_is_recursive_and_back_path(tree):
-    """safe() lists exactly the nodes whose recursive and back_path are both True, HOME first."""
+    """safe() lists exactly the nodes besides HOME whose recursive and back_path are both True
+    (HOME, reversible by definition, is never counted)."""
     expected = [n for n in tree if tree[n]["recursive"] is True and tree[n]["back_path"] is True]
-    assert queries.safe(tree) == expected and expected[0] == HOME
+    assert tree.root == HOME and expected[0] == HOME
+    assert queries.safe(tree) == expected[1:]
 
 
 @settings(max_examples=60, deadline=None)
@@ -89,15 +91,16 @@ def test_records_in_one_pass_equal_records_one_by_one(tree):
 @settings(max_examples=30, deadline=None)
 @given(SYNTHETIC)
 def test_summary_counts_agree_with_queries(tree):
-    """The summary's counts equal the sizes of the queries and the verdict tallies."""
+    """The summary's counts equal the sizes of the queries and the verdict tallies, HOME left
+    out of every one."""
     s = queries.summary(tree)
-    assert s["nodes"] == len(tree)
+    assert s["nodes"] == len(tree) - 1
     assert s["safe"] == len(queries.safe(tree)) and s["irreversible"] == len(
         queries.irreversible(tree)
     )
     for key in ("local", "back_path", "recursive"):
-        assert sum(s[key].values()) == len(tree)
-        assert s[key]["false"] == sum(1 for n in tree if tree[n][key] is False)
+        assert sum(s[key].values()) == len(tree) - 1
+        assert s[key]["false"] == sum(1 for n in tree if n != HOME and tree[n][key] is False)
 
 
 def test_node_info_has_path_and_history(small):
@@ -144,10 +147,13 @@ def test_impossible_depth_is_a_usage_error(small, depth, match):
 
 
 def test_home_only_tree():
-    """A tree that holds only HOME: HOME is safe, nothing is irreversible, depth 0 is HOME."""
+    """A tree that holds only HOME: no safe node is counted (HOME is reversible by definition,
+    not a count), nothing is irreversible, depth 0 is HOME."""
     tree = SequenceTree()
+    assert tree[tree.root]["recursive"] is True and tree[tree.root]["back_path"] is True
+    assert queries.summary(tree)["safe"] == 0
     assert (
-        queries.safe(tree) == [0]
+        queries.safe(tree) == []
         and queries.irreversible(tree) == []
         and queries.at_depth(tree, 0) == [0]
     )
