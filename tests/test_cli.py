@@ -161,3 +161,17 @@ def test_render_without_vulkan_says_how_to_install_it(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "apt-get install libvulkan1 mesa-vulkan-drivers" in err
     assert _tree_of(tmp_path) == before
+
+
+@pytest.mark.parametrize("command", [c.replace("_", "-") for c in cli.ORDER])
+def test_every_help_fits_an_80_column_terminal(command):
+    """Each command's --help, description and examples too, fits 80 columns (``sweep --help``
+    once printed its description as one line of 205 characters)."""
+    import os
+
+    env = {**os.environ, "COLUMNS": "80"}
+    proc = subprocess.run([sys.executable, "-m", "pathrev", command, "--help"], env=env,
+                          capture_output=True, text=True, timeout=60, check=True)  # fmt: skip
+    lines = proc.stdout.splitlines()
+    assert len(lines) > 5
+    assert max(map(len, lines)) <= 80, max(lines, key=len)

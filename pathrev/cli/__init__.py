@@ -47,6 +47,40 @@ class Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
+class Paragraphs(argparse.RawDescriptionHelpFormatter):
+    """A help formatter that fits the description and epilog to the terminal: a paragraph of
+    flush-left lines is refilled to the width, one with an indented line (an example command)
+    is kept as written. Every subcommand's help uses it (:func:`build_parser`).
+
+    >>> text = "Run every combination of the grid values and the seeds.\\n\\nexamples:\\n  pathrev x"
+    >>> print(Paragraphs("pathrev")._fill_text(text, 30, ""))
+    Run every combination of the
+    grid values and the seeds.
+    <BLANKLINE>
+    examples:
+      pathrev x
+    """
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        import textwrap
+
+        out = []
+        for paragraph in text.strip("\n").split("\n\n"):
+            lines = paragraph.splitlines()
+            if any(line[:1].isspace() for line in lines):
+                out.append("\n".join(indent + line for line in lines))
+            else:
+                refilled = textwrap.fill(
+                    " ".join(lines),
+                    width,
+                    initial_indent=indent,
+                    subsequent_indent=indent,
+                    break_on_hyphens=False,
+                )
+                out.append(refilled)
+        return "\n\n".join(out)
+
+
 def _did_you_mean(message: str) -> str:
     """``"; did you mean 'explore'?"`` for argparse's "invalid choice" of a subcommand.
 
@@ -87,6 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in _command_modules():
         importlib.import_module(f"{__name__}.{name}").register(sub)
+    for command in sub.choices.values():  # descriptions and examples fit the terminal
+        command.formatter_class = Paragraphs
     return parser
 
 

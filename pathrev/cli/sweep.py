@@ -10,7 +10,7 @@ from pathrev.cli.local import plural
 
 EXAMPLE = """\
 examples:
-  pathrev sweep --scenario scenarios/local-1d.toml --grid eps_rev=25,50,100,200 \\
+  pathrev sweep --scenario local-1d --grid eps_rev=25,50,100,200 \\
       --grid eps_orig=250,500,1000,inf --seeds 0-4 --steps 1500 --out sweeps/1d
   pathrev sweep ... --engine ray --address HEAD:6379 --out sweeps/1d
 

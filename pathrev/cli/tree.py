@@ -65,6 +65,11 @@ def tree_path(where: str | Path) -> Path:
     where = Path(where)
     if where.is_dir():
         if not (where / TREE).is_file():
+            if _kind(where) == "explore":  # a session cut before its end: tree.json comes last
+                raise RecordingError(
+                    f"{where}: no {TREE} yet: the session stopped before its end (its "
+                    f"events.jsonl is there); finish it with: pathrev explore --resume --out {where}"
+                )
             raise RecordingError(
                 f"{where}: this folder holds no tree (no {TREE}; 'pathrev explore' writes one)"
             )
@@ -72,6 +77,20 @@ def tree_path(where: str | Path) -> Path:
     if where.is_file():
         return where
     raise RecordingError(f"{where}: no such folder")
+
+
+def _kind(folder: Path) -> str | None:
+    """The ``kind`` in the session header of ``folder``'s events.jsonl, if it has a readable one."""
+    import json
+
+    from pathrev.recording import EVENTS
+
+    try:
+        with open(folder / EVENTS, encoding="utf-8") as f:
+            header = json.loads(f.readline())
+    except (OSError, ValueError):
+        return None
+    return header.get("kind") if isinstance(header, dict) else None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -263,3 +263,22 @@ def test_counts_agree_with_the_explore_summary(tmp_path, capsys):
     assert f"; {summary['safe']} safe," in out.splitlines()[0]
     _, out, _ = tree_cli(capsys, tmp_path, "--safe", "--json")
     assert len(json.loads(out)) == summary["safe"]
+
+
+def test_a_killed_session_has_no_tree_yet_and_the_message_says_resume(tmp_path, capsys):
+    """A session killed before its end has events.jsonl but no tree.json: ``pathrev tree``
+    says so and names the command that finishes it; that command works, and then the tree."""
+    out = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "12", "--out", str(out)]) == 0
+    lines = (out / "events.jsonl").read_bytes().splitlines(keepends=True)
+    (out / "events.jsonl").write_bytes(b"".join(lines[: len(lines) // 2]))  # what a kill leaves
+    for name in ("tree.json", "summary.json", "session.rrd"):
+        (out / name).unlink()
+    capsys.readouterr()
+    status, _, err = tree_cli(capsys, out)
+    hint = f"pathrev explore --resume --out {out}"
+    assert status == 2 and err.count("\n") == 1 and err.rstrip().endswith(hint)
+    assert cli.main(hint.split()[1:] + ["--no-progress"]) == 0
+    capsys.readouterr()
+    status, out_text, _ = tree_cli(capsys, out)
+    assert status == 0 and "besides HOME" in out_text
