@@ -125,6 +125,9 @@ def blueprint(arena: Arena | None = None):
     With an ``arena`` both maps frame its walls (20 mm of margin), so they share one scale.
     """
     import rerun.blueprint as rrb
+    import rerun.blueprint.archetypes as rrba
+
+    from pathrev.viz.treeview import visual_bounds as tree_bounds
 
     bounds = None
     if arena is not None and arena.walls:
@@ -133,6 +136,12 @@ def blueprint(arena: Arena | None = None):
         bounds = rrb.VisualBounds2D(
             x_range=[min(xs) - 20, max(xs) + 20], y_range=[min(ys) - 20, max(ys) + 20]
         )
+    every_run = rrb.TimeRangeBoundary.infinite()
+    whole_run = {  # every run, however many; the legend where the counts are still low
+        "time_ranges": rrb.VisibleTimeRange("run", start=every_run, end=every_run),
+        "axis_x": rrba.TimeAxis(view_range=rrb.TimeRange(start=every_run, end=every_run)),
+        "plot_legend": rrba.PlotLegend(corner=rrb.Corner2D.LeftTop),
+    }
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
@@ -149,14 +158,25 @@ def blueprint(arena: Arena | None = None):
                     ),
                 ),
                 rrb.Tabs(
-                    rrb.TimeSeriesView(origin="/metrics", name="counts per run"),
-                    rrb.TimeSeriesView(origin="/distances", name="test distances per run"),
+                    rrb.TimeSeriesView(origin="/metrics", name="counts per run", **whole_run),
+                    rrb.TimeSeriesView(
+                        origin="/distances", name="test distances per run", **whole_run
+                    ),
                 ),
-                row_shares=[3, 1],
+                row_shares=[2, 1],  # room for the five entries of the counts' legend
             ),
             rrb.Vertical(
                 rrb.TextLogView(origin="/log", name="runs"),
-                rrb.GraphView(origin="/tree", name="sequence tree"),
+                rrb.GraphView(
+                    origin="/tree",
+                    name="sequence tree",
+                    visual_bounds=tree_bounds(),  # the whole tree, whatever its size
+                    force_link=rrba.ForceLink(enabled=False),  # the layout is the picture
+                    force_many_body=rrba.ForceManyBody(enabled=False),
+                    force_position=rrba.ForcePosition(enabled=False),
+                    force_collision_radius=rrba.ForceCollisionRadius(enabled=False),
+                    force_center=rrba.ForceCenter(enabled=False),
+                ),
                 row_shares=[1, 3],
             ),
             column_shares=[3, 1],

@@ -16,12 +16,23 @@ Colours (:func:`node_colour`): green safe, red irreversible, blue back path fail
 untested, HOME yellow; a safe node still on the frontier (an action of the session untried
 from it) is light green. Folds are drawn larger (by the logarithm of their size).
 
-Finding a node by its id: every drawn node's graph id *is* its id in the tree, and labels
-show it (``id action``, and ``+k`` for a fold). A node hidden in a fold sits under the first
+Fitting the panel: the layered layout (:func:`layout`) is scaled into a fixed :data:`FRAME`,
+about the shape of the panel, and the blueprint frames exactly that (:func:`visual_bounds`,
+with the graph's forces off), so the whole tree is in view at every snapshot. A frame unit is
+about a screen point in the default window, which keeps a label's text legible.
+
+Labels: only what can be read is written out (:func:`readable`): HOME, the first actions, and
+then the largest folds and the shallowest nodes, each as long as its label does not overlap
+one already placed. They are logged to ``/tree/labels`` as text boxes under their nodes. Every
+node of ``/tree`` still carries its full label (``id action``, ``+k`` and what a fold holds),
+shown when the pointer rests on it and in the selection panel.
+
+Finding a node by its id: every drawn node's graph id *is* its id in the tree (in
+``/tree/labels`` too), and labels start with it. A node hidden in a fold sits under the first
 node of its path that is drawn: ``pathrev tree DIR --node ID`` prints that path.
 
-Decided here (the thesis draws no tree): the folding rules above, the budget, and that folds
-need two nodes or more (a single node is drawn as itself).
+Decided here (the thesis draws no tree): the folding rules above, the budget, that folds
+need two nodes or more (a single node is drawn as itself), the frame and which labels show.
 """
 
 from __future__ import annotations
@@ -39,8 +50,17 @@ COLOURS = {"home": HOME, "safe": GREEN, "irreversible": RED, "back_path_fails": 
            "untested": GREY}  # fmt: skip
 #: Nodes drawn at most (beyond it, subtrees below a depth are folded whatever they hold).
 BUDGET = 400
-#: Labels are drawn when at most this many nodes are shown (the viewer shows them on hover).
-LABELS_UP_TO = 60
+#: The frame the tree is drawn in, in graph units (width, height): the panel's shape, and
+#: about a screen point a unit in the default window.
+FRAME = (300.0, 460.0)
+#: The margin around :data:`FRAME` that the view shows (room for the labels at the edges).
+MARGIN = 40.0
+#: A label box's width per character, its padding and its height, in graph units (the
+#: viewer's default font, measured on a screenshot).
+CHAR, PAD, LINE = 8.0, 10.0, 22.0
+#: Labels written out at most, and the free space kept between two of them.
+MAX_LABELS = 16
+GAP = 4.0
 
 
 def verdict_class(attrs: dict, root: bool = False) -> str:
@@ -191,25 +211,103 @@ def layout(root: int, children: Callable[[int], list[int]]) -> dict[int, tuple[f
     return pos
 
 
+def place(pos: dict[int, tuple[float, float]]) -> dict[int, tuple[float, float]]:
+    """``layout``'s positions (leaf order, depth) scaled into :data:`FRAME`: the leaves spread
+    over its width, the depths over its height, HOME at the top.
+
+    >>> place({0: (1.0, 0), 1: (0.0, 1), 2: (2.0, 1)})
+    {0: (150.0, 0.0), 1: (0.0, 460.0), 2: (300.0, 460.0)}
+    >>> place({0: (0.0, 0)})
+    {0: (150.0, 0.0)}
+    """
+    width, height = FRAME
+    wide = max(x for x, _ in pos.values())
+    deep = max(y for _, y in pos.values())
+    return {
+        n: (x / wide * width if wide else width / 2, y / deep * height if deep else 0.0)
+        for n, (x, y) in pos.items()
+    }
+
+
+def visual_bounds():
+    """The blueprint's bounds of the tree's view: :data:`FRAME` and :data:`MARGIN`."""
+    import rerun.blueprint as rrb
+
+    width, height = FRAME
+    return rrb.VisualBounds2D(
+        x_range=[-MARGIN, width + MARGIN], y_range=[-MARGIN - LINE, height + MARGIN + LINE]
+    )
+
+
+def short_label(tree, folded: Folded, node: int) -> str:
+    """The label written out: ``id action``, and ``+k`` for a fold (HOME is ``0 HOME``)."""
+    text = f"{node} {tree[node].get('action') or 'HOME'}"
+    return text + (f" +{folded.size[node] - 1}" if folded.size[node] > 1 else "")
+
+
+def label_at(x: float, y: float, root: bool = False) -> tuple[float, float]:
+    """Where a node's label box is centred: just under the node (above HOME, the top)."""
+    return (x, y - LINE / 2 - 6) if root else (x, y + LINE / 2 + 6)
+
+
+def readable(
+    folded: Folded, xy: dict[int, tuple[float, float]], text: Callable[[int], str],
+    depth: Callable[[int], int], limit: int = MAX_LABELS,
+) -> list[int]:  # fmt: skip
+    """The nodes whose labels are written out: HOME and the first actions, then the folds,
+    largest first, then the other nodes, shallowest first; each only if its label, a box of
+    ``len(text) * CHAR + PAD`` by ``LINE`` at :func:`label_at`, keeps :data:`GAP` from every
+    label already placed and stays within the view. At most ``limit``.
+
+    >>> f = Folded((0, 1, 2), {0: None, 1: 0, 2: 0}, {0: 1, 1: 5, 2: 1}, {0: 0, 1: 0, 2: 0},
+    ...            {0: "home", 1: "safe", 2: "safe"}, {1: {"safe": 5}})
+    >>> readable(f, {0: (150, 0), 1: (0, 460), 2: (5, 460)}, str, {0: 0, 1: 1, 2: 1}.get)
+    [0, 1]
+    """
+    width, height = FRAME
+    first = [n for n in folded.shown if depth(n) <= 1]
+    folds = sorted((n for n in folded.shown if folded.size[n] > 1 and depth(n) > 1),
+                   key=lambda n: (-folded.size[n], n))  # fmt: skip
+    rest = sorted((n for n in folded.shown if folded.size[n] == 1 and depth(n) > 1),
+                  key=lambda n: (depth(n), n))  # fmt: skip
+    boxes: list[tuple[float, float, float, float]] = []
+    chosen: list[int] = []
+    for n in [*first, *folds, *rest]:
+        if len(chosen) >= limit:
+            break
+        x, y = label_at(*xy[n], root=folded.parent[n] is None)
+        half, tall = (len(text(n)) * CHAR + PAD) / 2 + GAP / 2, LINE / 2 + GAP / 2
+        box = (x - half, y - tall, x + half, y + tall)
+        inside = box[0] >= -MARGIN and box[2] <= width + MARGIN and box[3] <= height + MARGIN + LINE
+        if inside and not any(
+            box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in boxes
+        ):
+            boxes.append(box)
+            chosen.append(n)
+    return chosen
+
+
 def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
-    """Log the folded tree to ``/tree`` as ``rr.GraphNodes`` and ``rr.GraphEdges``; returns
-    what was drawn."""
+    """Log the folded tree to ``/tree`` as ``rr.GraphNodes`` (every label for hovering and
+    selection, none written out) and ``rr.GraphEdges``, and the readable labels to
+    ``/tree/labels``; returns what was drawn."""
     import rerun as rr
 
     front = set(frontier)
     f = fold(tree, front)
     kids = f.children()
-    pos = layout(tree.root, lambda n: sorted(kids[n], key=lambda c: tree[c]["action"]))
-    width = max(x for x, _ in pos.values()) * 14.0
-    deepest = max(y for _, y in pos.values())
-    step = max(30.0, width / (1.5 * deepest)) if deepest else 30.0  # about 3:2, not a thin strip
-    ids, labels, colours, radii, xy = [], [], [], [], []
+    xy = place(layout(tree.root, lambda n: sorted(kids[n], key=lambda c: tree[c]["action"])))
+    depth: dict[int, int] = {}
+    for n in f.shown:  # parents first
+        depth[n] = 0 if f.parent[n] is None else depth[f.parent[n]] + 1
+    leaves = sum(1 for n in f.shown if not kids[n])
+    spacing = FRAME[0] / max(leaves - 1, 1)
+    base = min(6.0, max(2.0, 0.45 * spacing))
+    ids, labels, colours, radii = [], [], [], []
     for n in f.shown:
-        a = tree[n]
         ids.append(str(n))
-        name = f"{n} {a.get('action') or 'HOME'}"
+        name = short_label(tree, f, n)
         if f.size[n] > 1:
-            name += f" +{f.size[n] - 1}"
             parts = [f"{k} {c}" for c, k in sorted(f.mix[n].items()) if len(f.mix[n]) > 1]
             if f.frontier[n]:
                 parts.append(f"{f.frontier[n]} frontier")
@@ -220,20 +318,21 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
         if f.size[n] == 1 and n in front:
             colour = FRONTIER
         colours.append(colour)
-        radii.append(6.0 + 3.0 * math.log2(f.size[n]))
-        x, y = pos[n]
-        xy.append([x * 14.0, y * step])
+        radii.append(base * min(3.0, 1.0 + 0.4 * math.log2(f.size[n])))
     edges = [(str(f.parent[n]), str(n)) for n in f.shown if f.parent[n] is not None]
     rec.log(
         "/tree",
-        rr.GraphNodes(
-            ids,
-            labels=labels,
-            colors=colours,
-            positions=xy,
-            radii=radii,
-            show_labels=len(ids) <= LABELS_UP_TO,
-        ),
-    )
-    rec.log("/tree", rr.GraphEdges(edges, graph_type="directed"))
+        rr.GraphNodes(ids, labels=labels, colors=colours, positions=[xy[n] for n in f.shown],
+                      radii=radii, show_labels=False),
+    )  # fmt: skip
+    rec.log("/tree", rr.GraphEdges(edges, graph_type="undirected"))  # HOME on top says it
+    named = readable(f, xy, lambda n: short_label(tree, f, n), depth.__getitem__)
+    colour_of = dict(zip(f.shown, colours, strict=True))
+    rec.log(
+        "/tree/labels",
+        rr.GraphNodes([str(n) for n in named], labels=[short_label(tree, f, n) for n in named],
+                      colors=[colour_of[n] for n in named],
+                      positions=[label_at(*xy[n], root=n == tree.root) for n in named],
+                      show_labels=True),
+    )  # fmt: skip
     return f

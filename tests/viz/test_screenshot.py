@@ -94,3 +94,29 @@ def test_explore_streams_live_to_a_running_viewer(tmp_path):
     finally:
         viewer.terminate()
         viewer.wait(10)
+
+
+def test_the_counts_plot_of_a_long_session_shows_every_run(tmp_path):
+    """At 2 x 10^4 runs the counts plot spans the whole session: its lines reach the right
+    edge of the plot (a window of the last runs at the time cursor left the right half empty)."""
+    import rerun as rr
+    from PIL import Image
+
+    from pathrev.scenarios import load
+
+    rrd = tmp_path / "long.rrd"
+    rec = rr.RecordingStream("pathrev", recording_id="long-session")
+    rec.save(rrd, default_blueprint=maps.blueprint(maps.Arena.from_world(load(None).world)))
+    runs = np.arange(20_000)
+    for k, name in enumerate(("nodes", "safe", "irreversible_frontier", "collision_runs")):
+        rec.send_columns(f"/metrics/{name}", indexes=[rr.TimeColumn("run", sequence=runs)],
+                         columns=rr.Scalars.columns(scalars=runs * (1.0 - 0.2 * k)))  # fmt: skip
+    rec.disconnect()
+    png = maps.screenshot(rrd, tmp_path / "long.png", size="1280x800", settle=2.0)
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    h, w, _ = image.shape
+    plot = image[int(0.70 * h) : int(0.93 * h), int(0.05 * w) : int(0.74 * w)]
+    coloured = (plot.max(axis=2) - plot.min(axis=2)) > 60  # the series, not the grey grid
+    columns = coloured.any(axis=0)
+    quarter = len(columns) // 4
+    assert columns[:quarter].mean() > 0.8 and columns[-quarter:].mean() > 0.8

@@ -95,3 +95,88 @@ def test_graph_ids_are_tree_ids_and_labels_name_them():
     assert [int(i) for i in ids] == list(folded.shown) == [0, 1, 4, 5]
     assert all(lb.startswith(f"{i} ") for i, lb in zip(ids, labels))
     assert labels[1] == "1 a5 +2 (2 frontier)"
+
+
+class Logged:
+    """A stand-in for a recording stream that keeps what is logged, by entity path."""
+
+    def __init__(self):
+        self.logged: dict[str, list] = {}
+
+    def log(self, path, archetype):
+        self.logged.setdefault(path, []).append(archetype)
+
+    def nodes(self, path: str) -> dict[str, list]:
+        a = next(x for x in self.logged[path] if type(x).__name__ == "GraphNodes")
+        out = {"ids": a.node_ids.as_arrow_array().to_pylist()}
+        for key in ("labels", "positions", "show_labels"):
+            value = getattr(a, key)
+            out[key] = None if value is None else value.as_arrow_array().to_pylist()
+        return out
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(1, 3000), seed=st.integers(0, 1000))
+def test_the_whole_tree_fits_the_frame_and_the_written_labels_never_overlap(n, seed):
+    """Every drawn node lies within the frame the view shows; the labels written out are at
+    most MAX_LABELS, HOME's among them, inside the view, keeping clear of each other; every
+    node still carries its full label for hovering and selection."""
+    tree = synthetic.random_tree(n, seed=seed)
+    rec = Logged()
+    folded = treeview.log_tree(rec, tree, set(queries.safe(tree)))
+    width, height = treeview.FRAME
+    nodes = rec.nodes("/tree")
+    assert [int(i) for i in nodes["ids"]] == list(folded.shown)
+    assert all(-1e-9 <= x <= width + 1e-9 and -1e-9 <= y <= height + 1e-9
+               for x, y in nodes["positions"])  # fmt: skip
+    assert nodes["show_labels"] == [False]
+    assert all(lb.startswith(f"{i} ") for i, lb in zip(nodes["ids"], nodes["labels"]))
+    named = rec.nodes("/tree/labels")
+    assert named["show_labels"] == [True] and "0" in named["ids"]
+    assert set(named["ids"]) <= set(nodes["ids"]) and len(named["ids"]) <= treeview.MAX_LABELS
+    boxes = []
+    for text, (x, y) in zip(named["labels"], named["positions"]):
+        half = (len(text) * treeview.CHAR + treeview.PAD) / 2
+        boxes.append((x - half, y - treeview.LINE / 2, x + half, y + treeview.LINE / 2))
+    m = treeview.MARGIN
+    for i, a in enumerate(boxes):
+        assert a[0] >= -m and a[2] <= width + m and a[1] >= -m - treeview.LINE
+        assert a[3] <= height + m + treeview.LINE
+        for b in boxes[:i]:
+            assert a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1]
+    labelled = {int(i) for i in named["ids"]}
+    folds = [k for k in folded.shown if folded.size[k] > 1]
+    if folds and len(labelled) < treeview.MAX_LABELS:  # room left: the biggest fold that fits
+        assert labelled & set(folds) or len(folded.shown) > 30
+
+
+def test_the_tree_view_frames_the_whole_tree_and_keeps_the_layout():
+    """The blueprint's tree view shows exactly the frame the tree is scaled into (plus its
+    margin) and turns the graph's forces off, so the layered layout is what is seen."""
+    from pathrev.viz import maps
+
+    bp = maps.blueprint()
+    right = bp.root_container.contents[1]
+    graph = next(v for v in right.contents if type(v).__name__ == "GraphView")
+    bounds = graph.properties["VisualBounds2D"].range.as_arrow_array().to_pylist()[0]
+    width, height = treeview.FRAME
+    assert bounds["x_range"][0] < 0 and bounds["x_range"][1] > width
+    assert bounds["y_range"][0] < 0 and bounds["y_range"][1] > height
+    for force in ("ForceLink", "ForceManyBody", "ForcePosition", "ForceCollisionRadius",
+                  "ForceCenter"):  # fmt: skip
+        assert graph.properties[force].enabled.as_arrow_array().to_pylist() == [False]
+
+
+def test_the_counts_plot_shows_every_run_with_its_legend_at_the_top_left():
+    """Both plots show the whole run range (not a window at the time cursor) and put the
+    legend in the top-left corner, where the counts, all rising from zero, are still low."""
+    from pathrev.viz import maps
+
+    bp = maps.blueprint()
+    tabs = bp.root_container.contents[0].contents[1]
+    plots = [v for v in tabs.contents if type(v).__name__ == "TimeSeriesView"]
+    assert [p.origin for p in plots] == ["/metrics", "/distances"]
+    for plot in plots:
+        corner = plot.properties["PlotLegend"].corner.as_arrow_array().to_pylist()
+        assert corner == [1]  # Corner2D.LeftTop
+        assert "VisibleTimeRanges" in plot.properties and "TimeAxis" in plot.properties
