@@ -11,7 +11,9 @@ Prints one line per figure and, last, one JSON line with ``s_per_action`` (``{"w
 {runs: s}, "without_sink": {runs: s}}``, CPU seconds per executed action), ``sink_overhead``
 (with the sink / without, at the largest size), ``growth`` (``s_per_action`` with the sink at
 the largest size / at the smallest), ``render_overhead`` (``pathrev render`` of the largest
-recording / its session without the sink) and ``rrd_bytes_per_run`` (of the largest).
+recording / its session without the sink), ``rrd_bytes_per_run`` (of the largest) and, per size,
+``bytes_per_run_N``: what the recording folder holds a run, file by file (``events.jsonl``, the
+record; ``tree.json``, ``summary.json`` and ``session.rrd``, derived) and in ``all``.
 
     python benchmarks/explore.py [--runs 1000,10000] [--seed S]
 """
@@ -80,6 +82,11 @@ def main() -> int:
             figures[f"with_sink_s_{n}"] = round(c1, 2)
             figures[f"without_sink_wall_s_{n}"] = round(w0, 2)
             figures[f"with_sink_wall_s_{n}"] = round(w1, 2)
+            files = {f.name: f.stat().st_size for f in drawn.iterdir() if f.is_file()}
+            figures[f"bytes_per_run_{n}"] = {
+                **{name: round(size / n) for name, size in sorted(files.items())},
+                "all": round(sum(files.values()) / n),
+            }
         big = sizes[-1]
         drawn = root / f"drawn{big}"
         rrd_bytes = (drawn / "session.rrd").stat().st_size

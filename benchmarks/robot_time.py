@@ -1,0 +1,94 @@
+"""How long an exploration takes on a robot: runs on the real-time virtual Khepera, scaled up.
+
+Starts ``pathrev khepera-sim`` on the default box in real time (it moves as fast as a Khepera
+II, see ``benchmarks/virtual_realtime.py``), explores ``--runs`` runs on it with
+``pathrev explore --port PTY --home virtual`` and times them (wall clock: a robot's time is
+the line's and the wheels'). The seconds per executed action (forward, reverse path and the
+counter-actions of the local tests) times the actions of the whole default session, which the
+simulator gives in a few seconds, estimate how long that session takes on a robot. Later runs
+are longer (the sequences get deeper), so the first runs' seconds per run understate the
+average; the actions do not. With ``--home prompt`` every run also starts with the operator
+placing the robot at HOME: one placement a run.
+
+Prints one line per figure and, last, one JSON line: ``runs_timed``, ``s_per_run_timed``,
+``s_per_action``, ``session_runs``, ``session_actions``, ``session_hours`` (estimated) and
+``placements`` (with ``--home prompt``).
+
+    python benchmarks/robot_time.py [--runs 20] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+# benchmarks/serial.py shares its name with pyserial's module: keep this folder off the path.
+_HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _HERE]
+
+
+def actions(folder: Path) -> int:
+    """The actions a recording executed (``action`` events, every phase)."""
+    with open(folder / "events.jsonl", encoding="utf-8") as f:
+        return sum(1 for line in f if '"type":"action"' in line)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--runs", type=int, default=20, help="runs timed on the virtual robot")
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args()
+
+    from pathrev import cli
+    from pathrev.explorer import session as ses
+    from pathrev.scenarios import load
+
+    box = load(None)
+    figures: dict[str, object] = {"seed": args.seed, "runs_timed": args.runs}
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        sim = subprocess.Popen(
+            [sys.executable, "-m", "pathrev", "khepera-sim", "--seed", str(args.seed)],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+        )  # fmt: skip
+        try:
+            port = sim.stdout.readline().strip()
+            out = root / "robot"
+            argv = ["explore", "--no-progress", "--runs", str(args.runs), "--seed",
+                    str(args.seed), "--port", port, "--home", "virtual", "--out", str(out)]  # fmt: skip
+            began = time.perf_counter()
+            status = cli.main(argv)
+            seconds = time.perf_counter() - began
+        finally:
+            sim.terminate()
+            sim.wait(10)
+            sim.stdout.close()
+        if status != 0:
+            raise SystemExit(f"pathrev explore on {port} exited with {status}")
+        timed = actions(out)
+        session = root / "session"
+        summary = ses.run(box, out=session, seed=args.seed)
+        total = actions(session)
+    per_action = seconds / timed
+    figures.update(
+        s_per_run_timed=round(seconds / args.runs, 2),
+        s_per_action=round(per_action, 3),
+        session_runs=summary["runs"],
+        session_actions=total,
+        session_hours=round(per_action * total / 3600, 1),
+        placements=summary["runs"],
+    )
+    for key, value in figures.items():
+        print(f"{key:>16}: {value}")
+    print(json.dumps(figures))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
