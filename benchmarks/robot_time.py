@@ -2,17 +2,19 @@
 
 Starts ``pathrev khepera-sim`` on the default box in real time (it moves as fast as a Khepera
 II, see ``benchmarks/virtual_realtime.py``), explores ``--runs`` runs on it with
-``pathrev explore --port PTY --home virtual`` and times them (wall clock: a robot's time is
-the line's and the wheels'). The seconds per executed action (forward, reverse path and the
-counter-actions of the local tests) times the actions of the whole default session, which the
-simulator gives in a few seconds, estimate how long that session takes on a robot. Later runs
-are longer (the sequences get deeper), so the first runs' seconds per run understate the
-average; the actions do not. With ``--home prompt`` every run also starts with the operator
-placing the robot at HOME: one placement a run.
+``pathrev explore --port PTY --home virtual`` and times each run (wall clock, when its
+``run_end`` reaches ``events.jsonl``: a robot's time is the line's and the wheels'). A least
+squares fit of each run's seconds as ``s_per_action`` × its executed actions (forward, reverse
+path, the counter-action of the local test) + ``s_per_run`` (starting at HOME, reading the
+sensors) applied to the runs and actions of the whole default session, which the simulator
+gives in a few seconds, estimates how long that session takes on a robot. Later runs are
+longer (the sequences get deeper), so the first runs' mean understates the average run. With
+``--home prompt`` every run also starts with the operator placing the robot at HOME: one
+placement a run, not counted in the hours.
 
-Prints one line per figure and, last, one JSON line: ``runs_timed``, ``s_per_run_timed``,
-``s_per_action``, ``session_runs``, ``session_actions``, ``session_hours`` (estimated) and
-``placements`` (with ``--home prompt``).
+Prints one line per figure and, last, one JSON line: ``runs_timed``, ``s_per_run_timed`` (their
+mean), ``s_per_action``, ``s_per_run``, ``session_runs``, ``session_actions``,
+``session_hours`` (estimated) and ``placements`` (with ``--home prompt``).
 
     python benchmarks/robot_time.py [--runs 20] [--seed 0]
 """
@@ -25,6 +27,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -37,6 +40,31 @@ def actions(folder: Path) -> int:
     """The actions a recording executed (``action`` events, every phase)."""
     with open(folder / "events.jsonl", encoding="utf-8") as f:
         return sum(1 for line in f if '"type":"action"' in line)
+
+
+def actions_per_run(folder: Path) -> list[int]:
+    """Each run's executed actions, in run order."""
+    counts: dict[int, int] = {}
+    with open(folder / "events.jsonl", encoding="utf-8") as f:
+        for line in f:
+            if '"type":"action"' in line:
+                run = json.loads(line)["run"]
+                counts[run] = counts.get(run, 0) + 1
+    return [counts.get(r, 0) for r in range(max(counts) + 1)]
+
+
+def watch(path: Path, ends: list[float], stop: threading.Event) -> None:
+    """Append the wall time at which each ``run_end`` line appears in ``path`` to ``ends``."""
+    seen = 0
+    while not stop.wait(0.02):
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            continue
+        now = time.perf_counter()
+        for _ in range(text.count('"type":"run_end"') - seen):
+            ends.append(now)
+        seen = len(ends)
 
 
 def main() -> int:
@@ -60,10 +88,18 @@ def main() -> int:
         try:
             port = sim.stdout.readline().strip()
             out = root / "robot"
-            argv = ["explore", "--no-progress", "--runs", str(args.runs), "--seed",
-                    str(args.seed), "--port", port, "--home", "virtual", "--out", str(out)]  # fmt: skip
+            argv = ["explore", "--no-progress", "--runs", str(args.runs), "--seed", str(args.seed),
+                    "--port", port, "--home", "virtual", "--out", str(out)]  # fmt: skip
+            ends: list[float] = []
+            stop = threading.Event()
+            watcher = threading.Thread(target=watch, args=(out / "events.jsonl", ends, stop))
             began = time.perf_counter()
-            status = cli.main(argv)
+            watcher.start()
+            try:
+                status = cli.main(argv)
+            finally:
+                stop.set()
+                watcher.join()
             seconds = time.perf_counter() - began
         finally:
             sim.terminate()
@@ -71,17 +107,24 @@ def main() -> int:
             sim.stdout.close()
         if status != 0:
             raise SystemExit(f"pathrev explore on {port} exited with {status}")
-        timed = actions(out)
+        per_run = actions_per_run(out)
         session = root / "session"
         summary = ses.run(box, out=session, seed=args.seed)
         total = actions(session)
-    per_action = seconds / timed
+    import numpy as np
+
+    # the first run's time includes opening the robot: fit the runs after it
+    durations = np.diff(ends)
+    counts = np.asarray(per_run[1 : len(ends)], dtype=float)
+    design = np.column_stack([counts, np.ones_like(counts)])
+    (per_action, per_run_s), *_ = np.linalg.lstsq(design, durations, rcond=None)
     figures.update(
         s_per_run_timed=round(seconds / args.runs, 2),
-        s_per_action=round(per_action, 3),
+        s_per_action=round(float(per_action), 3),
+        s_per_run=round(float(per_run_s), 2),
         session_runs=summary["runs"],
         session_actions=total,
-        session_hours=round(per_action * total / 3600, 1),
+        session_hours=round((per_action * total + per_run_s * summary["runs"]) / 3600, 1),
         placements=summary["runs"],
     )
     for key, value in figures.items():

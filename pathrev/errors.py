@@ -48,4 +48,4 @@ class UsageError(PathrevError):
 
 
 class OutputError(RecordingError):
-    """An output path cannot be written: a file where a folder goes, a folder that cannot be made."""
+    """An output path cannot be written: a file where a folder goes, a folder not writable."""

@@ -103,7 +103,9 @@ def check_output(path: Path | str, *, file: bool = False) -> Path:
     if existing.exists() and not existing.is_dir():
         raise OutputError(f"{path}: {existing} is a file, not a folder: nothing is written")
     if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
-        raise OutputError(f"{path}: cannot write into {existing} (permission denied): nothing is written")
+        raise OutputError(
+            f"{path}: cannot write into {existing} (permission denied): nothing is written"
+        )
     return path
 
 

@@ -87,7 +87,7 @@ def test_rust_logging_is_quiet_unless_the_user_set_it(monkeypatch):
 
 
 def _tree_of(root) -> dict:
-    """Every path under ``root`` with its size and modification time (what "nothing written" checks)."""
+    """Every path under ``root`` with its size and modification time ("nothing written")."""
     return {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(root.rglob("*"))}
 
 

@@ -68,7 +68,8 @@ def tree_path(where: str | Path) -> Path:
             if _kind(where) == "explore":  # a session cut before its end: tree.json comes last
                 raise RecordingError(
                     f"{where}: no {TREE} yet: the session stopped before its end (its "
-                    f"events.jsonl is there); finish it with: pathrev explore --resume --out {where}"
+                    "events.jsonl is there); finish it with: "
+                    f"pathrev explore --resume --out {where}"
                 )
             raise RecordingError(
                 f"{where}: this folder holds no tree (no {TREE}; 'pathrev explore' writes one)"

@@ -157,7 +157,9 @@ def test_unknown_key_is_caught():
     "typo, meant",
     [("eps_rv", "eps_rev"), ("eps_orgi", "eps_orig"), ("alpah", "alpha"), ("stpes", "steps")],
 )
-@pytest.mark.parametrize("others", [{}, {"eps_rev": 50}, {"eps_orig": 500}], ids=["alone", "rev", "orig"])
+@pytest.mark.parametrize(
+    "others", [{}, {"eps_rev": 50}, {"eps_orig": 500}], ids=["alone", "rev", "orig"]
+)
 def test_a_misspelt_key_suggests_the_schema_key_it_is_closest_to(typo, meant, others):
     """The "did you mean" comes from the keys the ``[local]`` table allows, whichever of them
     the file happens to set."""
