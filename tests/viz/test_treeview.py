@@ -144,10 +144,24 @@ def test_the_whole_tree_fits_the_frame_and_the_written_labels_never_overlap(n, s
         assert a[3] <= height + m + treeview.LINE
         for b in boxes[:i]:
             assert a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1]
-    labelled = {int(i) for i in named["ids"]}
-    folds = [k for k in folded.shown if folded.size[k] > 1]
-    if folds and len(labelled) < treeview.MAX_LABELS:  # room left: the biggest fold that fits
-        assert labelled & set(folds) or len(folded.shown) > 30
+    if len(boxes) < treeview.MAX_LABELS:  # room left: a node without a label has no room
+        spaced, tall = [], (treeview.LINE + treeview.GAP) / 2  # as readable() spaces them
+        for text, (x, y) in zip(named["labels"], named["positions"]):
+            half = (len(text) * treeview.CHAR + treeview.PAD + treeview.GAP) / 2
+            spaced.append((x - half, y - tall, x + half, y + tall))
+        labelled = {int(i) for i in named["ids"]}
+        for k, (x0, y0) in zip(folded.shown, nodes["positions"]):
+            if k in labelled:
+                continue
+            text = treeview.short_label(tree, folded, k)
+            x, y = treeview.label_at(x0, y0, root=k == tree.root)
+            half = (len(text) * treeview.CHAR + treeview.PAD + treeview.GAP) / 2
+            box = (x - half, y - tall, x + half, y + tall)
+            outside = box[0] < -m or box[2] > width + m or box[3] > height + m + treeview.LINE
+            assert outside or any(
+                box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
+                for b in spaced
+            ), (k, text)
 
 
 def test_the_tree_view_frames_the_whole_tree_and_keeps_the_layout():
