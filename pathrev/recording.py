@@ -64,14 +64,16 @@ def new_folder(root: Path | str = "recordings") -> Path:
     raise AssertionError("unreachable")
 
 
-def check_output(path: Path | str, *, file: bool = False) -> Path:
+def check_output(path: Path | str, *, file: bool = False, name: str | None = None) -> Path:
     """Check, before anything is written, that ``path`` can be an output folder (or, with
     ``file=True``, an output file); return it as a :class:`~pathlib.Path`.
 
     A folder may exist already or be made later (its missing parents too), so the check walks
     up to the nearest existing path: that must be a folder this process can write into. An
     output file may not be a folder, and its folder is checked the same way. Nothing is created
-    here; a bad path raises :class:`~pathrev.errors.OutputError` with one line naming it.
+    here; a bad path raises :class:`~pathrev.errors.OutputError` with one line naming it, as
+    parameter ``name`` when given (``out='notes.txt': a file, not a folder``: a command turns
+    that into its flag, ``--out 'notes.txt'``).
 
     >>> import tempfile, pathlib
     >>> d = pathlib.Path(tempfile.mkdtemp()); (d / "notes.txt").touch()
@@ -86,25 +88,29 @@ def check_output(path: Path | str, *, file: bool = False) -> Path:
     >>> check_output(d, file=True)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     pathrev.errors.OutputError: ...: a folder, not a file: nothing is written
+    >>> check_output(d / "notes.txt", name="out")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    pathrev.errors.OutputError: out='...notes.txt': a file, not a folder: nothing is written
     """
 
     path = Path(path)
+    said = str(path) if name is None else f"{name}={str(path)!r}"
     if file:
         if path.is_dir():
-            raise OutputError(f"{path}: a folder, not a file: nothing is written")
+            raise OutputError(f"{said}: a folder, not a file: nothing is written")
         folder = path.parent
     else:
         if path.exists() and not path.is_dir():
-            raise OutputError(f"{path}: a file, not a folder: nothing is written")
+            raise OutputError(f"{said}: a file, not a folder: nothing is written")
         folder = path
     existing = folder
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     if existing.exists() and not existing.is_dir():
-        raise OutputError(f"{path}: {existing} is a file, not a folder: nothing is written")
+        raise OutputError(f"{said}: {existing} is a file, not a folder: nothing is written")
     if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
         raise OutputError(
-            f"{path}: cannot write into {existing} (permission denied): nothing is written"
+            f"{said}: cannot write into {existing} (permission denied): nothing is written"
         )
     return path
 
@@ -146,7 +152,7 @@ class EventLog:
     def create(cls, path: Path | str, header: dict, fsync: bool = False) -> EventLog:
         """Start a new recording at ``path`` with a session header; refuses to overwrite one."""
         path = Path(path)
-        taken = RecordingError(f"{path}: a recording is already there (use --resume or another --out)")
+        taken = RecordingError(f"{path}: a recording is already there (use resume=True or another out=DIR)")
         if path.exists() and path.stat().st_size > 0:
             raise taken
         path.parent.mkdir(parents=True, exist_ok=True)

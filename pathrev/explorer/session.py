@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import uuid
 from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pathrev.errors import RecordingError
+from pathrev.errors import RecordingError, UsageError
 from pathrev.explorer import queries
 from pathrev.explorer.tree import SequenceTree
 from pathrev.recording import EVENTS, SUMMARY, TREE, EventLog, atomic_write_json, read_events
@@ -96,10 +97,21 @@ def make_header(*, seed: int, runs: int, scenario, options: dict) -> dict:
         "seed": int(seed),
         "runs": int(runs),
         "scenario": scenario.raw,
-        "scenario_source": scenario.source,
+        "scenario_source": _source(scenario),
         "options": dict(options),
         "recording_id": str(uuid.uuid4()),
     }
+
+
+def _source(scenario) -> str:
+    """Where the scenario came from, as the header keeps it: a scenario whose walls are a floor
+    plan (``map``, a path relative to its file) names its file absolutely, so that the
+    recording finds the plan again when rendered or resumed from another folder."""
+    source = scenario.source
+    world = (scenario.raw or {}).get("world") or {}
+    if "map" in world and Path(source).is_file():
+        return str(Path(source).resolve())
+    return source
 
 
 def write_tree(directory: Path | str, events: Iterable[dict] | None = None) -> SequenceTree:
@@ -174,7 +186,133 @@ def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
         "max_depth": max((len(e["sequence"]) for e in done), default=0),
         "line_faults": line_faults(events),
         "predictor": predictor_summary(header, done),
+        **times(events),
     }
+
+
+def times(events: Iterable[dict]) -> dict:
+    """``robot_time_s``: a Khepera II's time for the runs' commanded moves and sensor reads
+    (:func:`~pathrev.environments.khepera.timing.robot_seconds`, the default ``J`` profile);
+    and ``wall_time_s``: the time the runs really took on a robot's port (``None`` elsewhere).
+
+    Each run counts as its last attempt did (a run cut by a kill and run again on resume
+    counts once, as in an uninterrupted session). Its moves are its ``action`` events'
+    ``commanded`` travel, its reads the ``reads`` of its ``run_end`` (recordings made before
+    reads were counted: :func:`reads_of`); its wall time the ``wall_s`` of its ``run_end``.
+    HOME's placement is not robot time.
+
+    >>> times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
+    ...        {"type": "run_end", "run": 0, "reads": 2}])
+    {'robot_time_s': 0.65, 'wall_time_s': None}
+    """
+    seconds = run_times(events)
+    walls = [
+        float(e["wall_s"])
+        for e in _last_ends(events).values()
+        if e.get("wall_s") is not None
+    ]
+    return {
+        "robot_time_s": round(sum(seconds.values()), 2),
+        "wall_time_s": round(sum(walls), 2) if walls else None,
+    }
+
+
+def _last_ends(events: Iterable[dict]) -> dict[int, dict]:
+    ends: dict[int, dict] = {}
+    for e in events:
+        if e.get("type") == "run_end":
+            ends[int(e["run"])] = e
+    return ends
+
+
+def run_times(events: Iterable[dict]) -> dict[int, float]:
+    """A Khepera II's time for each finished run (its last attempt), in seconds, by run; see
+    :func:`times`.
+
+    >>> run_times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
+    ...            {"type": "run_end", "run": 0, "reads": 0}])
+    {0: 0.565685424949238}
+    """
+    from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
+
+    events = list(events)
+    moves: dict[int, float] = {}
+    runs: dict[int, dict] = {}
+    for e in events:
+        kind = e.get("type")
+        if kind == "run":
+            r = int(e["run"])
+            moves[r] = 0.0
+            runs[r] = e
+        elif kind == "action":
+            r = int(e["run"])
+            left, right = e["commanded"]
+            moves[r] = moves.get(r, 0.0) + move_seconds(left, right)
+    out = {}
+    for r, end in _last_ends(events).items():
+        reads = end.get("reads")
+        if reads is None:
+            reads = reads_of(runs.get(r, {}), end)
+        out[r] = moves.get(r, 0.0) + int(reads) * READ_SECONDS
+    return out
+
+
+def reads_of(run: dict, end: dict) -> int:
+    """The sensor reads a run of a recording without read counts made: HOME's, before the
+    last action of a sequence of two or more, before the action tried after a sequence,
+    after the action tested, after its counter-action, and at the end of a longer reverse
+    path (what the explorer of those recordings read).
+
+    >>> reads_of({"sequence": ["a5", "a5"], "candidates": ["a6"]}, {"sequence": ["a5", "a5", "a6"]})
+    6
+    >>> reads_of({"sequence": [], "candidates": []}, {"sequence": []})
+    1
+    """
+    prefix = len(run.get("sequence") or ())
+    tested = len(end.get("sequence") or ())
+    if tested == 0:
+        return 1
+    return 1 + (prefix >= 2) + (prefix > 0 and bool(run.get("candidates"))) + 2 + (tested > 1)
+
+
+class _Counted:
+    """An environment whose sensor reads are counted (:attr:`reads`); all else passes through."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.reads = 0
+
+    def read(self):
+        self.reads += 1
+        return self.inner.read()
+
+    def __getattr__(self, name: str):
+        return getattr(self.inner, name)
+
+
+class _Stamp:
+    """Stamps each ``run_end`` event with the sensor reads of its run (``reads``) and, on a
+    robot's port, the wall-clock seconds since the previous run ended (``wall_s``, HOME's
+    placement included) before ``append`` records it."""
+
+    def __init__(self, env: _Counted, append: Callable[[dict], dict], wall: bool) -> None:
+        import time
+
+        self.env, self.append, self.wall = env, append, wall
+        self._clock = time.monotonic
+        self._since = self._clock()
+
+    def __call__(self, event: dict) -> dict:
+        kind = event.get("type")
+        if kind == "run":
+            self.env.reads = 0
+        elif kind == "run_end":
+            event = {**event, "reads": self.env.reads}
+            if self.wall:
+                now = self._clock()
+                event["wall_s"] = round(now - self._since, 3)
+                self._since = now
+        return self.append(event)
 
 
 def forward_collisions(events: Iterable[dict]) -> dict[int, int]:
@@ -228,14 +366,216 @@ def recorded_options(header: dict) -> dict:
     }
 
 
-def _recorded_choices(header: dict, strategy, predictor, censor):
+def choose_predictor(predictor: str | None, censor: str | None) -> tuple[str | None, bool | None]:
+    """The explorer's predictor and whether it censors, from a ``predictor`` name and a
+    ``censor`` name (which names the predictor too: the explorer has one): ``(name or None,
+    True or None)``.
+
+    >>> choose_predictor(None, "REW")
+    ('REW', True)
+    >>> choose_predictor("REW", "IRR")
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: predictor='REW' and censor='IRR': the explorer has one predictor, and censor names it
+    """
+    from pathrev.scenarios.explore import PREDICTORS
+
+    for key, name in (("predictor", predictor), ("censor", censor)):
+        if name is not None and name not in PREDICTORS:
+            raise UsageError(
+                f"{key}={name!r}: unknown predictor {name!r} (known: {', '.join(PREDICTORS)})"
+            )
+    if predictor and censor and predictor != censor:
+        raise UsageError(
+            f"predictor={predictor!r} and censor={censor!r}: the explorer has one "
+            "predictor, and censor names it"
+        )
+    return censor or predictor, (True if censor else None)
+
+
+def check_resume(
+    header: dict,
+    *,
+    scenario: Any = None,
+    seed: int | None = None,
+    territorial: bool | None = None,
+    strategy: str | None = None,
+    predictor: str | None = None,
+    censor: bool | None = None,
+) -> None:
+    """Refuse (:class:`~pathrev.errors.UsageError`) a resume that changes what the session
+    was recorded with. A value given (not ``None``) may repeat the recorded one (the same
+    call with ``resume=True``), not change it; ``censor=True`` asks for a censoring session.
+
+    >>> header = {"seed": 5, "options": {"territorial": True, "predictor": "IRR"}}
+    >>> check_resume(header, seed=5, territorial=True)
+    >>> check_resume(header, seed=9, censor=True)
+    Traceback (most recent call last):
+    pathrev.errors.UsageError: resume=True continues the recorded session: its scenario, seed, territorial, strategy, predictor and censor cannot be changed (seed=9 (recorded 5); censor=True (recorded False))
+    """
+    from pathrev.recording import finite_json
+
     recorded = recorded_options(header)
+    was_territorial = bool(header.get("options", {}).get("territorial", False))
+    changed = []
+    if seed is not None and seed != header.get("seed"):
+        changed.append(f"seed={seed} (recorded {header.get('seed')})")
+    if territorial is not None and bool(territorial) != was_territorial:
+        changed.append(f"territorial={territorial} (recorded {was_territorial})")
     for key, given in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
         if given is not None and given != recorded[key]:
-            raise ValueError(
-                f"{key} {given!r}: the resumed session was recorded with {recorded[key]!r}"
+            changed.append(f"{key}={given!r} (recorded {recorded[key]!r})")
+    if scenario is not None and finite_json(scenario.raw) != finite_json(header["scenario"]):
+        changed.append(f"scenario={scenario.name!r} (not the recorded scenario)")
+    if changed:
+        raise UsageError(
+            "resume=True continues the recorded session: its scenario, seed, territorial, "
+            f"strategy, predictor and censor cannot be changed ({'; '.join(changed)})"
+        )
+
+
+def finished(out: Path, events: Sequence[dict], runs: int, scenario: Any) -> bool:
+    """Whether a resumed session has nothing left to do: it ended, every planned run is done,
+    and its derived files are all there (a missing one is rebuilt by resuming)."""
+    from pathrev.explorer.explorer import plan
+    from pathrev.recording import RRD
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if not any(e.get("type") == "end" for e in events):
+        return False
+    if completed_runs(events) < len(plan(scenario.explore or ExploreSpec(), runs)):
+        return False
+    return all((out / name).is_file() for name in (TREE, SUMMARY, RRD))
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a session will do, decided before anything is recorded (:func:`prepare`).
+
+    ``header`` is the new session's (or, when resuming, the recorded one);
+    ``events`` those recorded so far; ``finished``: a resumed session with nothing left to
+    do; ``created``: ``out`` was made by :func:`prepare` (and is removed if nothing gets
+    recorded there).
+    """
+
+    scenario: Any
+    out: Path
+    seed: int
+    runs: int
+    territorial: bool
+    resuming: bool
+    header: dict | None
+    events: list[dict] = field(default_factory=list)
+    strategy: str | None = None
+    predictor: str | None = None
+    censor: bool | None = None
+    finished: bool = False
+    created: bool = False
+
+
+STRATEGIES = ("directed", "thesis")
+
+
+def prepare(
+    scenario: Any = None,
+    *,
+    out: Path | str | None = None,
+    resume: bool = False,
+    seed: int | None = None,
+    runs: int | None = None,
+    territorial: bool | None = None,
+    strategy: str | None = None,
+    predictor: str | None = None,
+    censor: bool | None = None,
+    options: dict | None = None,
+    new_folder: Callable[[], Path] | None = None,
+) -> Setup:
+    """Decide what a session in ``out`` does, before anything is recorded: the one check of
+    a resume (:func:`check_resume`), the refusal of a folder that already holds a
+    recording, the new session's header.
+
+    ``scenario`` is a scenario object or ``None`` (the embedded box for a new session; the
+    recorded one for a resume). ``resume`` continues the session recorded in ``out``; a
+    session killed before its header was whole recorded nothing, and is started afresh when
+    its ``scenario`` or ``seed`` is given. ``options`` go into a new header's options beside
+    ``territorial`` (default ``{"environment": "simbox"}``). Without ``out``, a new folder
+    is made with ``new_folder()`` (default :func:`pathrev.recording.new_folder`).
+    """
+    from pathrev.recording import started
+    from pathrev.scenarios import from_dict, load
+    from pathrev.scenarios.explore import ExploreSpec
+
+    if strategy is not None and strategy not in STRATEGIES:
+        raise UsageError(f"strategy={strategy!r}: not one of {', '.join(STRATEGIES)}")
+    if resume and out is None:
+        raise UsageError("resume=True needs out=DIR: the folder of the session to continue")
+    afresh = bool(
+        resume and not started(Path(out) / EVENTS) and (scenario is not None or seed is not None)
+    )
+    if resume and not afresh:
+        out = Path(out)
+        header, events = read_session(out)
+        check_resume(
+            header,
+            scenario=scenario,
+            seed=seed,
+            territorial=territorial,
+            strategy=strategy,
+            predictor=predictor,
+            censor=censor,
+        )
+        scenario = from_dict(header["scenario"], header.get("scenario_source", str(out / EVENTS)))
+        runs = int(header["runs"]) if runs is None else int(runs)
+        return Setup(
+            scenario=scenario,
+            out=out,
+            seed=int(header["seed"]),
+            runs=runs,
+            territorial=bool(header.get("options", {}).get("territorial", False)),
+            resuming=True,
+            header=header,
+            events=events,
+            finished=finished(out, events, runs, scenario),
+        )
+    if scenario is None:
+        scenario = load(None)
+    spec = scenario.explore or ExploreSpec()
+    seed = 0 if seed is None else int(seed)
+    territorial = spec.territorial if territorial is None else bool(territorial)
+    runs = spec.runs if runs is None else int(runs)
+    created = False
+    if out is not None:
+        out = Path(out)
+        if afresh:
+            (out / EVENTS).unlink(missing_ok=True)
+        elif (out / EVENTS).exists():
+            raise UsageError(
+                f"{out}: a recording is already there (use resume=True or another out=DIR)"
             )
-    return recorded["strategy"], recorded["predictor"], recorded["censor"]
+        created = not out.exists()
+    else:  # made now, empty: removed if nothing gets recorded
+        if new_folder is None:
+            from pathrev.recording import new_folder
+        out = new_folder()
+        created = True
+    header = make_header(
+        seed=seed,
+        runs=runs,
+        scenario=scenario,
+        options={"territorial": territorial, **(options or {"environment": "simbox"})},
+    )
+    return Setup(
+        scenario=scenario,
+        out=out,
+        seed=seed,
+        runs=runs,
+        territorial=territorial,
+        resuming=False,
+        header=header,
+        strategy=strategy,
+        predictor=predictor,
+        censor=censor,
+        created=created,
+    )
 
 
 def predictor_summary(header: dict, done: Sequence[dict]) -> dict:
@@ -270,11 +610,13 @@ def predictor_summary(header: dict, done: Sequence[dict]) -> dict:
 
 
 class Interrupted(KeyboardInterrupt):
-    """A Ctrl-C stopped the runs of :func:`run`; ``summary`` describes the runs done."""
+    """A Ctrl-C stopped the runs of :func:`run`; ``summary`` describes the runs done, ``out``
+    is the session's folder (the same command with ``resume`` continues it)."""
 
-    def __init__(self, summary: dict) -> None:
+    def __init__(self, summary: dict, out: Path | None = None) -> None:
         super().__init__()
         self.summary = summary
+        self.out = out
 
 
 def run(
@@ -341,16 +683,18 @@ def run(
     try:
         if resume:
             log, header, events = open_session(out, None, resume=True)
-            if seed is not None and int(seed) != int(header["seed"]):
-                raise ValueError(f"seed {seed}: the resumed session is seeded {header['seed']}")
+            check_resume(
+                header,
+                seed=seed,
+                territorial=territorial,
+                strategy=strategy,
+                predictor=predictor,
+                censor=censor,
+            )
             seed = int(header["seed"])
-            recorded = bool(header.get("options", {}).get("territorial", False))
-            if territorial is not None and bool(territorial) != recorded:
-                raise ValueError(
-                    f"territorial {territorial}: the resumed session was recorded with {recorded}"
-                )
-            territorial = recorded
-            strategy, predictor, censor = _recorded_choices(header, strategy, predictor, censor)
+            territorial = bool(header.get("options", {}).get("territorial", False))
+            chosen = recorded_options(header)
+            strategy, predictor, censor = chosen["strategy"], chosen["predictor"], chosen["censor"]
             runs = int(header["runs"]) if runs is None else int(runs)
             if scenario is None:
                 scenario = from_dict(
@@ -358,7 +702,7 @@ def run(
                 )
         else:
             if scenario is None:
-                raise ValueError("a new session needs its scenario")
+                raise UsageError("a new session needs its scenario")
             spec0 = scenario.explore or ExploreSpec()
             seed = 0 if seed is None else int(seed)
             territorial = spec0.territorial if territorial is None else bool(territorial)
@@ -380,7 +724,7 @@ def run(
                     },
                 )
             elif (int(header["seed"]), int(header["runs"])) != (seed, runs):
-                raise ValueError(
+                raise UsageError(
                     f"header of seed {header['seed']} and {header['runs']} runs, "
                     f"for a session of seed {seed} and {runs} runs"
                 )
@@ -408,13 +752,15 @@ def run(
         for e in events:
             for obs in observers:
                 obs(e)
+        counted = _Counted(environment)
+        on_port = (header.get("options") or {}).get("environment") == "khepera"
         explorer = Explorer(
-            environment,
+            counted,
             spec,
             seed=seed,
             territorial=territorial,
             tree=replay(events),
-            record=log.append,
+            record=_Stamp(counted, log.append, wall=on_port),
             observers=observers,
             strategy=strategy,
             predictor=predictor,
@@ -444,5 +790,5 @@ def run(
     summary = summarize(header, events, tree)
     atomic_write_json(out / SUMMARY, summary)
     if interrupted:
-        raise Interrupted(summary)
+        raise Interrupted(summary, out)
     return summary
