@@ -25,7 +25,9 @@ sink at the largest of ``--runs`` / at the smallest), ``growth_3e4`` (the same a
 at the smallest), ``render_overhead`` (``pathrev render`` of the largest recording of
 ``--runs`` / its session without the sink), ``rrd_bytes_per_run`` (of that one),
 ``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice) and ``choice_growth``
-(at the most nodes / at the fewest).
+(at the most nodes / at the fewest), and, per size of ``--runs``, ``bytes_per_run_N``: what
+the recording folder holds a run, file by file (``events.jsonl``, the record; ``tree.json``,
+``summary.json`` and ``session.rrd``, derived) and in ``all``.
 
     python benchmarks/explore.py [--runs 1000,10000] [--long 30000] [--seed S]
         [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--parts sessions,choice]
@@ -168,6 +170,11 @@ def sessions(sizes: list[int], long: int, seed: int) -> dict:
             figures[f"with_sink_s_{n}"] = round(c1, 2)
             figures[f"without_sink_wall_s_{n}"] = round(w0, 2)
             figures[f"with_sink_wall_s_{n}"] = round(w1, 2)
+            files = {f.name: f.stat().st_size for f in drawn.iterdir() if f.is_file()}
+            figures[f"bytes_per_run_{n}"] = {
+                **{name: round(size / n) for name, size in sorted(files.items())},
+                "all": round(sum(files.values()) / n),
+            }
         big = sizes[-1]
         drawn = root / f"drawn{big}"
         rrd_bytes = (drawn / "session.rrd").stat().st_size

@@ -136,6 +136,19 @@ def _path(name: str, value: object) -> Path | None:
     return Path(value)
 
 
+def _output(out: object) -> Path | None:
+    """``out`` checked as an output folder before anything is written
+    (:func:`pathrev.recording.check_output`); without it, the ``recordings/`` folder that
+    holds the new one."""
+    from pathrev.recording import check_output
+
+    folder = _path("out", out)
+    if folder is None:
+        check_output("recordings")
+        return None
+    return check_output(folder, name="out")
+
+
 def _scenario(value: object) -> Scenario | None:
     from pathrev import scenarios
 
@@ -154,9 +167,22 @@ def _port(
     stall_time: float | None,
     home: str | None,
 ) -> Port | None:
-    if port is None or isinstance(port, Port):
+    """The robot on ``port``; ``None`` for the simulator, which refuses (:class:`UsageError`)
+    the tuning of a robot's drive (``home``, ``timeout``, ``retries``, ``stall_time``): it
+    would be silently ignored."""
+    if isinstance(port, Port):
         return port
-    return Port(port, baud, timeout, retries, stall_time, home)
+    if port is not None:
+        return Port(port, baud, timeout, retries, stall_time, home)
+    Port("-", baud, timeout, retries, stall_time, home)  # the values are checked all the same
+    given = {"home": home, "timeout": timeout, "retries": retries, "stall_time": stall_time}
+    for key, value in given.items():
+        if value is not None:
+            raise UsageError(
+                f"{key}={value!r} drives a robot on a port: add port=DEVICE "
+                "(the simulator would ignore it)"
+            )
+    return None
 
 
 def _connect(connect: str | None, viewer: bool) -> str | None:
@@ -272,10 +298,8 @@ def explore(
     _whole("seed", seed, 0)
     for key, value in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
         _name(key, value)
-    folder = _path("out", out)
+    folder = _output(out)
     robot = _port(port, baud, timeout, retries, stall_time, home)
-    if home is not None and robot is None:
-        Port("-", baud, timeout, retries, stall_time, home)  # checks the values all the same
     watchers = _callables("observers", observers)
     chosen, censoring = ses.choose_predictor(predictor, censor)
     address = _connect(connect, viewer)
@@ -370,7 +394,7 @@ def explore(
     if interrupted is not None:
         raise interrupted
     summary = json.loads((out_ / SUMMARY).read_text(encoding="utf-8"))
-    report = line.report(robot.device) if robot is not None else None
+    report = line.report(robot.device, summary.get("line_faults")) if robot is not None else None
     return ExploreResult(summary, SequenceTree.load(out_ / TREE), out_, line=report)
 
 
@@ -486,7 +510,7 @@ def local(
         isinstance(predictors, str) or not all(isinstance(n, str) for n in predictors)
     ):
         raise ParameterTypeError(f"predictors={predictors!r}: expected a list of names")
-    folder = _path("out", out)
+    folder = _output(out)
     robot = _port(port, baud, timeout, retries, stall_time, None)
     watchers = [_OnEvent(w) for w in _callables("observers", observers)]
     address = _connect(connect, viewer)
@@ -546,7 +570,7 @@ def local(
         close = getattr(w, "close", None)
         if close is not None:
             close()
-    report = line.report(robot.device) if robot is not None else None
+    report = line.report(robot.device, summary.get("line_faults")) if robot is not None else None
     return LocalResult(summary, out_, line=report)
 
 
@@ -612,6 +636,7 @@ def sweep(
     """
     from pathrev.sweep.engines import make_engine
     from pathrev.sweep.grid import Axis, resolve_key
+    from pathrev.recording import check_output
     from pathrev.sweep.plan import check_objective, plan, run_sweep
     from pathrev.viz.sweep import write_rrd
 
@@ -622,6 +647,7 @@ def sweep(
     folder = _path("out", out)
     if folder is None:
         raise ParameterTypeError("out=None: a sweep needs its folder")
+    check_output(folder, name="out")  # before anything is written
     check_objective(objective)
     axes: list[str] | list[Axis]
     if isinstance(grid, Mapping):

@@ -61,3 +61,11 @@ class ParameterTypeError(PathrevError, TypeError):
     >>> isinstance(ParameterTypeError("territorial='yes': expected True or False"), TypeError)
     True
     """
+
+
+class OutputError(RecordingError, ValueError):
+    """An output path cannot be written: a file where a folder goes, a folder not writable.
+
+    The library names the parameter (``out='notes.txt': a file, not a folder``); it is a
+    :class:`ValueError` too, as a bad parameter's value is.
+    """

@@ -173,6 +173,9 @@ def test_local_and_resume_local(tmp_path, monkeypatch):
         (lambda: pathrev.explore(strategy="spiral"), ValueError, "strategy='spiral'"),
         (lambda: pathrev.explore(port="/dev/x", baud=1234), ValueError, "baud=1234"),
         (lambda: pathrev.explore(home="teleport"), ValueError, "home='teleport'"),
+        (lambda: pathrev.explore(home="virtual"), ValueError, "home='virtual' drives a robot on a port: add port=DEVICE"),
+        (lambda: pathrev.local("local-1d", timeout=0.2), ValueError, "timeout=0.2 drives a robot on a port"),
+        (lambda: pathrev.explore(stall_time=0.1), ValueError, "stall_time=0.1 drives a robot on a port"),
         (lambda: pathrev.explore(connect="localhost"), ValueError, "connect='localhost'"),
         (lambda: pathrev.explore(resume=True), ValueError, "resume=True needs out=DIR"),
         (lambda: pathrev.explore(scenario="wal-run"), pathrev.PathrevError, "did you mean 'wall-run'"),
@@ -194,6 +197,30 @@ def test_bad_values_are_standard_errors_naming_the_parameter(tmp_path, monkeypat
     if error is TypeError:
         assert isinstance(info.value, ParameterTypeError)
     assert not any(tmp_path.rglob("events.jsonl"))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda out: pathrev.explore(runs=2, out=out),
+        lambda out: pathrev.local("local-1d", steps=10, out=out),
+        lambda out: api.sweep("local-1d", seeds=[0], steps=10, out=out),
+    ],
+    ids=["explore", "local", "sweep"],
+)
+@pytest.mark.parametrize("where", ["notes.txt", "notes.txt/deeper"], ids=["file", "below-a-file"])
+def test_an_output_folder_that_cannot_be_one_is_refused_naming_out(tmp_path, monkeypatch, call, where):
+    """``out=`` is checked before anything is written: a file there (or above it) is an
+    OutputError, a ValueError naming ``out=``; the folder is left as it was."""
+    from pathrev.errors import OutputError
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes.txt").write_text("mine\n")
+    with pytest.raises(OutputError, match=f"^out='{where}': .*not a folder") as info:
+        call(where)
+    assert isinstance(info.value, ValueError)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+    assert (tmp_path / "notes.txt").read_text() == "mine\n"
 
 
 def test_the_command_names_its_flags(tmp_path, capsys):

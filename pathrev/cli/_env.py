@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pathrev.environments.port import BAUDS, HOME_MODES, RESENT, LineReport
+from pathrev.environments.port import BAUDS, HOME_MODES, LineReport
 
 
 def _seconds(text: str) -> float:
@@ -86,15 +86,18 @@ def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = 
 def report_faults(line: LineReport | None, stream=None) -> None:
     """On a port run, print the reboots, line faults and resent commands the run survived.
 
-    >>> report_faults(LineReport("/dev/pts/9", {"reboot": 2, "timeout": 5, "garbled": 1,
-    ...                                         "stall": 3}, retries=6), sys.stdout)
-    serial line /dev/pts/9: survived 2 reboots, 6 line faults (5 timeout, 1 garbled), 6 retries
+    Every kind but ``reboot`` counts as a line fault (stalls too), so the line adds up to what
+    ``summary.json`` and ``events.jsonl`` hold.
+
+    >>> report_faults(LineReport("/dev/pts/9", {"reboot": 2, "timeout": 5, "stall": 3},
+    ...                          retries=6), sys.stdout)
+    serial line /dev/pts/9: survived 2 reboots, 8 line faults (5 timeout, 3 stall), 6 retries
     >>> report_faults(None, sys.stdout)  # not a port run
     """
     if line is None:
         return
     counts = line.counts
-    kinds = [k for k in RESENT if counts.get(k)]
+    kinds = [k for k, n in counts.items() if k != "reboot" and n]
     detail = f" ({', '.join(f'{counts[k]} {k}' for k in kinds)})" if kinds else ""
     print(
         f"serial line {line.port}: survived {line.reboots} reboots, "

@@ -109,8 +109,13 @@ class Port:
 
 @dataclass(frozen=True)
 class LineReport:
-    """What a robot's serial line did during a session: the faults by kind, and the
-    commands the driver resent."""
+    """What a robot's serial line did during a session: the faults by kind (as
+    ``summary.json``'s ``line_faults`` has them), and the commands the driver resent.
+
+    >>> r = LineReport("/dev/pts/9", {"reboot": 2, "timeout": 5, "stall": 3}, retries=5)
+    >>> r.reboots, r.faults
+    (2, 8)
+    """
 
     port: str
     counts: dict[str, int] = field(default_factory=dict)
@@ -122,8 +127,9 @@ class LineReport:
 
     @property
     def faults(self) -> int:
-        """Silences, garbled replies and refusals (what a resend answers)."""
-        return sum(self.counts.get(k, 0) for k in RESENT)
+        """Every recorded fault but the reboots: silences, garbled replies and refusals (what
+        a resend answers), stalls too; with the reboots, the ``"line"`` events recorded."""
+        return sum(n for k, n in self.counts.items() if k != "reboot")
 
 
 class LineEvents:
@@ -159,13 +165,16 @@ class LineEvents:
         """Hold events again (the log is closing)."""
         self.append = None
 
-    def report(self, port: str) -> LineReport:
-        """The faults so far, and the driver's resent commands (as many as the faults that
-        call for one when the driver does not count them)."""
+    def report(self, port: str, counts: dict[str, int] | None = None) -> LineReport:
+        """The faults: ``counts`` as ``summary.json`` has them (every ``"line"`` event of the
+        recording, a resumed session's earlier ones too), else those seen here; and the
+        driver's resent commands (as many as the faults that call for one when the driver
+        does not count them)."""
+        counts = dict(self.counts if counts is None else counts)
         driver = getattr(self.robot, "driver", None)
-        faults = sum(self.counts.get(k, 0) for k in RESENT)
+        faults = sum(counts.get(k, 0) for k in RESENT)
         retries = int(driver.resent) if driver is not None else faults
-        return LineReport(port, dict(self.counts), retries)
+        return LineReport(port, counts, retries)
 
 
 def open_environment(
@@ -209,10 +218,25 @@ def check_world(robot: Any, scenario: Any, port: str) -> None:
     served = robot.world()
     if served is None or served == world_fingerprint(scenario.world):
         return
-    source = str(getattr(scenario, "source", "") or "")
-    embedded = not source or source.startswith("<")
-    hint = "pathrev khepera-sim" + ("" if embedded else f" --scenario {source}")
+    flag = scenario_flag(scenario)
+    hint = "pathrev khepera-sim" + ("" if flag is None else f" --scenario {flag}")
     raise UsageError(
         f"the virtual Khepera on {port} serves another world than scenario "
         f"{scenario.name!r} names; start it with: {hint}"
     )
+
+
+def scenario_flag(scenario: Any) -> str | None:
+    """What ``--scenario`` names ``scenario`` by on a command line: a shipped scenario by its
+    name, a file by its path; ``None`` for the embedded default (no flag needed).
+
+    >>> from pathrev.scenarios import load
+    >>> scenario_flag(load("box-pillar")), scenario_flag(load(None))
+    ('box-pillar', None)
+    """
+    source = str(getattr(scenario, "source", "") or "")
+    if source.startswith("<shipped ") and source.endswith(".toml>"):
+        return source.removeprefix("<shipped ").removesuffix(".toml>")
+    if not source or source.startswith("<"):
+        return None
+    return source

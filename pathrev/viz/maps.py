@@ -125,6 +125,9 @@ def blueprint(arena: Arena | None = None):
     With an ``arena`` both maps frame its walls (20 mm of margin), so they share one scale.
     """
     import rerun.blueprint as rrb
+    import rerun.blueprint.archetypes as rrba
+
+    from pathrev.viz.treeview import visual_bounds as tree_bounds
 
     bounds = None
     if arena is not None and arena.walls:
@@ -133,6 +136,12 @@ def blueprint(arena: Arena | None = None):
         bounds = rrb.VisualBounds2D(
             x_range=[min(xs) - 20, max(xs) + 20], y_range=[min(ys) - 20, max(ys) + 20]
         )
+    every_run = rrb.TimeRangeBoundary.infinite()
+    whole_run = {  # every run, however many; the legend where the counts are still low
+        "time_ranges": rrb.VisibleTimeRange("run", start=every_run, end=every_run),
+        "axis_x": rrba.TimeAxis(view_range=rrb.TimeRange(start=every_run, end=every_run)),
+        "plot_legend": rrba.PlotLegend(corner=rrb.Corner2D.LeftTop),
+    }
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
@@ -149,14 +158,25 @@ def blueprint(arena: Arena | None = None):
                     ),
                 ),
                 rrb.Tabs(
-                    rrb.TimeSeriesView(origin="/metrics", name="counts per run"),
-                    rrb.TimeSeriesView(origin="/distances", name="test distances per run"),
+                    rrb.TimeSeriesView(origin="/metrics", name="counts per run", **whole_run),
+                    rrb.TimeSeriesView(
+                        origin="/distances", name="test distances per run", **whole_run
+                    ),
                 ),
-                row_shares=[3, 1],
+                row_shares=[2, 1],  # room for the five entries of the counts' legend
             ),
             rrb.Vertical(
                 rrb.TextLogView(origin="/log", name="runs"),
-                rrb.GraphView(origin="/tree", name="sequence tree"),
+                rrb.GraphView(
+                    origin="/tree",
+                    name="sequence tree",
+                    visual_bounds=tree_bounds(),  # the whole tree, whatever its size
+                    force_link=rrba.ForceLink(enabled=False),  # the layout is the picture
+                    force_many_body=rrba.ForceManyBody(enabled=False),
+                    force_position=rrba.ForcePosition(enabled=False),
+                    force_collision_radius=rrba.ForceCollisionRadius(enabled=False),
+                    force_center=rrba.ForceCenter(enabled=False),
+                ),
                 row_shares=[1, 3],
             ),
             column_shares=[3, 1],
@@ -601,6 +621,36 @@ def snapshot_every(runs: int, snapshots: int = 200) -> int:
     return max(1, math.ceil(runs / snapshots))
 
 
+#: How to install what a headless screenshot needs, on Debian or Ubuntu.
+VULKAN_FIX = "apt-get install libvulkan1 mesa-vulkan-drivers"
+
+
+def screenshot_missing() -> str | None:
+    """What a headless screenshot lacks on this machine, said in a few words; ``None`` when
+    the viewer and a Vulkan driver (a loader and at least one ICD) are all there."""
+    import ctypes.util
+    import glob
+
+    if viewer_binary() is None:
+        return "the Rerun viewer is not installed (it ships with rerun-sdk)"
+    if ctypes.util.find_library("vulkan") is None:
+        return f"no Vulkan loader (Debian/Ubuntu: {VULKAN_FIX})"
+    icds = ("/usr/share/vulkan/icd.d/*.json", "/etc/vulkan/icd.d/*.json")
+    if not any(glob.glob(pattern) for pattern in icds):
+        return f"no Vulkan driver (Debian/Ubuntu: {VULKAN_FIX})"
+    return None
+
+
+def check_screenshot() -> None:
+    """Raise :class:`~pathrev.errors.PathrevError` (one line, with the fix) when a screenshot
+    cannot be taken here; callers check before they write anything."""
+    from pathrev.errors import PathrevError
+
+    missing = screenshot_missing()
+    if missing is not None:
+        raise PathrevError(f"cannot take a screenshot: {missing}")
+
+
 def screenshot(
     rrd: str | Path,
     png: str | Path,
@@ -625,9 +675,8 @@ def screenshot(
 
     from pathrev.errors import PathrevError
 
+    check_screenshot()
     exe = viewer_binary()
-    if exe is None:
-        raise PathrevError("cannot take a screenshot: the Rerun viewer is not installed")
     rrd, png = Path(rrd).resolve(), Path(png).resolve()
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -658,8 +707,10 @@ def screenshot(
         while True:
             if proc.poll() is not None:
                 err = proc.stderr.read().decode(errors="replace").strip().splitlines()
+                why = err[-1] if err else proc.returncode
                 raise PathrevError(
-                    f"cannot take a screenshot: the viewer stopped ({err[-1] if err else proc.returncode})"
+                    f"cannot take a screenshot: the viewer stopped ({why}); it needs a working "
+                    f"Vulkan driver (Debian/Ubuntu: {VULKAN_FIX})"
                 )
             if time.monotonic() > deadline:
                 raise PathrevError(

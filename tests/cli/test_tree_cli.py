@@ -131,7 +131,23 @@ def test_json_is_a_list_of_node_records(run_dir, capsys, flag):
     }
     assert all(keys <= set(r) for r in recs)
     if flag == ["--safe"]:
-        assert [r["id"] for r in recs] == [n for n in queries.safe(tree) if n != tree.root]
+        assert [r["id"] for r in recs] == queries.safe(tree)
+
+
+def test_the_command_the_api_and_summary_json_count_safe_nodes_alike(tmp_path, capsys):
+    """``pathrev tree --safe``, ``queries.safe``, ``queries.summary`` and ``summary.json`` give
+    one number of safe nodes (HOME, reversible by definition, is counted by none of them)."""
+    run_dir = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "40", "--out", str(run_dir)]) == 0
+    capsys.readouterr()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    tree = SequenceTree.load(run_dir / "tree.json")
+    status, out, _ = tree_cli(capsys, run_dir, "--safe")
+    assert status == 0
+    listed = int(out.split(" ", 1)[0])
+    assert listed == len(queries.safe(tree)) == queries.summary(tree)["safe"] == summary["safe"]
+    assert tree.root not in queries.safe(tree) and listed > 0
+    assert queries.summary(tree)["nodes"] == summary["nodes"] == len(tree) - 1
 
 
 def test_node_shows_path_and_history(run_dir, capsys):
@@ -247,3 +263,22 @@ def test_counts_agree_with_the_explore_summary(tmp_path, capsys):
     assert f"; {summary['safe']} safe," in out.splitlines()[0]
     _, out, _ = tree_cli(capsys, tmp_path, "--safe", "--json")
     assert len(json.loads(out)) == summary["safe"]
+
+
+def test_a_killed_session_has_no_tree_yet_and_the_message_says_resume(tmp_path, capsys):
+    """A session killed before its end has events.jsonl but no tree.json: ``pathrev tree``
+    says so and names the command that finishes it; that command works, and then the tree."""
+    out = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "12", "--out", str(out)]) == 0
+    lines = (out / "events.jsonl").read_bytes().splitlines(keepends=True)
+    (out / "events.jsonl").write_bytes(b"".join(lines[: len(lines) // 2]))  # what a kill leaves
+    for name in ("tree.json", "summary.json", "session.rrd"):
+        (out / name).unlink()
+    capsys.readouterr()
+    status, _, err = tree_cli(capsys, out)
+    hint = f"pathrev explore --resume --out {out}"
+    assert status == 2 and err.count("\n") == 1 and err.rstrip().endswith(hint)
+    assert cli.main(hint.split()[1:] + ["--no-progress"]) == 0
+    capsys.readouterr()
+    status, out_text, _ = tree_cli(capsys, out)
+    assert status == 0 and "besides HOME" in out_text
