@@ -5,10 +5,15 @@ suite ``--runs`` times one after the other (default 3), then stops the hogs it s
 test that asserts a wall time, or that sleeps and assumes something has happened meanwhile,
 fails here sooner or later; the suite's tests wait on events instead.
 
-Arguments after ``--`` go to pytest (default: the whole suite, quiet). Prints each run's
-outcome as it ends, and one JSON line last: ``runs``, ``passed`` (runs that passed),
-``failed`` (runs that failed), ``hogs``, and per run its exit status, duration in seconds and
-the failed tests' ids.
+Arguments after ``--`` go to pytest (default: the whole suite, quiet). Each run writes a
+JUnit XML report (``--junitxml``, to a temporary folder), from which every failing or erroring
+test is read with its failure text: the flake that fails one run in ten is named, with what it
+said, not only counted. Prints each run's outcome as it ends and each failure's message, and
+one JSON line last: ``runs``, ``passed_runs`` (runs that passed; also as ``passed``),
+``failed`` (runs that failed), ``hogs``, ``failed_tests`` (the ids of the tests that failed in
+any run, sorted, each once), ``failures`` (per failure: the run, the test's id, its message
+and the end of its traceback), and ``details``: per run its exit status, duration in seconds
+and the failed tests' ids.
 
     python benchmarks/under_load.py [--runs N] [--hogs H] [-- PYTEST_ARGS...]
 
@@ -24,7 +29,9 @@ import re
 import signal
 import subprocess
 import sys
+import tempfile
 import time
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,6 +40,8 @@ SPIN = "while True:\n    pass\n"
 FAILED = re.compile(r"^(?:FAILED|ERROR) (\S+)", re.MULTILINE)
 #: pytest's closing line: ``3 failed, 250 passed, 4 skipped in 301.2s``.
 COUNTS = re.compile(r"\d+ (?:passed|failed|errors?)\b.* in [\d.]+s")
+#: How much of a failure's traceback is kept (its end: where it failed, and why).
+TEXT_CHARS = 4000
 
 
 def start_hogs(n: int) -> list[subprocess.Popen]:
@@ -55,17 +64,64 @@ def stop(procs: list[subprocess.Popen]) -> None:
             p.wait()
 
 
+def test_id(case: ET.Element) -> str:
+    """A JUnit (xunit1) test case's pytest id: ``tests/x.py::test_y[p]``, a class in between."""
+    file, name = case.get("file") or "", case.get("name") or ""
+    classname = case.get("classname") or ""
+    module = file.removesuffix(".py").replace("/", ".")
+    if not file:
+        return f"{classname}::{name}"
+    if classname.startswith(module + "."):
+        return f"{file}::{classname[len(module) + 1 :].replace('.', '::')}::{name}"
+    return f"{file}::{name}"
+
+
+def failures_in(report: Path) -> list[dict]:
+    """Every failed or erroring test case of a JUnit XML report: its id, message and text."""
+    found = []
+    for case in ET.parse(report).getroot().iter("testcase"):
+        for problem in (*case.findall("failure"), *case.findall("error")):
+            text = (problem.text or "").strip()
+            found.append({
+                "test": test_id(case), "kind": problem.tag,
+                "message": problem.get("message") or "", "text": text[-TEXT_CHARS:],
+            })  # fmt: skip
+    return found
+
+
+def tally(report: Path) -> str:
+    """The counts of a JUnit XML report, as pytest's closing line gives them."""
+    suite = ET.parse(report).getroot()
+    suite = suite if suite.tag == "testsuite" else suite.find("testsuite")
+    n = {k: int(suite.get(k, 0)) for k in ("tests", "failures", "errors", "skipped")}
+    passed = n["tests"] - n["failures"] - n["errors"] - n["skipped"]
+    return (f"{n['failures']} failed, {passed} passed, {n['skipped']} skipped, "
+            f"{n['errors']} errors in {suite.get('time')}s")  # fmt: skip
+
+
 def run_suite(pytest_args: list[str]) -> dict:
-    """One run of pytest: its exit status, duration and failed tests."""
-    argv = [sys.executable, "-m", "pytest", "-rfE", "-p", "no:cacheprovider", *pytest_args]
-    start = time.monotonic()
-    proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, check=False)
+    """One run of pytest: its exit status, duration, failed tests and their failure texts."""
+    with tempfile.TemporaryDirectory(prefix="under-load-") as tmp:
+        report = Path(tmp) / "junit.xml"
+        argv = [sys.executable, "-m", "pytest", "-rfE", "-p", "no:cacheprovider",
+                f"--junitxml={report}", "-o", "junit_family=xunit1", *pytest_args]  # fmt: skip
+        start = time.monotonic()
+        proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, check=False)
+        seconds = round(time.monotonic() - start, 1)
+        failures = failures_in(report) if report.exists() else []
+        totals = tally(report) if report.exists() else None
     counted = [line for line in proc.stdout.splitlines() if COUNTS.search(line)]
-    tail = counted[-1:] or proc.stdout.strip().splitlines()[-1:] or [""]
+    tail = counted[-1:] or ([totals] if totals else proc.stdout.strip().splitlines()[-1:]) or [""]
+    failed = [f["test"] for f in failures] or FAILED.findall(proc.stdout)
+    if proc.returncode != 0 and not failures:  # no report, or a failure outside any test
+        output = (proc.stdout + proc.stderr).strip()
+        failures = [{"test": None, "kind": "run", "message": f"pytest exited {proc.returncode}",
+                     "text": output[-TEXT_CHARS:]}]  # fmt: skip
     return {
         "status": proc.returncode,
-        "seconds": round(time.monotonic() - start, 1),
-        "failed_tests": FAILED.findall(proc.stdout),
+        "seconds": seconds,
+        "failed_tests": failed,
+        "failures": failures,
         "summary": tail[0],
     }
 
@@ -88,11 +144,18 @@ def main(argv: list[str] | None = None) -> int:
             runs.append(result)
             print(f"run {k + 1}/{args.runs}: exit {result['status']}, {result['seconds']} s, "
                   f"{result['summary']}", file=sys.stderr, flush=True)  # fmt: skip
+            for f in result["failures"]:
+                print(f"  {f['kind']}: {f['test']}: {' '.join(f['message'].split())[:300]}", file=sys.stderr,
+                      flush=True)  # fmt: skip
     finally:
         stop(hogs)
     passed = sum(r["status"] == 0 for r in runs)
+    failures = [{"run": k + 1, **f} for k, r in enumerate(runs) for f in r["failures"]]
     print(json.dumps({
-        "runs": len(runs), "passed": passed, "failed": len(runs) - passed, "hogs": args.hogs,
+        "runs": len(runs), "passed_runs": passed, "passed": passed, "failed": len(runs) - passed,
+        "hogs": args.hogs,
+        "failed_tests": sorted({f["test"] for f in failures if f["test"] is not None}),
+        "failures": failures,
         "details": [{k: r[k] for k in ("status", "seconds", "failed_tests")} for r in runs],
     }))  # fmt: skip
     return 0 if passed == len(runs) else 1
