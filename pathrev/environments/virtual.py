@@ -66,11 +66,50 @@ junk; ``None`` accepts any); ``line_rate`` delays each exchange by the time its 
 on the line, 11 bits a byte at the robot's baud (or the client's, when ``baud`` is None);
 the emulator's own lateness in waking up is credited to the next exchange, so that on a
 loaded machine the long-run rate is still the line's (and never more).
-Faults, each from its own stream of a generator seeded by ``seed``: ``reboot_every``
+Random faults, each from its own stream of a generator seeded by ``seed``: ``reboot_every``
 (``n`` or ``(min, max)``: reboot after a number of commands drawn uniformly from that
 range), ``corrupt`` (chance per reply byte of being replaced by a byte the protocol never
 sends, so a driver can notice it; a real line could also flip digits, undetectably),
 ``drop`` (chance per reply of not sending it).
+
+Scheduled faults: a :class:`Fault` names the command it hits, counted in commands served
+from when it was scheduled (``after``) and, optionally, by the command's letter (``on``).
+A schedule is given at construction (``faults=``, counted from the first command) or at run
+time (:meth:`VirtualKhepera.inject`, counted from the next command). A scheduled fault hits
+exactly once, and counts in :attr:`VirtualKhepera.stats` as the random ones do. Here the
+third command from now meets a reboot, and the next reply is dropped:
+
+>>> import serial
+>>> with VirtualKhepera(seed=0) as vk:
+...     link = serial.Serial(vk.path, 9600, timeout=5)
+...     vk.inject(Fault("reboot", after=2))
+...     _ = link.write(b"G,5,5\\nH\\nH\\n")
+...     [link.readline() for _ in range(4)][1:3]
+...     vk.inject(Fault("drop"))
+...     _ = link.write(b"H\\nB\\n")
+...     link.readline(), vk.stats["reboots"], vk.stats["dropped"]
+...     link.close()
+[b'h,5,5\\r\\n', b'ROM of minirobot KHEPERA II (pathrev virtual) Rev. 5.01\\r\\n']
+(b'b,5,1\\r\\n', 1, 1)
+
+Time: the robot's clock runs on ``clock`` (default :func:`time.monotonic`), a source of
+seconds; :attr:`VirtualKhepera.robot_time` reads it. A test that gives a clock it advances
+itself sees the real-time behaviour exactly, whatever the machine's load:
+
+>>> class Manual:
+...     now = 0.0
+...     def __call__(self):
+...         return self.now
+>>> clock = Manual()
+>>> with VirtualKhepera(seed=0, time_scale=1, clock=clock) as vk:
+...     link = serial.Serial(vk.path, 9600, timeout=5)
+...     _ = link.write(b"D,5,5\\n")
+...     ack = link.readline()
+...     clock.now += 0.5  # half a robot second: 50 ticks of 5 pulses
+...     _ = link.write(b"H\\n")
+...     link.readline(), vk.robot_time
+...     link.close()
+(b'h,250,250\\r\\n', 0.5)
 
 With no backend it serves a :class:`~pathrev.environments.simbox.SimBox` of the thesis'
 box (:data:`DEFAULT_WORLD`, the world of the embedded default scenario):
@@ -92,6 +131,7 @@ import threading
 import time
 import tty
 import zlib
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Self
 
@@ -121,6 +161,8 @@ EMPTY_BUS = 255
 #: Longest command line kept; a longer one is junk and discarded.
 MAX_COMMAND = 128
 _JUNK = bytes(range(0x80, 0x100))
+#: The kinds of :class:`Fault`.
+FAULT_KINDS = ("reboot", "corrupt", "drop")
 _SPEEDS = {getattr(termios, f"B{b}"): b for b in protocol.BAUDS}
 
 
@@ -154,6 +196,53 @@ def world_fingerprint(world: WorldSpec) -> int:
     """
     shape = (world.arena, world.obstacles, world.movables, world.home, world.collision)
     return zlib.crc32(repr(shape).encode("ascii"))
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One scheduled fault (see the module doc): what happens, and to which command.
+
+    ``kind``: ``reboot`` (the command is lost and the robot reboots, as ``reboot_every``
+    makes it), ``corrupt`` (the reply's bytes ``replace[0]`` become ``replace[1]``; without
+    ``replace``, the reply's first byte becomes ``0xFF``, a byte the protocol never sends)
+    or ``drop`` (the reply is not sent). ``after``: commands served, from when the fault is
+    scheduled, before the one it hits (0: the next). ``on``: the fault hits the first command
+    that starts with these bytes once ``after`` commands are served (``"C"``: the next move).
+    ``served``: a reboot that happened while the line was idle, just before the command, which
+    is then served by the rebooted robot (after the banner, if it prints one).
+
+    A reboot and a corruption of the same command corrupt its banner:
+
+    >>> garbled = [Fault("reboot", on="Y"), Fault("corrupt", on="Y", replace=(b"mini", b"m\\xffni"))]
+    >>> Fault("crash")
+    Traceback (most recent call last):
+    ValueError: unknown fault kind 'crash' (known: reboot, corrupt, drop)
+    """
+
+    kind: str
+    after: int = 0
+    on: str | bytes | None = None
+    served: bool = False
+    replace: tuple[bytes, bytes] | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in FAULT_KINDS:
+            raise ValueError(f"unknown fault kind {self.kind!r} (known: {', '.join(FAULT_KINDS)})")
+        if isinstance(self.after, bool) or not isinstance(self.after, int) or self.after < 0:
+            raise ValueError(f"fault after must be a whole number of commands >= 0, got {self.after!r}")
+        if self.on is not None and not self.on:
+            raise ValueError("fault on must name a command (e.g. 'C'), got an empty one")
+        if self.served and self.kind != "reboot":
+            raise ValueError(f"only a reboot can be served, not a {self.kind}")
+        if self.replace is not None and (self.kind != "corrupt" or len(self.replace) != 2):
+            raise ValueError("replace is (old bytes, new bytes), for a corrupt fault only")
+
+    def hits(self, line: bytes) -> bool:
+        """Whether this fault, once due, hits the command ``line``."""
+        if self.on is None:
+            return True
+        on = self.on.encode("ascii") if isinstance(self.on, str) else self.on
+        return line.startswith(on)
 
 
 @dataclass(frozen=True)
@@ -207,7 +296,8 @@ class VirtualKhepera:
     """Serve the Khepera II protocol for ``backend`` on a pseudo-terminal (see the module doc).
 
     ``backend`` defaults to ``SimBox(DEFAULT_WORLD, seed)``; ``time_scale`` is robot seconds
-    per wall-clock second (0, the default here: instantaneous position moves).
+    per second of ``clock`` (0, the default here: instantaneous position moves); ``faults``
+    a schedule of :class:`Fault` (more with :meth:`inject`).
     """
 
     def __init__(
@@ -221,6 +311,8 @@ class VirtualKhepera:
         seed: int = 0,
         banner: bool = True,
         time_scale: float = 0.0,
+        faults: Iterable[Fault] = (),
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not (math.isfinite(time_scale) and time_scale >= 0):
             raise ValueError(f"time_scale must be a finite number >= 0, got {time_scale}")
@@ -241,7 +333,11 @@ class VirtualKhepera:
         self.drop = drop
         self.banner = banner
         self.time_scale = float(time_scale)
-        self._born = time.monotonic()
+        self._source = clock
+        self._born = clock()
+        self._schedule: list[tuple[int, Fault]] = []
+        self._hits: list[Fault] = []
+        self._lock = threading.Lock()
         streams = np.random.SeedSequence(seed).spawn(3)
         self._rng_reboot, self._rng_corrupt, self._rng_drop = map(np.random.default_rng, streams)
         #: Counts of what happened: commands served, reboots (injected), restarts (asked for
@@ -249,7 +345,11 @@ class VirtualKhepera:
         self.stats = {"commands": 0, "reboots": 0, "restarts": 0, "corrupted": 0, "dropped": 0}
         self._reset_state()
         self._next_reboot = self._draw_reboot()
-        self._clock = 0.0
+        self.inject(*faults)
+        #: Seconds the emulated line has been busy with exchanges (``line_rate``): each one's
+        #: bytes' time at the baud, which the serving thread waits for on the wall clock.
+        self.line_busy = 0.0
+        self._line_free = 0.0
         self._late = 0.0
         self._error: BaseException | None = None
         self._master, self._slave = os.openpty()
@@ -288,6 +388,46 @@ class VirtualKhepera:
         """The exception that stopped the serving thread, if one did (a bug in a backend)."""
         return self._error
 
+    @property
+    def serving(self) -> bool:
+        """Whether the serving thread runs (until :meth:`close`, or a backend's bug)."""
+        return self._thread.is_alive()
+
+    @property
+    def robot_time(self) -> float:
+        """The robot's clock now, in robot seconds: ``clock`` seconds since the robot was made,
+        times the time scale (0 at time scale 0)."""
+        return self._robot_time()
+
+    # -- faults -------------------------------------------------------------------------
+    def inject(self, *faults: Fault) -> None:
+        """Schedule ``faults``, each counted from the next command (see :class:`Fault`).
+
+        Safe to call while the robot serves; a fault meant for a command a client is about
+        to send is injected before sending it.
+        """
+        with self._lock:
+            start = self.stats["commands"] + 1
+            for fault in faults:
+                if not isinstance(fault, Fault):
+                    raise TypeError(f"not a Fault: {fault!r}")
+                self._schedule.append((start + fault.after, fault))
+
+    @property
+    def scheduled(self) -> list[Fault]:
+        """The scheduled faults that have not hit yet, in the order they were given."""
+        with self._lock:
+            return [fault for _, fault in self._schedule]
+
+    def _due(self, line: bytes) -> list[Fault]:
+        """The scheduled faults that hit the command being served (each hits once)."""
+        with self._lock:
+            n = self.stats["commands"]
+            hit = [(at, f) for at, f in self._schedule if at <= n and f.hits(line)]
+            for entry in hit:
+                self._schedule.remove(entry)
+        return [f for _, f in hit]
+
     # -- the robot's state --------------------------------------------------------------
     def _reset_state(self) -> None:
         # The motion is kept in the encoders' own frame (``_raw``: travel since the reset);
@@ -318,8 +458,8 @@ class VirtualKhepera:
         return [_whole(self._target[i] + self._zero[i]) for i in (0, 1)]
 
     def _robot_time(self) -> float:
-        """The robot's clock, seconds: wall-clock time times the time scale."""
-        return (time.monotonic() - self._born) * self.time_scale
+        """The robot's clock, seconds: ``clock`` time times the time scale."""
+        return (self._source() - self._born) * self.time_scale
 
     def _moving(self, i: int, now: float) -> bool:
         plan = self._plan[i]
@@ -361,6 +501,7 @@ class VirtualKhepera:
         return self.stats["commands"] + int(self._rng_reboot.integers(lo, hi + 1))
 
     def _reboot(self) -> bytes:
+        self._hits = [f for f in self._hits if f.kind != "reboot"]  # a reboot's drop, corruption stay
         self.stats["reboots"] += 1
         self._reset_state()
         self._next_reboot = self._draw_reboot()
@@ -407,12 +548,23 @@ class VirtualKhepera:
     def _handle(self, line: bytes) -> tuple[bytes, bool]:
         """The reply to one command line, and whether the robot rebooted."""
         self.stats["commands"] += 1
+        self._hits = self._due(line) if self._schedule else []
         self._advance()
         if self.baud is not None and self._client_baud() not in (None, self.baud):
             junk = self._rng_corrupt.integers(0x80, 0x100, size=len(line) + 3).astype(np.uint8)
             return junk.tobytes() + b"\r\n", False
-        if self._next_reboot is not None and self.stats["commands"] >= self._next_reboot:
+        if any(f.kind == "reboot" and not f.served for f in self._hits) or (
+            self._next_reboot is not None and self.stats["commands"] >= self._next_reboot
+        ):
             return self._reboot(), True
+        if any(f.kind == "reboot" for f in self._hits):  # while the line was idle: then served
+            banner = self._reboot()
+            reply, rebooted = self._serve_command(line)
+            return banner + reply, rebooted
+        return self._serve_command(line)
+
+    def _serve_command(self, line: bytes) -> tuple[bytes, bool]:
+        """The reply to a command the robot received whole, and whether it rebooted."""
         words = line.strip().split()
         if words and words[0].lower() in (b"restart", b"serial"):
             return self._bios(words)
@@ -448,6 +600,16 @@ class VirtualKhepera:
         return protocol.BAD_ARGUMENTS, False
 
     def _send(self, reply: bytes, received: int, arrived: float) -> None:
+        hits, self._hits = self._hits, []
+        for fault in hits:
+            if fault.kind == "drop" and reply:
+                self.stats["dropped"] += 1
+                reply = b""
+            elif fault.kind == "corrupt" and reply:
+                old, new = fault.replace or (reply[:1], b"\xff")
+                if old in reply:
+                    self.stats["corrupted"] += sum(a != b for a, b in zip(old, new, strict=False))
+                    reply = reply.replace(old, new)
         if (
             reply
             and not reply.startswith(protocol.BANNER_MARK)
@@ -469,12 +631,14 @@ class VirtualKhepera:
             # emulator's own lateness in waking up (a loaded machine) is credited to the
             # next exchange, so the long-run rate is the line's, never more.
             baud = self.baud or self._client_baud() or 9600
-            start = max(self._clock, arrived - self._late)
-            self._clock = start + protocol.line_seconds(received + len(reply), baud)
-            delay = self._clock - time.monotonic()
+            start = max(self._line_free, arrived - self._late)
+            busy = protocol.line_seconds(received + len(reply), baud)
+            self.line_busy += busy
+            self._line_free = start + busy
+            delay = self._line_free - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-            self._late = max(0.0, time.monotonic() - self._clock)
+            self._late = max(0.0, time.monotonic() - self._line_free)
         if reply:
             os.write(self._master, reply)
 

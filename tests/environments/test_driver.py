@@ -10,46 +10,23 @@ import serial
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from backends import Recorder, square
+
+from pathrev.environments.base import Pose
 from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port
 from pathrev.environments.khepera.robot import COUNTER_ORIGIN, integrate
 from pathrev.environments.simbox import SimBox, WorldSpec
-from pathrev.environments.virtual import VirtualKhepera
+from pathrev.environments.virtual import Fault, VirtualKhepera
 from pathrev.errors import PortError, ProtocolError, RobotRebooted
 from pathrev.theory.actions import ACTIONS, Action
 
-FAST = {"timeout": 0.05, "stall_time": 0.02, "poll_interval": 0.002}
-
-
-def square(size: float = 400.0) -> SimBox:
-    """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
-    world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
-                      home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
-    return SimBox(world, seed=0)
-
-
-class Recorder(Environment):
-    """A square SimBox backend that keeps every outcome it produced."""
-
-    def __init__(self, size: float = 400.0) -> None:
-        self.inner = square(size)
-        self.outcomes: list[Outcome] = []
-        self.homes = 0
-
-    def read(self) -> Reading:
-        return self.inner.read()
-
-    def act(self, action: Action) -> Outcome:
-        out = self.inner.act(action)
-        self.outcomes.append(out)
-        return out
-
-    def home(self) -> None:
-        self.homes += 1
-        self.inner.home()
-
-    def odometry(self) -> Pose:
-        return self.inner.odometry()
+#: Timings for a virtual robot at time scale 0: polls at once, a stall as soon as the counters
+#: stand still (they never move after the move at this time scale), and a reply timeout that a
+#: loaded machine does not miss (a test that asserts which faults occurred needs one).
+FAST = {"timeout": 1.0, "stall_time": 0.02, "poll_interval": 0.002}
+#: The reply timeout where replies are dropped on purpose (each drop costs one): such a test
+#: asserts what survived the faults, never that no other fault occurred.
+LOSSY = 0.25
 
 
 @pytest.fixture
@@ -145,7 +122,7 @@ def test_line_settings(virtual):
 
 # -- the driver ------------------------------------------------------------------------
 def driver_on(vk, **kw) -> Driver:
-    return Driver(open_port(vk.path), **{"timeout": 0.05, **kw})
+    return Driver(open_port(vk.path), **{"timeout": FAST["timeout"], **kw})
 
 
 def test_driver_commands(virtual):
@@ -170,12 +147,29 @@ def test_driver_commands(virtual):
 def test_driver_retries_dropped_replies(virtual):
     """Dropped replies are retried; each silence is a 'timeout' event; values stay right."""
     seen = []
-    d = driver_on(virtual(drop=0.4, seed=3), retries=8, on_event=seen.append)
+    # Replies 2, 5, 6 (the resend of 5) and 11 are lost: four silences, four resends.
+    drops = [Fault("drop", after=n) for n in (1, 4, 5, 10)]
+    vk = virtual(faults=drops)
+    d = driver_on(vk, timeout=0.5, retries=8, on_event=seen.append)
     try:
         d.command("G", 11, 22)
-        for _ in range(15):
+        for _ in range(12):
             assert d.command("H") == (11, 22)
-        assert seen == d.events and seen and {e.kind for e in seen} == {"timeout"}
+        assert seen == d.events and [e.kind for e in seen] == ["timeout"] * 4
+        assert d.resent == 4 and vk.stats["dropped"] == 4 and not vk.scheduled
+    finally:
+        d.close()
+
+
+def test_driver_retries_randomly_dropped_replies(virtual):
+    """Replies dropped at random (a seeded chance each) are retried; values stay right."""
+    vk = virtual(drop=0.4, seed=3)
+    d = driver_on(vk, timeout=LOSSY, retries=8)
+    try:
+        d.command("G", 11, 22)
+        for _ in range(8):
+            assert d.command("H") == (11, 22)
+        assert vk.stats["dropped"] > 0 and "timeout" in {e.kind for e in d.events}
     finally:
         d.close()
 
@@ -196,7 +190,7 @@ def test_driver_retries_corrupted_replies(virtual):
 
 def test_driver_gives_up_after_bounded_retries(virtual):
     """When nothing answers, the driver stops after retries+1 tries with a ProtocolError."""
-    d = driver_on(virtual(drop=1.0), retries=2)
+    d = driver_on(virtual(drop=1.0), timeout=LOSSY, retries=2)
     try:
         with pytest.raises(ProtocolError, match="no answer to N after 3 tries"):
             d.command("N")
@@ -274,7 +268,7 @@ def test_reboot_before_a_move_is_retried(robot):
     """A reboot noticed before the move started is recovered and the move retried."""
     backend = Recorder()
     k, vk = robot(backend)
-    vk._next_reboot = vk.stats["commands"] + 1  # the next command (H) meets a reboot
+    vk.inject(Fault("reboot"))  # the next command (H) meets a reboot
     out = k.act(ACTIONS["a1"])
     assert out.info["rebooted"] and out.info["travel_known"]
     assert out.achieved == (300, 300) and len(backend.outcomes) == 1
@@ -286,7 +280,7 @@ def test_reboot_after_the_move_is_reported(robot):
     """A reboot noticed after C was acknowledged is reported, with the travel unknown."""
     backend = Recorder()
     k, vk = robot(backend)
-    vk._next_reboot = vk.stats["commands"] + 3  # H, C, then the K poll meets the reboot
+    vk.inject(Fault("reboot", after=2))  # H, C, then the K poll meets the reboot
     out = k.act(ACTIONS["a1"])
     assert out.info["rebooted"] and not out.info["travel_known"] and not out.collided
     assert backend.outcomes[-1].achieved == (300, 300)
@@ -299,7 +293,7 @@ def test_silent_reboot_noticed_by_zero_counters(robot):
     """Without a banner, zeroed counters reveal the reboot; settings are restored."""
     k, vk = robot(vk_options={"banner": False})
     k.driver.configure("A", 1, 2, 3)
-    vk._next_reboot = vk.stats["commands"] + 1
+    vk.inject(Fault("reboot"))
     out = k.act(ACTIONS["a2"])
     assert out.info["rebooted"] and out.achieved == (100, 100)
     assert vk.settings["A"] == (1, 2, 3) and vk.settings["J"] == (20, 64, 20, 64)
@@ -309,14 +303,7 @@ def test_silent_reboot_noticed_by_zero_counters(robot):
 def test_backend_reboot_is_reported_not_dropped(robot):
     """A reboot the world schedules during a move shows in the outcome's info."""
 
-    class Rebooting(Recorder):
-        def act(self, action):
-            out = super().act(action)
-            if len(self.outcomes) == 2:
-                out.info["rebooted"] = True
-            return out
-
-    k, _ = robot(Rebooting())
+    k, _ = robot(Recorder(reboot_on_move=2))
     first, second, third = (k.act(ACTIONS["a2"]) for _ in range(3))
     assert not first.info["rebooted"]
     assert second.info["rebooted"] and not second.info["travel_known"]
@@ -327,7 +314,7 @@ def test_random_faults_never_lose_a_step(robot):
     """Under reboots, drops and corruption every step returns an outcome; known travel is true."""
     backend = Recorder(size=600)
     k, vk = robot(backend, vk_options={"reboot_every": (8, 30), "drop": 0.03, "corrupt": 0.002,
-                                       "seed": 2}, retries=6)  # fmt: skip
+                                       "seed": 2}, retries=6, timeout=LOSSY)  # fmt: skip
     names = ["a1", "a4", "a6", "a7", "a2", "a3"] * 5
     for name in names:
         before = len(backend.outcomes)
@@ -424,7 +411,7 @@ def test_lost_move_to_a_silently_rebooted_robot_is_not_resent_blindly(robot):
     """A C lost to a silent reboot is not resent until the counters show no reboot."""
     backend = Recorder()
     k, vk = robot(backend, vk_options={"banner": False})
-    vk._next_reboot = vk.stats["commands"] + 2  # H, then the C meets the reboot
+    vk.inject(Fault("reboot", on="C"))  # H, then the C meets the reboot
     out = k.act(ACTIONS["a5"])
     assert out.info["rebooted"] and out.info["travel_known"] and out.achieved == (200, 200)
     assert [o.achieved for o in backend.outcomes] == [(200, 200)]  # one move, not a runaway
@@ -435,14 +422,8 @@ def test_runaway_target_is_stopped(robot):
     """Counters zeroed under a move (banner lost) show as a runaway: the robot is stopped."""
     backend = Recorder()
     k, vk = robot(backend, vk_options={"banner": False})
-    move = vk._cmd_C
-
-    def zeroed_then_move(left, right):
-        vk._cmd_C = move
-        vk._cmd_G(0, 0)  # counters zeroed: a reboot nobody saw, just before the C arrived
-        return move(left, right)
-
-    vk._cmd_C = zeroed_then_move
+    # Counters zeroed: a reboot nobody saw, while the line was idle just before the C arrived.
+    vk.inject(Fault("reboot", on="C", served=True))
     out = k.act(ACTIONS["a2"])
     assert out.info["rebooted"] and not out.info["travel_known"]
     assert any("runaway" in e.detail for e in k.events)
@@ -484,10 +465,11 @@ def test_fault_events_are_json_ready(robot):
     """Fault events convert to plain JSON for an event log."""
     import json
 
-    k, _ = robot(vk_options={"drop": 0.3, "seed": 1}, retries=10)
-    for _ in range(10):
+    k, vk = robot(timeout=LOSSY)
+    vk.inject(Fault("drop", on="N", after=3))
+    for _ in range(6):
         k.read()
-    assert k.events
+    assert [e.kind for e in k.events] == ["timeout"]
     text = json.dumps([e.as_dict() for e in k.events])
     assert json.loads(text)[-1]["kind"] == "timeout"
 
@@ -513,9 +495,11 @@ def test_driver_on_the_real_time_virtual_robot(scale, names):
     world = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0),
                       home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
     direct = SimBox(world, 3)
+    # The driver's default timing, but for the cap on a move's time: a move the poller was
+    # too slow to see end (a loaded machine) is not what this test is about.
     with (
         VirtualKhepera(SimBox(world, 3), time_scale=scale) as vk,
-        open_khepera(vk.path, home="virtual") as k,
+        open_khepera(vk.path, home="virtual", move_timeout=60.0) as k,
     ):
         collided = []
         for name in names.split():
@@ -541,6 +525,7 @@ def test_world_query(robot):
     assert k2.world() is None and k2.events == []
     assert k2.act(ACTIONS["a2"]).achieved == (100, 100)  # the line is clean after it
     lossy = square()
-    k3, vk3 = robot(lossy, vk_options={"drop": 0.5, "seed": 2})
-    assert k3.world() == world_fingerprint(lossy.world)  # lost replies are asked again
-    assert vk3.stats["dropped"] > 0
+    k3, vk3 = robot(lossy, timeout=LOSSY)
+    vk3.inject(Fault("drop", on="X"))
+    assert k3.world() == world_fingerprint(lossy.world)  # a lost reply is asked again
+    assert vk3.stats["dropped"] == 1

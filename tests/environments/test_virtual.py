@@ -2,54 +2,18 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 import serial
+from backends import ManualClock, Recorder, square
 from hypothesis import given
 from hypothesis import strategies as st
 from waiting import wait_until
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Pose
 from pathrev.environments.khepera import protocol
-from pathrev.environments.simbox import SimBox, WorldSpec
-from pathrev.environments.virtual import VirtualKhepera
+from pathrev.environments.simbox import SimBox
+from pathrev.environments.virtual import Fault, VirtualKhepera
 from pathrev.theory.actions import Action
-
-
-def square(size: float = 400.0) -> SimBox:
-    """A SimBox in an empty square box, HOME at the centre facing +x, no placement noise."""
-    world = WorldSpec(arena=((0, 0), (size, 0), (size, size), (0, size)), home=(size / 2, size / 2, 0),
-                      home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
-    return SimBox(world, seed=0)
-
-
-class Recorder(Environment):
-    """A backend that forwards to a square SimBox and records every call."""
-
-    def __init__(self, reboot_on_move: int | None = None) -> None:
-        self.inner = square()
-        self.calls: list[tuple] = []
-        self.reboot_on_move = reboot_on_move
-
-    def read(self) -> Reading:
-        self.calls.append(("read",))
-        return self.inner.read()
-
-    def act(self, action: Action) -> Outcome:
-        self.calls.append(("act", action))
-        out = self.inner.act(action)
-        moves = sum(c[0] == "act" for c in self.calls)
-        if moves == self.reboot_on_move:
-            out.info["rebooted"] = True
-        return out
-
-    def home(self) -> None:
-        self.calls.append(("home",))
-        self.inner.home()
-
-    def odometry(self) -> Pose:
-        return self.inner.odometry()
 
 
 @pytest.fixture
@@ -59,7 +23,7 @@ def serve():
 
     def start(backend=None, client_baud=9600, **options):
         vk = VirtualKhepera(backend or Recorder(), **options)
-        link = serial.Serial(vk.path, client_baud, timeout=0.5, stopbits=2)
+        link = serial.Serial(vk.path, client_baud, timeout=5.0, stopbits=2)
         opened.append((vk, link))
         return vk, link
 
@@ -67,7 +31,7 @@ def serve():
     for vk, link in opened:
         link.close()
         vk.close()
-        assert not vk._thread.is_alive()
+        assert not vk.serving
         assert vk.error is None
 
 
@@ -159,13 +123,12 @@ def test_reboot_prints_banner_and_zeroes(serve):
 
 def test_silent_reboot(serve):
     """With banner=False a reboot only loses the command and zeroes the counters."""
-    _, link = serve(reboot_every=2, banner=False)
+    vk, link = serve(reboot_every=2, banner=False)
     link.write(b"G,7,7\nH\n")
-    link.timeout = 0.1
     assert link.readline() == b"g\r\n"
-    assert link.readline() == b""
+    wait_until(lambda: vk.stats["reboots"] == 1, 30, "the H met no reboot")
     link.write(b"H\n")
-    assert link.readline() == b"h,0,0\r\n"
+    assert link.readline() == b"h,0,0\r\n"  # the lost H was never answered: this is the next
 
 
 def test_backend_reboot_after_acknowledging_the_move(serve):
@@ -178,21 +141,20 @@ def test_backend_reboot_after_acknowledging_the_move(serve):
     assert lines(link, 1) == [b"h,0,0\r\n"]
 
 
-def test_reboot_intervals_within_bounds_and_seeded():
+def test_reboot_intervals_within_bounds_and_seeded(serve):
     """Reboots come after a number of commands drawn from the range, the same for a seed."""
 
     def schedule(seed):
-        vk = VirtualKhepera(square(), reboot_every=(3, 6), seed=seed)
-        try:
-            draws = []
-            for _ in range(20):
-                before = vk.stats["commands"]
-                draws.append(vk._next_reboot - before)
-                vk.stats["commands"] = vk._next_reboot
-                vk._reboot()
-            return draws
-        finally:
-            vk.close()
+        vk, link = serve(reboot_every=(3, 6), seed=seed)
+        draws, last = [], 0
+        while len(draws) < 20:
+            link.write(b"H\n")
+            if protocol.is_banner(link.readline()):  # this command met the reboot
+                assert protocol.is_banner(link.readline())  # the banner's second line
+                draws.append(vk.stats["commands"] - last)
+                last = vk.stats["commands"]
+        assert vk.stats["reboots"] == 20
+        return draws
 
     a, b = schedule(4), schedule(4)
     assert a == b and set(a) <= {3, 4, 5, 6} and len(set(a)) > 1
@@ -202,10 +164,10 @@ def test_reboot_intervals_within_bounds_and_seeded():
 def test_drop_everything(serve):
     """With drop=1 no reply comes back, and the drops are counted."""
     vk, link = serve(drop=1.0)
-    link.timeout = 0.1
     link.write(b"N\nH\n")
+    wait_until(lambda: vk.stats["dropped"] == 2, 30, "the two replies were not dropped")
+    link.timeout = 0.05
     assert link.read(100) == b""
-    assert vk.stats["dropped"] == 2
 
 
 def test_corruption_is_detectable_and_seeded(serve):
@@ -214,8 +176,8 @@ def test_corruption_is_detectable_and_seeded(serve):
     for _ in range(2):
         _, link = serve(corrupt=0.3, seed=11)
         link.write(b"N\n")
-        link.timeout = 0.2
-        got.append(link.read(200))
+        wait_until(lambda: link.in_waiting, 30, "no reply came")  # written at once, whole
+        got.append(link.read(link.in_waiting))
     assert got[0] == got[1]
     assert any(b >= 0x80 for b in got[0])
     assert all(b >= 0x80 or chr(b) in "0123456789,n\r\n" for b in got[0])
@@ -234,23 +196,27 @@ def test_wrong_baud_gets_junk(serve):
 
 @pytest.mark.parametrize("baud", [9600, 38400], ids=["9600", "38400"])
 def test_line_rate_emulation_takes_the_line_time(serve, baud):
-    """With line-rate emulation an exchange takes at least its bytes' time on the line."""
-    _, link = serve(line_rate=True, baud=baud, client_baud=baud)
-    t0 = time.monotonic()
+    """With line-rate emulation each exchange occupies the line for its bytes' time at the
+    baud (that the exchanges then take that long on the wall clock: ``benchmarks/serial.py``)."""
+    vk, link = serve(line_rate=True, baud=baud, client_baud=baud)
+    replies = []
     for _ in range(5):
         link.write(b"N\n")
-        reply = link.readline()
-    elapsed = time.monotonic() - t0
-    assert elapsed >= 0.95 * 5 * protocol.line_seconds(2 + len(reply), baud)
+        replies.append(link.readline())
+    wanted = sum(protocol.line_seconds(2 + len(r), baud) for r in replies)
+    assert vk.line_busy == pytest.approx(wanted)
+    _, plain = serve(baud=baud, client_baud=baud)
+    plain.write(b"N\n")
+    assert plain.readline()[:1] == b"n"
 
 
 def test_close_joins_and_frees():
     """close() stops the thread and is idempotent; the path stops being served."""
     vk = VirtualKhepera(square())
-    assert vk._thread.is_alive()
+    assert vk.serving
     vk.close()
     vk.close()
-    assert not vk._thread.is_alive()
+    assert not vk.serving
 
 
 @pytest.mark.parametrize(
@@ -290,9 +256,8 @@ def test_backend_bug_stops_serving_and_is_kept():
     link = serial.Serial(vk.path, 9600, timeout=0.2)
     try:
         link.write(b"N\n")
-        assert link.readline() == b""
-        vk._thread.join(timeout=2)
-        assert not vk._thread.is_alive()
+        wait_until(lambda: not vk.serving, 30, "the serving thread did not stop")
+        assert link.read(100) == b""  # nothing was answered
         assert isinstance(vk.error, ValueError) and "a bug" in str(vk.error)
     finally:
         link.close()
@@ -306,7 +271,7 @@ class Strict:
     """A strict Khepera client: one command, one reply line, checked against its pattern."""
 
     def __init__(self, path: str) -> None:
-        self.link = serial.Serial(path, 9600, timeout=2.0, stopbits=2)
+        self.link = serial.Serial(path, 9600, timeout=5.0, stopbits=2)
 
     def ask(self, command: bytes, fields: int | None = None) -> tuple[int, ...]:
         self.link.write(command + b"\r")
@@ -324,14 +289,16 @@ class Strict:
 
 @pytest.fixture
 def realtime():
-    """A real-time virtual Khepera in an empty square box and a strict client on it."""
+    """A real-time virtual Khepera in an empty square box, on a clock the test advances, and
+    a strict client on it: what the robot does in time is seen on its own clock, exactly."""
     opened = []
 
     def start(backend=None, scale: float = 1.0):
-        vk = VirtualKhepera(backend or square(), time_scale=scale)
+        clock = ManualClock()
+        vk = VirtualKhepera(backend or square(), time_scale=scale, clock=clock)
         client = Strict(vk.path)
         opened.append((vk, client))
-        return vk, client
+        return vk, client, clock
 
     yield start
     for vk, client in opened:
@@ -340,64 +307,60 @@ def realtime():
         assert vk.error is None
 
 
-def test_speed_mode_turns_the_wheels_in_wall_clock_time(realtime):
-    """D,5,5 for 0.5 s moves the counters by about 250 pulses (5 pulses per 10 ms)."""
-    _, k = realtime()
-    sent = time.monotonic()
+def test_speed_mode_turns_the_wheels_in_robot_time(realtime):
+    """D,5,5 for 0.5 s of the robot's clock moves the counters by 250 pulses (5 per 10 ms)."""
+    vk, k, clock = realtime()
     k.ask(b"D,5,5", 0)
-    acked = time.monotonic()
-    time.sleep(0.5)
-    asked = time.monotonic()
-    h = k.ask(b"H", 2)
-    answered = time.monotonic()
-    # The robot ran between the D's ack and the H's sending at least, between the D's
-    # sending and the H's answer at most: 500 pulses a second.
-    assert 500 * (asked - acked) - 1 <= h[0] <= 500 * (answered - sent) + 1
-    assert h[0] == h[1] and 245 <= h[0]
-    assert k.ask(b"E", 2) == (5, 5)
+    assert k.ask(b"H", 2) == (0, 0)  # the clock stood still
+    clock.advance(0.5)
+    assert vk.robot_time == 0.5
+    assert k.ask(b"H", 2) == (250, 250) and k.ask(b"E", 2) == (5, 5)
+    clock.advance(0.1)
     k.ask(b"D,0,0", 0)
-    stopped = k.ask(b"H", 2)
-    time.sleep(0.05)
-    assert k.ask(b"H", 2) == stopped and k.ask(b"E", 2) == (0, 0)
+    assert k.ask(b"H", 2) == (300, 300)
+    clock.advance(0.5)
+    assert k.ask(b"H", 2) == (300, 300) and k.ask(b"E", 2) == (0, 0)
 
 
 def test_position_move_is_acknowledged_at_once_and_takes_its_profile_time(realtime):
-    """C,2000,2000 is acked before it is done, H shows it on the way, K says when it is over."""
-    _, k = realtime()
-    sent = time.monotonic()
+    """C,2000,2000 is acked before it is done, H shows it on the way, K says when it is over:
+    after the profile's time on the robot's clock, not before."""
+    vk, k, clock = realtime()
     k.ask(b"C,2000,2000", 0)
-    acked = time.monotonic() - sent
-    first = k.ask(b"H", 2)
-    assert first[0] < 2000 and first[1] < 2000  # short of the target right after the ack
-    assert acked < 1.0  # generous: the ack does not wait for the move (1.8 s of profile)
-    seen, speeds = [first], set()
-
-    def done() -> bool:
+    assert k.ask(b"H", 2) == (0, 0)  # acknowledged at the move's start
+    took = protocol.profile_seconds(2000, *protocol.DEFAULT_PROFILE[:2])
+    assert took > 1.0
+    step = 0.05
+    seen, speeds = [], set()
+    while k.ask(b"K", 6) != (1, 1, 0, 1, 1, 0):
         status = k.ask(b"K", 6)
-        if status == (1, 1, 0, 1, 1, 0):
-            return True
-        # not reached, position mode, the error no more than after the last counters read
-        assert status[:2] == (0, 1) and 0 <= status[2] <= 2000 - seen[-1][0]
-        seen.append(k.ask(b"H", 2))
+        h = k.ask(b"H", 2)
+        # not reached, position mode, the error what the counters have left to go
+        assert status == (0, 1, 2000 - h[0], 0, 1, 2000 - h[1])
+        assert vk.robot_time < took + step, "the move ran past its profile time"
+        seen.append(h)
         speeds.add(k.ask(b"E", 2)[0])
-        return False
-
-    wait_until(done, 10, "the move did not complete within 10 s", every=0.02)
+        clock.advance(step)
+    assert vk.robot_time >= took  # over, and not before its time
     assert k.ask(b"H", 2) == (2000, 2000) and k.ask(b"E", 2) == (0, 0)
     lefts = [h[0] for h in seen]
-    assert lefts == sorted(lefts)  # the counters only go forward
-    assert any(0 < v < 2000 for v in lefts)  # intermediate counters were shown
-    assert max(speeds) <= 20 and max(speeds) > 0  # the default profile's 20 pulses / 10 ms
+    assert lefts == sorted(lefts) and len(set(lefts)) > 10  # forward, through many counters
+    assert max(speeds) == 20  # the default profile's 20 pulses / 10 ms, cruising
 
 
 def test_a_wall_stops_speed_mode(realtime):
     """Driven at a wall, the wheels stop short of the free travel; E reads 0; N sees the wall."""
-    vk, k = realtime(square(240.0), scale=10.0)
+    vk, k, clock = realtime(square(240.0), scale=10.0)
     before = k.ask(b"N", 8)
     k.ask(b"D,40,40", 0)
-    wait_until(lambda: k.ask(b"E", 2) == (0, 0), 10, "the robot never stopped")
+
+    def stopped() -> bool:
+        clock.advance(0.01)
+        return k.ask(b"E", 2) == (0, 0)
+
+    wait_until(stopped, 60, "the robot never stopped")
     h = k.ask(b"H", 2)
-    time.sleep(0.05)
+    clock.advance(0.05)
     assert k.ask(b"H", 2) == h  # blocked: the counters stay
     # From the centre of the 240 mm box to the wall is 120 - 35 mm = 85 mm, ~1062 pulses.
     assert abs(h[0] - 1062) < 30 and h[0] == h[1]
@@ -405,21 +368,24 @@ def test_a_wall_stops_speed_mode(realtime):
     assert max(after[2:4]) > 500 and max(after[2:4]) > max(before[2:4]) + 300  # the wall came
     assert vk.backend.steps == 0  # speed mode counts no action
     k.ask(b"D,-40,-40", 0)  # a new speed frees the wheels
-    time.sleep(0.05)
+    clock.advance(0.05)
     assert k.ask(b"H", 2)[0] < h[0]
 
 
 def test_blocked_position_move_stays_short_and_k_says_so(realtime):
     """A position move into a wall ends short of the target; K keeps reporting the error."""
-    _, k = realtime(square(240.0), scale=10.0)
+    _, k, clock = realtime(square(240.0), scale=10.0)
     k.ask(b"C,3000,3000", 0)
-    wait_until(
-        lambda: k.ask(b"E", 2) == (0, 0) and k.ask(b"H", 2) != (0, 0),
-        10,
-        "the blocked move never stopped",
-    )
+
+    def stopped() -> bool:
+        clock.advance(0.01)
+        return k.ask(b"E", 2) == (0, 0) and k.ask(b"H", 2) != (0, 0)
+
+    wait_until(stopped, 60, "the blocked move never stopped")
     h = k.ask(b"H", 2)
     assert 0 < h[0] < 3000
+    clock.advance(1.0)
+    assert k.ask(b"H", 2) == h
     assert k.ask(b"K", 6) == (0, 1, 3000 - h[0], 0, 1, 3000 - h[1])
 
 
@@ -433,12 +399,20 @@ def test_time_scale_zero_keeps_moves_instantaneous(serve):
 
 def test_g_during_a_move_shifts_the_counters_not_the_move(realtime):
     """G sets what H shows; the move goes on by the same travel."""
-    _, k = realtime(scale=5.0)
+    _, k, clock = realtime(scale=5.0)
     k.ask(b"C,1000,1000", 0)
+    clock.advance(0.05)  # a quarter of a robot second: on the way
+    on_the_way = k.ask(b"H", 2)[0]
+    assert 0 < on_the_way < 1000
     k.ask(b"G,50000,50000", 0)
-    wait_until(lambda: k.ask(b"K", 6)[0] == 1, 10, "the move never reached its target")
+
+    def reached() -> bool:
+        clock.advance(0.01)
+        return k.ask(b"K", 6)[0] == 1
+
+    wait_until(reached, 60, "the move never reached its target")
     h = k.ask(b"H", 2)
-    assert 50000 < h[0] <= 51000 and k.ask(b"K", 6)[2] == 0
+    assert h[0] == 50000 + 1000 - on_the_way and k.ask(b"K", 6)[2] == 0
 
 
 # -- the other commands -------------------------------------------------------------------
@@ -529,10 +503,10 @@ def test_under_the_slip_model_the_wheels_turn_on_at_a_wall(realtime):
 
     box = square(240.0)
     slippery = SimBox(dataclasses.replace(box.world, collision="slip"), seed=0)
-    _, k = realtime(slippery, scale=10.0)
+    _, k, clock = realtime(slippery, scale=10.0)
     k.ask(b"D,40,40", 0)
-    # far beyond the 1062 pulses to the wall
-    wait_until(lambda: k.ask(b"H", 2)[0] >= 3000, 10, "the wheels stopped turning")
+    clock.advance(0.1)  # one robot second: 4000 pulses, far beyond the 1062 to the wall
+    assert k.ask(b"H", 2) == (4000, 4000)
     assert k.ask(b"E", 2) == (40, 40)
     assert slippery.true_pose.x == pytest.approx(240.0 - 35.0, abs=0.5)
 

@@ -290,12 +290,18 @@ class Khepera(Environment):
                 self.driver.command("C", *here)
                 self.driver.report("reboot", "K", f"position error {k[2]}, {k[5]}: runaway stopped")
                 raise RobotRebooted("the robot rebooted (its target ran away from the move)")
+            # A stall is counted from when the counters were last seen changed (that reply's
+            # arrival: they changed no later) to when this poll was sent (they are at least
+            # that recent), so that a poller slowed down (a loaded machine) between a reply
+            # and the next poll never mistakes a robot still starting or ending a move for
+            # one that stands still.
+            asked = time.monotonic()
             now_counters = self._read_counters()
             self._counters = now_counters
             now = time.monotonic()
             if now_counters != last:
                 last, changed = now_counters, now
-            elif now - changed >= self.stall_time:
+            elif asked - changed >= self.stall_time:
                 status = "stall"
                 break
             if now - began >= cap:
