@@ -112,7 +112,10 @@ def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = 
 class LineEvents:
     """The driver's ``on_event``: line faults as ``"line"`` events, held until :meth:`attach`.
 
-    ``counts`` tallies the faults by kind (``timeout``, ``garbled``, ``reboot``...).
+    ``counts`` tallies the faults recorded, by kind (``timeout``, ``garbled``, ``reboot``...):
+    those held until :meth:`attach` count once appended; those after :meth:`detach` (the
+    robot's closing words, not recorded) do not, so that what a run prints of its line is
+    what its ``events.jsonl`` holds.
     """
 
     def __init__(self) -> None:
@@ -125,18 +128,21 @@ class LineEvents:
     def __call__(self, fault) -> None:
         event = {"type": LINE, "fault": fault.kind, **fault.as_dict()}
         del event["kind"]
-        self.counts[fault.kind] = self.counts.get(fault.kind, 0) + 1
         if self.append is None:
             self.pending.append(event)
         else:
-            self.append(event)
+            self._record(event)
+
+    def _record(self, event: dict) -> None:
+        self.counts[event["fault"]] = self.counts.get(event["fault"], 0) + 1
+        self.append(event)
 
     def attach(self, append: Callable[[dict], object]) -> None:
         """Append the held events with ``append`` (e.g. ``EventLog.append``), and later ones."""
         self.append = append
         held, self.pending = self.pending, []
         for event in held:
-            append(event)
+            self._record(event)
 
     def detach(self) -> None:
         """Hold events again (the log is closing)."""

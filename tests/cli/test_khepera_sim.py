@@ -142,11 +142,17 @@ def test_a_port_run_ends_with_the_faults_it_survived(khepera_sim, tmp_path, caps
 
 
 def test_real_time_by_default_for_a_strict_client(khepera_sim):
-    """Started plainly, the virtual robot keeps a Khepera II's time (pyserial alone here)."""
+    """Started plainly, the virtual robot keeps a Khepera II's time (pyserial alone here): it
+    says time scale 1, and speed mode turns the wheels (at time scale 0 they would stand).
+
+    What time scale 1 does, on the robot's own clock: ``tests/environments/test_virtual.py``;
+    how closely it keeps the wall clock: ``benchmarks/virtual_realtime.py``.
+    """
     import serial
 
-    _, path = khepera_sim("--seed", "0", fast=False)
-    link = serial.Serial(path, 9600, timeout=2.0, stopbits=2)
+    proc, path = khepera_sim("--seed", "0", fast=False)
+    assert "(seed 0, time scale 1)" in proc.stderr.readline()
+    link = serial.Serial(path, 9600, timeout=10.0, stopbits=2)
     try:
 
         def ask(command: bytes) -> tuple[int, ...]:
@@ -156,19 +162,10 @@ def test_real_time_by_default_for_a_strict_client(khepera_sim):
             return tuple(int(v) for v in line[:-2].split(b",")[1:])
 
         ask(b"D,5,5")
-        time.sleep(0.5)
-        moved = ask(b"H")
-        assert moved[0] >= 245 and moved[0] == moved[1]  # 5 pulses per 10 ms for >= 0.5 s
+        wait_until(lambda: ask(b"H")[0] > 0, 60, "the wheels did not turn", every=0.05)
+        assert ask(b"E") == (5, 5)
         ask(b"D,0,0")
-        at = ask(b"H")[0]
-        ask(b"C,%d,%d" % (at + 2000, at + 2000))
-        assert ask(b"H")[0] < at + 2000  # acknowledged before the move is done
-        wait_until(
-            lambda: ask(b"K") == (1, 1, 0, 1, 1, 0),
-            10,
-            "the move did not complete within 10 s",
-            every=0.02,
-        )
-        assert ask(b"H")[0] == at + 2000
+        stopped = ask(b"H")
+        assert stopped[0] == stopped[1] and ask(b"E") == (0, 0)
     finally:
         link.close()

@@ -96,21 +96,14 @@ def test_a_reboot_whose_banner_is_garbled_is_still_noticed(at):
     after which the counters are set anew (HOME's Y and G), is noticed by the banner's
     second line, logged and recovered from: the profile is restored."""
     from pathrev.environments.khepera import open_khepera
-    from pathrev.environments.virtual import VirtualKhepera
+    from pathrev.environments.virtual import Fault, VirtualKhepera
 
     with VirtualKhepera(seed=0) as vk:
-        k = open_khepera(vk.path, home="virtual", timeout=0.05, stall_time=0.005)
+        # Timings a loaded machine does not miss: a late reply is not taken for a lost one.
+        k = open_khepera(vk.path, home="virtual", timeout=1.0, stall_time=0.05)
         try:
-            reboot = vk._reboot
-            vk._reboot = lambda: reboot().replace(b"minirobot", b"min\xffrobot")
-            handle = vk._handle
-
-            def reboot_at(line):
-                if line[:1] == at.encode() and vk.stats["reboots"] == 0:
-                    vk._next_reboot = vk.stats["commands"] + 1
-                return handle(line)
-
-            vk._handle = reboot_at
+            garbled = (b"minirobot", b"min\xffrobot")
+            vk.inject(Fault("reboot", on=at), Fault("corrupt", on=at, replace=garbled))
             if at in "YG":
                 k.home()
             elif at == "N":
@@ -118,9 +111,11 @@ def test_a_reboot_whose_banner_is_garbled_is_still_noticed(at):
             else:
                 k.act(ACTIONS["a1"])
             k.read()
+            assert not vk.scheduled and vk.stats["corrupted"] == 1
             assert vk.stats["reboots"] == 1 and k.reboots == 1
             assert [e.kind for e in k.events].count("reboot") == 1
             assert "restored" in [e.kind for e in k.events]
+            assert "timeout" not in [e.kind for e in k.events]  # the garbled line is no silence
             assert vk.settings["J"] == (20, 64, 20, 64)
         finally:
             k.close()
