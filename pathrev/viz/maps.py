@@ -44,7 +44,7 @@ everything at the end.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -608,14 +608,18 @@ def screenshot(
     size: str = "1280x800",
     settle: float = 12.0,
     timeout: float = 60.0,
+    until: Callable[[Path], bool] | None = None,
 ) -> Path:
     """Open ``rrd`` in a headless native viewer and save what it shows to ``png``.
 
     Needs a Vulkan driver; without a GPU, Mesa's software one (Debian: ``mesa-vulkan-drivers
     libvulkan1``). The viewer listens on a free loopback port only and is stopped afterwards.
     ``settle`` seconds pass between the end of loading and the picture, so that the viewer's
-    start-up notices have faded. Raises :class:`~pathrev.errors.PathrevError` when the viewer
-    cannot start or does not answer.
+    start-up notices have faded. With ``until``, the picture is taken again (every half
+    second, within ``timeout`` seconds more) until ``until(png)`` holds: a test waits for what
+    it looks for to be drawn, as a slow renderer on a loaded machine may take longer than
+    ``settle``; the last picture stays when the time runs out. Raises
+    :class:`~pathrev.errors.PathrevError` when the viewer cannot start or does not answer.
     """
     import socket
     import subprocess
@@ -676,6 +680,10 @@ def screenshot(
         time.sleep(settle)
         png.parent.mkdir(parents=True, exist_ok=True)
         client.save_screenshot(str(png))
+        drawn_by = time.monotonic() + timeout
+        while until is not None and not until(png) and time.monotonic() < drawn_by:
+            time.sleep(0.5)
+            client.save_screenshot(str(png))
     finally:
         proc.terminate()
         try:

@@ -168,18 +168,22 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
         "2",
         "--no-progress",
     ]
+    # The sweep to cut runs at a lower priority (nice 10, its workers too) than this test,
+    # which waits for its first saved run: on a loaded machine the waiting test gets the CPU
+    # before the sweep can finish its other 11 runs, so the kill always comes mid-sweep.
     proc = subprocess.Popen(
         [*argv, "--out", str(tmp_path / "cut")],
         start_new_session=True,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: os.nice(10),  # only os.nice, between the fork and the exec
     )
     runs = tmp_path / "cut" / "runs"
     # Wait for the first saved run (an event, not a time); 11 more runs are left to cut.
     wait_until(
         lambda: proc.poll() is not None or list(runs.glob("*.json")),
-        300,
-        "the sweep saved no run in 300 s",
+        600,
+        "the sweep saved no run in 600 s",
     )
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()

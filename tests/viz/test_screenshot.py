@@ -32,39 +32,62 @@ def missing_tools() -> str | None:
 pytestmark = pytest.mark.skipif(missing_tools() is not None, reason=str(missing_tools()))
 
 
-def test_session_renders_to_a_picture_with_the_maps_drawn(tmp_path):
-    """The viewer shows both maps with walls, blue and red sequences, and the tree: the picture's
-    map area is far from blank."""
+def map_pixels(png) -> dict[str, int] | None:
+    """Counts of the map area's pixels by what they show, or None if ``png`` is not (yet) a
+    whole picture: ``drawn`` (far from the background), ``blue``, ``red``, ``grey`` (walls)
+    and ``colours`` (distinct colours, coarsely)."""
     from PIL import Image
 
-    out = tmp_path / "s"
-    assert cli.main(["explore", "--no-progress", "--runs", "60", "--out", str(out)]) == 0
-    png = maps.screenshot(out / "session.rrd", tmp_path / "shot.png", size="1280x800", settle=2.0)
-    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    try:
+        image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    except (OSError, ValueError):
+        return None
     h, w, _ = image.shape
-    assert w >= 1280 and h >= 800
     top = image[int(0.08 * h) : int(0.7 * h), : int(0.74 * w)]  # the two maps
     background = np.median(top.reshape(-1, 3), axis=0)
-    drawn = np.abs(top - background).sum(axis=2) > 60
-    assert drawn.mean() > 0.01  # walls, paths, territory
     r, g, b = top[..., 0], top[..., 1], top[..., 2]
-    blue = (b > 150) & (b > r + 60) & (b > g + 30)
-    red = (r > 150) & (r > g + 80) & (r > b + 80)
-    grey = (abs(r - g) < 12) & (abs(g - b) < 12) & (r > 180)  # the walls
-    assert blue.sum() > 50, "no locally reversible end points drawn"
-    assert red.sum() > 5, "no locally irreversible end points drawn"
-    assert grey.sum() > 500, "no walls drawn"
-    colours = {tuple(c) for c in (top[::4, ::4] // 16).reshape(-1, 3)}
-    assert len(colours) > 20
+    return {
+        "width": w, "height": h,
+        "drawn_share": float((np.abs(top - background).sum(axis=2) > 60).mean()),
+        "blue": int(((b > 150) & (b > r + 60) & (b > g + 30)).sum()),
+        "red": int(((r > 150) & (r > g + 80) & (r > b + 80)).sum()),
+        "grey": int(((abs(r - g) < 12) & (abs(g - b) < 12) & (r > 180)).sum()),  # the walls
+        "colours": len({tuple(c) for c in (top[::4, ::4] // 16).reshape(-1, 3)}),
+    }
+
+
+def fully_drawn(seen: dict[str, int] | None) -> bool:
+    return seen is not None and (
+        seen["drawn_share"] > 0.01 and seen["blue"] > 50 and seen["red"] > 5
+        and seen["grey"] > 500 and seen["colours"] > 20
+    )  # fmt: skip
+
+
+def test_session_renders_to_a_picture_with_the_maps_drawn(tmp_path):
+    """The viewer shows both maps with walls, blue and red sequences, and the tree: the picture's
+    map area is far from blank. The picture is taken again until all of it is drawn (a software
+    renderer on a loaded machine is slow), within the screenshot's timeout."""
+    out = tmp_path / "s"
+    assert cli.main(["explore", "--no-progress", "--runs", "60", "--out", str(out)]) == 0
+    png = maps.screenshot(out / "session.rrd", tmp_path / "shot.png", size="1280x800",
+                          settle=2.0, timeout=300.0,
+                          until=lambda p: fully_drawn(map_pixels(p)))  # fmt: skip
+    seen = map_pixels(png)
+    assert seen is not None and seen["width"] >= 1280 and seen["height"] >= 800
+    assert seen["drawn_share"] > 0.01, seen  # walls, paths, territory
+    assert seen["blue"] > 50, f"no locally reversible end points drawn: {seen}"
+    assert seen["red"] > 5, f"no locally irreversible end points drawn: {seen}"
+    assert seen["grey"] > 500, f"no walls drawn: {seen}"
+    assert seen["colours"] > 20, seen
 
 
 def test_explore_streams_live_to_a_running_viewer(tmp_path):
     """--connect sends the session to a viewer as it runs (a headless one on loopback here)."""
     import socket
     import subprocess
-    import time
 
     from rerun.experimental import ViewerClient
+    from waiting import wait_until
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -76,16 +99,20 @@ def test_explore_streams_live_to_a_running_viewer(tmp_path):
     )
     url = f"rerun+http://127.0.0.1:{port}/proxy"
     try:
-        client = None
-        for _ in range(150):
+        clients = []
+
+        def connected() -> bool:
+            assert viewer.poll() is None, f"the viewer stopped (exit {viewer.returncode})"
             try:
                 client = ViewerClient.connect(url)
                 client.get_state()
-                break
             except Exception:  # noqa: BLE001 — not listening yet
-                client = None
-                time.sleep(0.1)
-        assert client is not None, "the viewer did not start"
+                return False
+            clients.append(client)
+            return True
+
+        wait_until(connected, 300, "the viewer did not start", every=0.1)
+        client = clients[0]
         out = tmp_path / "live"
         assert (
             cli.main(
@@ -93,13 +120,15 @@ def test_explore_streams_live_to_a_running_viewer(tmp_path):
             )
             == 0
         )
-        for _ in range(100):
-            state = client.get_state()
-            timelines = [t for r in state.recordings for t in r.timelines if t.name == "run"]
-            if timelines and timelines[0].end == 19:
-                break
-            time.sleep(0.1)
-        assert timelines and timelines[0].end == 19  # every run arrived
+        states = []
+
+        def every_run_arrived() -> bool:
+            states[:] = [client.get_state()]
+            timelines = [t for r in states[-1].recordings for t in r.timelines if t.name == "run"]
+            return bool(timelines) and timelines[0].end == 19
+
+        wait_until(every_run_arrived, 300, "not every run arrived at the viewer", every=0.1)
+        state = states[-1]
         assert {v.origin for v in state.views} >= {"/map/reversible", "/map/irreversible", "/tree"}
         assert (out / "session.rrd").stat().st_size > 0  # and the file was written as well
     finally:
