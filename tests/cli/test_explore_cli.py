@@ -14,18 +14,9 @@ from pathlib import Path
 import pytest
 
 from pathrev import cli
+from pathrev.explorer.tree import CONTRACT
 from pathrev.recording import read_events
 
-CONTRACT = (
-    "sequence",
-    "local",
-    "back_path",
-    "recursive",
-    "d_local",
-    "d_back_path",
-    "visits",
-    "pose",
-)
 
 
 def explore(*args: str) -> int:

@@ -10,7 +10,7 @@ import pytest
 
 from pathrev import cli
 from pathrev.explorer import queries, synthetic
-from pathrev.explorer.tree import SequenceTree
+from pathrev.explorer.tree import CONTRACT, SequenceTree
 
 
 @pytest.fixture
@@ -117,18 +117,7 @@ def test_json_is_a_list_of_node_records(run_dir, capsys, flag):
     assert recs == json.loads(
         json.dumps(queries.records(tree, None if not flag else [r["id"] for r in recs]))
     )
-    keys = {
-        "id",
-        "depth",
-        "sequence",
-        "local",
-        "back_path",
-        "recursive",
-        "d_local",
-        "d_back_path",
-        "visits",
-        "pose",
-    }
+    keys = {"id", "depth", *CONTRACT}
     assert all(keys <= set(r) for r in recs)
     if flag == ["--safe"]:
         assert [r["id"] for r in recs] == [n for n in queries.safe(tree) if n != tree.root]

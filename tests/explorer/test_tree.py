@@ -13,7 +13,14 @@ from hypothesis import strategies as st
 
 from pathrev.errors import RecordingError
 from pathrev.explorer import synthetic
-from pathrev.explorer.tree import HOME, SequenceTree, kleene_and, majority, upper_median
+from pathrev.explorer.tree import (
+    CONTRACT,
+    HOME,
+    SequenceTree,
+    kleene_and,
+    majority,
+    upper_median,
+)
 
 ACTIONS = ["a5", "a6", "a7", "a8"]
 VERDICT = st.sampled_from([True, False, None])
@@ -435,17 +442,7 @@ def test_tree_json_holds_the_contract_keys(tmp_path):
     tree.save(tmp_path / "tree.json")
     data = json.loads((tmp_path / "tree.json").read_text())
     assert data["directed"] is True and "edges" in data and "links" not in data
-    keys = {
-        "id",
-        "sequence",
-        "local",
-        "back_path",
-        "recursive",
-        "d_local",
-        "d_back_path",
-        "visits",
-        "pose",
-    }
+    keys = {"id", *CONTRACT}
     assert all(keys <= set(rec) for rec in data["nodes"])
     rec = data["nodes"][node]
     assert rec["sequence"] == ["a5", "a6"] and rec["local"] is True and rec["back_path"] is False
