@@ -48,12 +48,20 @@ DEADLINE = 300.0
 
 
 def pathrev(*args: str, **kw) -> subprocess.Popen:
+    """``pathrev args`` in a process of its own."""
     return subprocess.Popen(
         [sys.executable, "-m", "pathrev", *args],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         **kw,
     )
+
+
+def to_kill(*args: str) -> subprocess.Popen:
+    """``pathrev args``, to be killed at a point of its run: at a lower priority (nice 5) than
+    this test, which watches for the point, so that on a loaded machine the watcher gets the
+    CPU before the run can get far past the point (or to its end)."""
+    return pathrev(*args, preexec_fn=lambda: os.nice(5))
 
 
 def finish(proc: subprocess.Popen, timeout: float = DEADLINE) -> tuple[int, str]:
@@ -82,7 +90,7 @@ def kill_at(args: list[str], out: Path, point: tuple[str, float], total: int) ->
     """Start ``pathrev args``, SIGKILL it at ``point``; returns its exit status (-9 if killed)."""
     events = out / "events.jsonl"
     before = lines(events)
-    proc = pathrev(*args)
+    proc = to_kill(*args)
     kind, where = point
     if kind == "lines":
         # The header is line 1; "lines" counts the events after it.
@@ -178,7 +186,7 @@ def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
     out = tmp_path / "run"
     args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.2",
             "--stall-time", "0.005", "--out", str(out)]  # fmt: skip
-    proc = pathrev(*args)
+    proc = to_kill(*args)
     wait_for_lines(proc, out / "events.jsonl", 300)  # of some 600-800
     if proc.poll() is None:
         os.kill(proc.pid, signal.SIGKILL)
