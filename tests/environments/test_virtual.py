@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import serial
 from backends import ManualClock, Recorder, square
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from waiting import wait_until
 
@@ -517,3 +517,65 @@ def test_a_move_from_fractional_counters_shows_its_target(body, target):
     from pathrev.environments.virtual import _whole, _whole_move
 
     assert _whole(body + _whole_move(body, target)) == target
+
+
+# -- the fault schedule ---------------------------------------------------------------------
+
+
+@given(st.sets(st.integers(0, 23), max_size=8))
+@settings(max_examples=20, deadline=None)
+def test_scheduled_drops_lose_exactly_those_replies(after):
+    """Drops scheduled after n commands lose the replies to exactly those commands."""
+    commands, replies = [], []
+    for j in range(12):  # G,j,0 then H: each H's reply tells where in the sequence it is
+        commands += [b"G,%d,0\n" % j, b"H\n"]
+        replies += [b"g\r\n", b"h,%d,0\r\n" % j]
+    wanted = [r for n, r in enumerate(replies) if n not in after]
+    with VirtualKhepera(square(), faults=[Fault("drop", after=n) for n in after]) as vk:
+        link = serial.Serial(vk.path, 9600, timeout=5.0)
+        try:
+            link.write(b"".join(commands))
+            assert [link.readline() for _ in wanted] == wanted
+            wait_until(lambda: vk.stats["dropped"] == len(after), 30, "fewer drops than scheduled")
+            assert not vk.scheduled and vk.stats["commands"] == 24
+        finally:
+            link.close()
+
+
+def test_a_fault_at_run_time_counts_from_the_next_command(serve):
+    """inject() counts from the next command; on= waits for a command of that letter; a
+    reboot served hits before the command, which the rebooted robot then answers."""
+    vk, link = serve()
+    link.write(b"G,9,9\n")
+    assert lines(link, 1) == [b"g\r\n"]
+    vk.inject(Fault("corrupt", on="H", after=1), Fault("reboot", on="N", served=True))
+    assert len(vk.scheduled) == 2
+    link.write(b"H\nH\nN\n")
+    got = lines(link, 5)
+    assert got[0] == b"h,9,9\r\n"  # the first H is before "after" has passed
+    assert got[1] == b"\xff,9,9\r\n"  # the second: its first byte corrupted
+    assert protocol.is_banner(got[2]) and protocol.is_banner(got[3])
+    assert got[4].startswith(b"n,")  # served after the banner, by the rebooted robot
+    link.write(b"H\n")
+    assert lines(link, 1) == [b"h,0,0\r\n"]
+    assert vk.stats["reboots"] == 1 and vk.stats["corrupted"] == 1 and not vk.scheduled
+
+
+@pytest.mark.parametrize(
+    ("fault", "message"),
+    [
+        ({"kind": "crash"}, "unknown fault kind 'crash'"),
+        ({"kind": "drop", "after": -1}, "whole number of commands >= 0"),
+        ({"kind": "drop", "after": 1.5}, "whole number of commands >= 0"),
+        ({"kind": "drop", "on": ""}, "must name a command"),
+        ({"kind": "drop", "served": True}, "only a reboot can be served"),
+        ({"kind": "reboot", "replace": (b"a", b"b")}, "for a corrupt fault only"),
+    ],
+    ids=["kind", "negative", "fraction", "empty-on", "served-drop", "replace-reboot"],
+)
+def test_bad_faults(fault, message):
+    """A fault that cannot be is a ValueError naming what is wrong; inject() takes Faults only."""
+    with pytest.raises(ValueError, match=message):
+        Fault(**fault)
+    with VirtualKhepera(square()) as vk, pytest.raises(TypeError, match="not a Fault"):
+        vk.inject("reboot")
