@@ -13,7 +13,11 @@ from pathrev.environments.virtual import VirtualKhepera
 from pathrev.scenarios import load
 from pathrev.theory.actions import ACTIONS, ACTIONS_2D, Action
 
-FAST = {"timeout": 0.2, "stall_time": 0.02, "poll_interval": 0.002}
+#: A reply timeout a loaded machine does not miss on a clean line (a reply taken for lost would
+#: make the driver ask again: another reading, and two robots of one seed would differ); on a
+#: line that drops replies on purpose each drop costs one, so it is shorter there.
+FAST = {"timeout": 1.0, "stall_time": 0.02, "poll_interval": 0.002}
+LOSSY = 0.25
 #: The thesis' actions plus arbitrary relative moves, a still one among them.
 CHECK_ACTIONS = (
     *ACTIONS.values(),
@@ -31,7 +35,8 @@ def virtual_kind():
     def make(seed: int, **faults) -> Khepera:
         vk = VirtualKhepera(SimBox.from_scenario(load(None), seed=seed), seed=seed, **faults)
         servers.append(vk)
-        return open_khepera(vk.path, faults.get("baud", 9600), home="virtual", **FAST)
+        timing = {**FAST, "timeout": LOSSY} if faults.get("drop") else FAST
+        return open_khepera(vk.path, faults.get("baud", 9600), home="virtual", **timing)
 
     yield make
     for vk in servers:
