@@ -145,8 +145,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"run {k + 1}/{args.runs}: exit {result['status']}, {result['seconds']} s, "
                   f"{result['summary']}", file=sys.stderr, flush=True)  # fmt: skip
             for f in result["failures"]:
-                print(f"  {f['kind']}: {f['test']}: {' '.join(f['message'].split())[:300]}", file=sys.stderr,
-                      flush=True)  # fmt: skip
+                message = " ".join(f["message"].split())[:300]
+                print(f"  {f['kind']}: {f['test']}: {message}", file=sys.stderr, flush=True)
     finally:
         stop(hogs)
     passed = sum(r["status"] == 0 for r in runs)

@@ -213,7 +213,8 @@ class Fault:
 
     A reboot and a corruption of the same command corrupt its banner:
 
-    >>> garbled = [Fault("reboot", on="Y"), Fault("corrupt", on="Y", replace=(b"mini", b"m\\xffni"))]
+    >>> garble = Fault("corrupt", on="Y", replace=(b"minirobot", b"min\\xffrobot"))
+    >>> schedule = [Fault("reboot", on="Y"), garble]
     >>> Fault("crash")
     Traceback (most recent call last):
     ValueError: unknown fault kind 'crash' (known: reboot, corrupt, drop)
@@ -227,9 +228,12 @@ class Fault:
 
     def __post_init__(self) -> None:
         if self.kind not in FAULT_KINDS:
-            raise ValueError(f"unknown fault kind {self.kind!r} (known: {', '.join(FAULT_KINDS)})")
+            known = ", ".join(FAULT_KINDS)
+            raise ValueError(f"unknown fault kind {self.kind!r} (known: {known})")
         if isinstance(self.after, bool) or not isinstance(self.after, int) or self.after < 0:
-            raise ValueError(f"fault after must be a whole number of commands >= 0, got {self.after!r}")
+            raise ValueError(
+                f"fault after must be a whole number of commands >= 0, got {self.after!r}"
+            )
         if self.on is not None and not self.on:
             raise ValueError("fault on must name a command (e.g. 'C'), got an empty one")
         if self.served and self.kind != "reboot":
@@ -501,7 +505,8 @@ class VirtualKhepera:
         return self.stats["commands"] + int(self._rng_reboot.integers(lo, hi + 1))
 
     def _reboot(self) -> bytes:
-        self._hits = [f for f in self._hits if f.kind != "reboot"]  # a reboot's drop, corruption stay
+        # What the reboot's own reply (the banner) meets: the command's drop or corruption.
+        self._hits = [f for f in self._hits if f.kind != "reboot"]
         self.stats["reboots"] += 1
         self._reset_state()
         self._next_reboot = self._draw_reboot()
