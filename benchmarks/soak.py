@@ -42,10 +42,12 @@ def soak(
     corrupt: float = 1e-3,
     drop: float = 0.01,
     timeout: float = 0.05,
+    retries: int | None = None,
     stall_time: float = 0.005,
 ) -> dict:
     """Run ``command`` (``local`` or ``explore``) against a faulty virtual Khepera into ``out``;
-    returns the counts (see :func:`counts`)."""
+    returns the counts (see :func:`counts`). ``timeout``, ``retries`` (default: the
+    driver's) and ``stall_time`` go to the driver."""
     from pathrev import cli, scenarios
     from pathrev.environments.simbox import SimBox
     from pathrev.environments.virtual import VirtualKhepera
@@ -53,6 +55,8 @@ def soak(
     scenario = scenarios.load(S1D if command == "local" else None)
     backend = SimBox.from_scenario(scenario, seed)
     line = ["--timeout", str(timeout), "--stall-time", str(stall_time), "--out", str(out)]
+    if retries is not None:
+        line += ["--retries", str(retries)]
     began = time.perf_counter()
     with VirtualKhepera(
         backend, reboot_every=reboot_every, corrupt=corrupt, drop=drop, seed=seed

@@ -17,7 +17,7 @@ from pathrev.environments.simbox import SimBox
 from pathrev.scenarios import load
 from pathrev.theory.actions import actions
 
-FAST = {"timeout": 0.5, "stall_time": 0.02, "poll_interval": 0.002}
+FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
 
 
 @pytest.fixture
@@ -132,7 +132,7 @@ def test_a_port_run_ends_with_the_faults_it_survived(khepera_sim, tmp_path, caps
                           "--drop", "0.05")  # fmt: skip
     out = tmp_path / "run"
     argv = ["local", "--scenario", S1D, "--port", path, "--steps", "30", "--out", str(out),
-            "--predictors", "IRR", "--timeout", "0.1", "--stall-time", "0.05"]  # fmt: skip
+            "--predictors", "IRR", "--timeout", "0.5", "--retries", "8", "--stall-time", "0.05"]  # fmt: skip
     assert cli.main(argv) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     faults = json.loads((out / "summary.json").read_text())["line_faults"]

@@ -16,8 +16,8 @@ from pathrev.theory.actions import ACTIONS, ACTIONS_2D, Action
 #: A reply timeout a loaded machine does not miss on a clean line (a reply taken for lost would
 #: make the driver ask again: another reading, and two robots of one seed would differ); on a
 #: line that drops replies on purpose each drop costs one, so it is shorter there.
-FAST = {"timeout": 1.0, "stall_time": 0.02, "poll_interval": 0.002}
-LOSSY = 0.25
+FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
+LOSSY = 0.5
 #: The thesis' actions plus arbitrary relative moves, a still one among them.
 CHECK_ACTIONS = (
     *ACTIONS.values(),

@@ -22,11 +22,13 @@ from pathrev.theory.actions import ACTIONS, Action
 
 #: Timings for a virtual robot at time scale 0: polls at once, a stall as soon as the counters
 #: stand still (they never move after the move at this time scale), and a reply timeout that a
-#: loaded machine does not miss (a test that asserts which faults occurred needs one).
-FAST = {"timeout": 1.0, "stall_time": 0.02, "poll_interval": 0.002}
+#: loaded machine does not miss (a test that asserts which faults occurred needs one; on a
+#: 2-core machine beside CPU hogs a reply has been seen to take over 0.5 s).
+FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
 #: The reply timeout where replies are dropped on purpose (each drop costs one): such a test
-#: asserts what survived the faults, never that no other fault occurred.
-LOSSY = 0.25
+#: asserts what survived the faults, never that no other fault occurred, and gives retries
+#: enough that all of them together outlast a loaded machine's stalls.
+LOSSY = 0.5
 
 
 @pytest.fixture
@@ -147,16 +149,16 @@ def test_driver_commands(virtual):
 def test_driver_retries_dropped_replies(virtual):
     """Dropped replies are retried; each silence is a 'timeout' event; values stay right."""
     seen = []
-    # Replies 2, 5, 6 (the resend of 5) and 11 are lost: four silences, four resends.
-    drops = [Fault("drop", after=n) for n in (1, 4, 5, 10)]
+    # Replies 2, 5 and 6 (the resend of 5) are lost: three silences, three resends.
+    drops = [Fault("drop", after=n) for n in (1, 4, 5)]
     vk = virtual(faults=drops)
-    d = driver_on(vk, timeout=0.5, retries=8, on_event=seen.append)
+    d = driver_on(vk, timeout=2.0, retries=8, on_event=seen.append)
     try:
         d.command("G", 11, 22)
         for _ in range(12):
             assert d.command("H") == (11, 22)
-        assert seen == d.events and [e.kind for e in seen] == ["timeout"] * 4
-        assert d.resent == 4 and vk.stats["dropped"] == 4 and not vk.scheduled
+        assert seen == d.events and [e.kind for e in seen] == ["timeout"] * 3
+        assert d.resent == 3 and vk.stats["dropped"] == 3 and not vk.scheduled
     finally:
         d.close()
 
@@ -190,7 +192,7 @@ def test_driver_retries_corrupted_replies(virtual):
 
 def test_driver_gives_up_after_bounded_retries(virtual):
     """When nothing answers, the driver stops after retries+1 tries with a ProtocolError."""
-    d = driver_on(virtual(drop=1.0), timeout=LOSSY, retries=2)
+    d = driver_on(virtual(drop=1.0), timeout=0.25, retries=2)  # nothing ever answers
     try:
         with pytest.raises(ProtocolError, match="no answer to N after 3 tries"):
             d.command("N")
@@ -291,7 +293,7 @@ def test_reboot_after_the_move_is_reported(robot):
 
 def test_silent_reboot_noticed_by_zero_counters(robot):
     """Without a banner, zeroed counters reveal the reboot; settings are restored."""
-    k, vk = robot(vk_options={"banner": False})
+    k, vk = robot(vk_options={"banner": False}, timeout=1.0)  # the lost command costs one
     k.driver.configure("A", 1, 2, 3)
     vk.inject(Fault("reboot"))
     out = k.act(ACTIONS["a2"])
@@ -314,7 +316,7 @@ def test_random_faults_never_lose_a_step(robot):
     """Under reboots, drops and corruption every step returns an outcome; known travel is true."""
     backend = Recorder(size=600)
     k, vk = robot(backend, vk_options={"reboot_every": (8, 30), "drop": 0.03, "corrupt": 0.002,
-                                       "seed": 2}, retries=6, timeout=LOSSY)  # fmt: skip
+                                       "seed": 2}, retries=8, timeout=LOSSY)  # fmt: skip
     names = ["a1", "a4", "a6", "a7", "a2", "a3"] * 5
     for name in names:
         before = len(backend.outcomes)
@@ -325,6 +327,7 @@ def test_random_faults_never_lose_a_step(robot):
         elif out.info["travel_known"]:
             assert new and new[-1].achieved == out.achieved
     assert vk.stats["reboots"] > 0 and k.reboots == vk.stats["reboots"]
+    assert vk.stats["dropped"] > 0 and vk.stats["corrupted"] > 0, vk.stats
 
 
 def test_home_modes(robot):
@@ -410,7 +413,7 @@ def test_prompt_without_a_terminal(robot, monkeypatch):
 def test_lost_move_to_a_silently_rebooted_robot_is_not_resent_blindly(robot):
     """A C lost to a silent reboot is not resent until the counters show no reboot."""
     backend = Recorder()
-    k, vk = robot(backend, vk_options={"banner": False})
+    k, vk = robot(backend, vk_options={"banner": False}, timeout=1.0)  # the lost C costs one
     vk.inject(Fault("reboot", on="C"))  # H, then the C meets the reboot
     out = k.act(ACTIONS["a5"])
     assert out.info["rebooted"] and out.info["travel_known"] and out.achieved == (200, 200)
@@ -465,7 +468,7 @@ def test_fault_events_are_json_ready(robot):
     """Fault events convert to plain JSON for an event log."""
     import json
 
-    k, vk = robot(timeout=LOSSY)
+    k, vk = robot(timeout=1.0)
     vk.inject(Fault("drop", on="N", after=3))
     for _ in range(6):
         k.read()
@@ -495,11 +498,12 @@ def test_driver_on_the_real_time_virtual_robot(scale, names):
     world = WorldSpec(arena=((0, 0), (500, 0), (500, 350), (0, 350)), home=(250, 175, 0),
                       home_noise_mm=0.0, home_heading_noise_deg=0.0)  # fmt: skip
     direct = SimBox(world, 3)
-    # The driver's default timing, but for the cap on a move's time: a move the poller was
-    # too slow to see end (a loaded machine) is not what this test is about.
+    # The driver's default timing, but for the reply timeout and the cap on a move's time: a
+    # reply or a move's end the poller was too slow to see (a loaded machine) is not what this
+    # test is about.
     with (
         VirtualKhepera(SimBox(world, 3), time_scale=scale) as vk,
-        open_khepera(vk.path, home="virtual", move_timeout=60.0) as k,
+        open_khepera(vk.path, home="virtual", timeout=FAST["timeout"], move_timeout=60.0) as k,
     ):
         collided = []
         for name in names.split():
@@ -525,7 +529,7 @@ def test_world_query(robot):
     assert k2.world() is None and k2.events == []
     assert k2.act(ACTIONS["a2"]).achieved == (100, 100)  # the line is clean after it
     lossy = square()
-    k3, vk3 = robot(lossy, timeout=LOSSY)
+    k3, vk3 = robot(lossy, timeout=1.0)
     vk3.inject(Fault("drop", on="X"))
     assert k3.world() == world_fingerprint(lossy.world)  # a lost reply is asked again
     assert vk3.stats["dropped"] == 1

@@ -184,7 +184,7 @@ def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
     from pathrev.recording import read_events
 
     out = tmp_path / "run"
-    args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.2",
+    args = [*ON_A_PORT[command], "--port", faulty_robot, "--timeout", "0.25", "--retries", "12",
             "--stall-time", "0.005", "--out", str(out)]  # fmt: skip
     proc = to_kill(*args)
     wait_for_lines(proc, out / "events.jsonl", 300)  # of some 600-800

@@ -170,14 +170,14 @@ def virtual_khepera():
 def test_a_second_driver_on_a_held_port_is_refused(virtual_khepera):
     """While one Khepera session holds the port, opening it again through the driver fails
     with a PortError saying it is in use, and the first session goes on undisturbed."""
-    first = open_khepera(virtual_khepera.path, home="virtual", timeout=1.0)
+    first = open_khepera(virtual_khepera.path, home="virtual", timeout=5.0)
     try:
         with pytest.raises(PortError, match=f"port {virtual_khepera.path} is in use"):
-            open_khepera(virtual_khepera.path, home="virtual", timeout=1.0)
+            open_khepera(virtual_khepera.path, home="virtual", timeout=5.0)
         assert len(first.read().proximity) == 8
     finally:
         first.close()
-    open_khepera(virtual_khepera.path, home="virtual", timeout=1.0).close()  # free again
+    open_khepera(virtual_khepera.path, home="virtual", timeout=5.0).close()  # free again
 
 
 def test_a_second_session_in_another_process_is_refused(virtual_khepera, tmp_path, capsys):

@@ -46,7 +46,7 @@ def test_soak_survives_reboots_noise_and_drops(soak, tmp_path, capsys, command, 
     is a noticed silence; garbled replies are noticed; a step a reboot cut is marked retried
     or failed; summary.json counts the same line faults."""
     out = tmp_path / "soak"
-    c = soak.soak(command, out, seed=3, timeout=0.25, drop=0.002, **size)
+    c = soak.soak(command, out, seed=3, timeout=0.25, retries=12, drop=0.002, **size)
     capsys.readouterr()
     print(json.dumps(c))  # the counts, for -s
     injected, line = c["injected"], c["line"]
@@ -100,7 +100,7 @@ def test_a_reboot_whose_banner_is_garbled_is_still_noticed(at):
 
     with VirtualKhepera(seed=0) as vk:
         # Timings a loaded machine does not miss: a late reply is not taken for a lost one.
-        k = open_khepera(vk.path, home="virtual", timeout=1.0, stall_time=0.05)
+        k = open_khepera(vk.path, home="virtual", timeout=5.0, stall_time=0.05)
         try:
             garbled = (b"minirobot", b"min\xffrobot")
             vk.inject(Fault("reboot", on=at), Fault("corrupt", on=at, replace=garbled))
