@@ -18,7 +18,6 @@ from pathrev.explorer.tree import CONTRACT
 from pathrev.recording import read_events
 
 
-
 def explore(*args: str) -> int:
     return cli.main(["explore", "--no-progress", *args])
 

@@ -172,11 +172,10 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     # which waits for its first saved run: on a loaded machine the waiting test gets the CPU
     # before the sweep can finish its other 11 runs, so the kill always comes mid-sweep.
     proc = subprocess.Popen(
-        [*argv, "--out", str(tmp_path / "cut")],
+        ["nice", "-n", "10", *argv, "--out", str(tmp_path / "cut")],  # nice execs: same pid
         start_new_session=True,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        preexec_fn=lambda: os.nice(10),  # only os.nice, between the fork and the exec
     )
     runs = tmp_path / "cut" / "runs"
     # Wait for the first saved run (an event, not a time); 11 more runs are left to cut.

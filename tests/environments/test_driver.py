@@ -7,10 +7,9 @@ import math
 
 import pytest
 import serial
+from backends import Recorder, square
 from hypothesis import given
 from hypothesis import strategies as st
-
-from backends import Recorder, square
 
 from pathrev.environments.base import Pose
 from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port

@@ -176,7 +176,7 @@ def test_corruption_is_detectable_and_seeded(serve):
     for _ in range(2):
         _, link = serve(corrupt=0.3, seed=11)
         link.write(b"N\n")
-        wait_until(lambda: link.in_waiting, 30, "no reply came")  # written at once, whole
+        wait_until(lambda link=link: link.in_waiting, 30, "no reply came")  # written at once
         got.append(link.read(link.in_waiting))
     assert got[0] == got[1]
     assert any(b >= 0x80 for b in got[0])

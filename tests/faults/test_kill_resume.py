@@ -47,13 +47,12 @@ POINTS = {
 DEADLINE = 300.0
 
 
-def pathrev(*args: str, **kw) -> subprocess.Popen:
-    """``pathrev args`` in a process of its own."""
+def pathrev(*args: str, nice: int = 0) -> subprocess.Popen:
+    """``pathrev args`` in a process of its own (at ``nice``: ``nice`` execs, the pid stays)."""
     return subprocess.Popen(
-        [sys.executable, "-m", "pathrev", *args],
+        [*(["nice", "-n", str(nice)] if nice else []), sys.executable, "-m", "pathrev", *args],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
-        **kw,
     )
 
 
@@ -61,7 +60,7 @@ def to_kill(*args: str) -> subprocess.Popen:
     """``pathrev args``, to be killed at a point of its run: at a lower priority (nice 5) than
     this test, which watches for the point, so that on a loaded machine the watcher gets the
     CPU before the run can get far past the point (or to its end)."""
-    return pathrev(*args, preexec_fn=lambda: os.nice(5))
+    return pathrev(*args, nice=5)
 
 
 def finish(proc: subprocess.Popen, timeout: float = DEADLINE) -> tuple[int, str]:

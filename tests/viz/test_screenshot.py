@@ -47,7 +47,8 @@ def map_pixels(png) -> dict[str, int] | None:
     background = np.median(top.reshape(-1, 3), axis=0)
     r, g, b = top[..., 0], top[..., 1], top[..., 2]
     return {
-        "width": w, "height": h,
+        "width": w,
+        "height": h,
         "drawn_share": float((np.abs(top - background).sum(axis=2) > 60).mean()),
         "blue": int(((b > 150) & (b > r + 60) & (b > g + 30)).sum()),
         "red": int(((r > 150) & (r > g + 80) & (r > b + 80)).sum()),
