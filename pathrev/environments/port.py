@@ -148,18 +148,24 @@ class LineEvents:
     def __call__(self, fault: Any) -> None:
         event = {"type": LINE, "fault": fault.kind, **fault.as_dict()}
         del event["kind"]
-        self.counts[fault.kind] = self.counts.get(fault.kind, 0) + 1
         if self.append is None:
             self.pending.append(event)
         else:
-            self.append(event)
+            self._record(event)
+
+    def _record(self, event: dict) -> None:
+        # Only what is recorded counts: the robot's closing words after detach() are not in
+        # events.jsonl, so what a run prints of its line is what its recording holds.
+        assert self.append is not None
+        self.counts[event["fault"]] = self.counts.get(event["fault"], 0) + 1
+        self.append(event)
 
     def attach(self, append: Callable[[dict], object]) -> None:
         """Append the held events with ``append`` (e.g. ``EventLog.append``), and later ones."""
         self.append = append
         held, self.pending = self.pending, []
         for event in held:
-            append(event)
+            self._record(event)
 
     def detach(self) -> None:
         """Hold events again (the log is closing)."""
