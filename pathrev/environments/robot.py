@@ -42,3 +42,19 @@ def logical(proximity: tuple[int, ...] | list[int]) -> tuple[float, float, float
         raise ValueError(f"expected 8 proximity values, got {len(proximity)}")
     p = proximity
     return ((p[2] + p[3]) / 2, (p[6] + p[7]) / 2, float(p[0]), float(p[5]))
+
+
+#: The largest relative move of one wheel, pulses: the controller caps a position target at
+#: ±(2²³−2) and the driver parks the counters at 2²⁰ (docs/khepera.md, docs/design.md D4).
+MAX_MOVE_PULSES = 2**23 - 2 - 2**20
+
+
+def kinematics():
+    """The Khepera II's motion model as the value the explorer is given.
+
+    >>> kinematics().wheel_base_mm
+    53.0
+    """
+    from pathrev.theory.actions import Kinematics
+
+    return Kinematics(MM_PER_PULSE, WHEEL_BASE_MM, MAX_MOVE_PULSES, RADIUS_MM)

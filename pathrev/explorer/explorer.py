@@ -52,7 +52,7 @@ import numpy as np
 from pathrev.environments.base import Environment
 from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
-from pathrev.theory.actions import Action, action, counter
+from pathrev.theory.actions import Action, counter, parse_move
 from pathrev.theory.metrics import Distance, within
 
 Event = dict
@@ -185,11 +185,12 @@ class Learner:
         from pathrev.predictors.base import Transition
 
         for role, before, act, after, (commanded, achieved, collided) in (
-            ("action", lesson["before"], lesson["action"], lesson["middle"], lesson["moves"][0]),
+            ("action", lesson["before"], parse_move(lesson["action"]), lesson["middle"],
+             lesson["moves"][0]),
             (
                 "counter",
                 lesson["middle"],
-                counter(action(lesson["action"])).name,
+                counter(parse_move(lesson["action"])),
                 lesson["after"],
                 lesson["moves"][1],
             ),
@@ -253,7 +254,7 @@ class Explorer:
         self.record = record or (lambda e: e)
         self.observers = list(observers)
         self.metric: Distance = spec.metric()
-        self.actions: tuple[Action, ...] = tuple(action(n) for n in spec.actions)
+        self.actions: tuple[Action, ...] = tuple(parse_move(n) for n in spec.actions)
         self.strategy = strategies.build(spec)
         self.censor = spec.censor
         self.learner = Learner(spec.predictor, spec.predictor_params(), self.seed)
@@ -300,7 +301,7 @@ class Explorer:
         else:
             choice = self.strategy.choose(tree, self.refused, rng)
         parent = choice.node
-        prefix = [action(n) for n in tree.sequence(parent)]
+        prefix = [parse_move(n) for n in tree.sequence(parent)]
         self.emit(
             {
                 "type": "run",
@@ -368,7 +369,7 @@ class Explorer:
 
         if chosen is not None:
             node = tree.child(parent, chosen)
-            tested = action(chosen)
+            tested = parse_move(chosen)
             k = len(prefix)
             out = env.act(tested)
             forward_collisions += bool(out.collided)
@@ -396,6 +397,7 @@ class Explorer:
                 }
             )
         sequence = [a.name for a in forward]
+        out_tested = out
         end_pose, end_true = out.pose, out.true_pose
         s_middle = env.read().state
         first_move = out
@@ -428,6 +430,9 @@ class Explorer:
             "pose": _pose(end_pose),
             "true_pose": _pose(end_true),
             "collisions": collisions,
+            # Whether the tested action itself collided (a stall far from where it started
+            # can pass its local test: the steered strategy marks its end point a contact).
+            "contact": bool(out_tested.collided),
         }
         lesson = {
             "before": [float(v) for v in s_test],

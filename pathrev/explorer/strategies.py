@@ -69,10 +69,9 @@ from typing import Protocol
 
 import numpy as np
 
-from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
-from pathrev.theory.actions import action
+from pathrev.theory.actions import Kinematics, parse_move
 
 Refused = Mapping[int, frozenset[str] | set[str]]
 
@@ -203,16 +202,16 @@ class ThesisWalk:
 # -- the directed strategy ----------------------------------------------------------------------
 
 
-def motion(name: str) -> tuple[float, float]:
-    """The nominal ``(distance mm, turn rad)`` of an action, by its wheels (an arc's chord
-    length is close to its arc length at these sizes; pathrev's actions are straight steps or
-    turns in place).
+def motion(name: str, kinematics: Kinematics) -> tuple[float, float]:
+    """The nominal ``(distance mm, turn rad)`` of an action, by its wheels and the robot's
+    ``kinematics`` (an arc's chord length is close to its arc length at these sizes; the
+    thesis' actions are straight steps or turns in place).
 
-    >>> [tuple(round(v, 3) for v in motion(a)) for a in ("a5", "a6", "a7", "a8")]
+    >>> from pathrev.environments.robot import kinematics
+    >>> [tuple(round(v, 3) for v in motion(a, kinematics())) for a in ("a5", "a6", "a7", "a8")]
     [(16.0, 0.0), (0.0, 0.604), (0.0, -0.604), (-16.0, 0.0)]
     """
-    left, right = action(name).wheels
-    return (left + right) / 2 * MM_PER_PULSE, (right - left) * MM_PER_PULSE / WHEEL_BASE_MM
+    return kinematics.motion(parse_move(name))
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -233,8 +232,9 @@ class Directed:
         self.spec = spec
         self.territorial = bool(territorial)
         self.params = params or spec.directed
+        self.kinematics: Kinematics = spec.kinematics
         self.names = tuple(spec.actions)
-        self.moves = np.array([motion(a) for a in self.names])  # (A, 2): distance, turn
+        self.moves = np.array([motion(a, self.kinematics) for a in self.names])  # (A, 2)
         # An action of weight 0 is never tried as a novel one (the thesis walk's rule too).
         self._never = np.array([w <= 0 for w in spec.action_weights()], dtype=bool)
         self._n = 0
@@ -308,8 +308,9 @@ class Directed:
         if limit and count >= limit and count >= rate * self._passes.get(node, count):
             self._hazards.append(node)  # closed at the next choice
 
-    def _refresh(self, tree: SequenceTree, refused: Refused) -> None:
-        """Read the nodes created or changed since the last choice into the arrays."""
+    def _refresh(self, tree: SequenceTree, refused: Refused) -> set[int]:
+        """Read the nodes created or changed since the last choice into the arrays; returns
+        the nodes read."""
         first = self._n
         self._grow(tree)
         todo = set(range(first, self._n)) | self._dirty
@@ -351,6 +352,7 @@ class Directed:
             for a in sorted(set(refused.get(node, ())) - seen):
                 if a in index:
                     self._tried[node, index[a]] = True
+                if a in index or self.spec.continuous:
                     x, y, _ = self.predicted(node, a)
                     self._walls.append((x, y))
             if node in refused:
@@ -361,10 +363,11 @@ class Directed:
             else:
                 self._lo = np.minimum(self._lo, poses[node, :2])
                 self._hi = np.maximum(self._hi, poses[node, :2])
+        return todo
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (nominally)."""
-        dist, turn = motion(name)
+        dist, turn = motion(name, self.kinematics)
         x, y, h = self._pose[node]
         h1 = h + turn
         return (
@@ -448,6 +451,176 @@ class Directed:
         return Choice(best, tuple(chosen))
 
 
+class Steered(Directed):
+    """The directed strategy with continuous actions: it steers (see the module docstring,
+    "Continuous actions").
+
+    Beside :class:`Directed`'s arrays it keeps each node's tried and refused wheel moves (for
+    novelty under ``eps_act``), the known wall points (end points of locally irreversible
+    actions and refused ones) and the contacts (end points of actions that collided while their
+    local test held: the robot stalled far from where it started, so the test could not see
+    the wall). A contact's node is closed: its way back is off by the travel the wall held.
+    """
+
+    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+        super().__init__(spec, territorial, params)
+        self.space = spec.space()
+        self.max_move = float(spec.max_move_mm)
+        self._kids: dict[int, list[tuple[int, int]]] = {}
+        self._touch: list[tuple[float, ...]] = []  # known walls: (x, y, radius, cx, cy)
+        self._contacts: list[tuple[float, ...]] = []
+        self._touched_nodes: set[int] = set()
+        self._refused_seen: dict[int, list[str]] = {}
+
+    def predicted(self, node: int, name: str) -> tuple[float, float, float]:
+        """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
+        return self.kinematics.end(self._pose[node], parse_move(name))
+
+    def _refresh(self, tree: SequenceTree, refused: Refused) -> set[int]:
+        todo = super()._refresh(tree, refused)
+        for node in sorted(todo):
+            no = sorted(refused.get(node, ()))
+            self._kids[node] = [parse_move(a).wheels for a in (*tree.children(node), *no)]
+            for a in no[len(self._refused_seen.get(node, ())):]:
+                self._touch.append(self._touched(self.predicted(node, a), parse_move(a)))
+            self._refused_seen[node] = no
+            attrs = tree.attrs(node)
+            if node == tree.root or node in self._touched_nodes:
+                continue
+            obs = attrs.get("observations") or ()
+            contact = bool(obs) and bool(obs[-1].get("contact"))
+            if attrs.get("local") is False or contact:
+                self._touched_nodes.add(node)
+                point = self._touched(self._pose[node], parse_move(attrs["action"]))
+                if attrs.get("local") is False:
+                    self._touch.append(point)
+                else:  # a contact: closed, and a wall point a probe from nearby may test
+                    self._open[node] = False
+                    self._contacts.append(point)
+        return todo
+
+    def _touched(self, pose, act) -> tuple[float, float, float, float, float]:
+        """The wall an action ending at ``pose`` ran into: ``(x, y, radius, cx, cy)``.
+
+        A move that travelled (forward or backward) touched it with the front (or the back)
+        of the body, one radius ahead of the centre: no centre may come within a radius plus
+        ``clearance`` of that point. A turn in place (a round body touches nothing turning;
+        drift did) keeps ``clearance`` from the centre. ``(cx, cy)`` is the centre.
+        """
+        x, y, h = (float(v) for v in pose)
+        dist, _ = self.kinematics.motion(act)
+        r, c = self.kinematics.radius_mm, self.params.clearance
+        if abs(dist) < 1.0:
+            return (x, y, c, x, y)
+        u = 1.0 if dist > 0 else -1.0
+        return (x + u * r * math.cos(h), y + u * r * math.sin(h), r + c, x, y)
+
+    def _novel(self, node: int, wheels: tuple[int, int]) -> bool:
+        eps = self.space.eps
+        return all(math.hypot(wheels[0] - l, wheels[1] - r) > eps for l, r in self._kids.get(node, ()))
+
+    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
+        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
+        known walls it approaches (and of the contacts whose centre lies further than
+        ``probe`` from its start): its travel in mm."""
+        x, y, h = self._pose[node]
+        t = np.arange(2.0, dist + 1e-9, 2.0)
+        if not len(t):
+            return dist
+        if abs(turn) < 1e-12:
+            px, py = x + t * math.cos(h), y + t * math.sin(h)
+        else:
+            rad = dist / turn
+            hh = h + turn * t / dist
+            px, py = x + rad * (np.sin(hh) - math.sin(h)), y - rad * (np.cos(hh) - math.cos(h))
+        stop = len(t)
+        for points, exempt in ((walls, -1.0), (contacts, self.params.probe)):
+            if not len(points):
+                continue
+            keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
+            if not keep.any():
+                continue
+            pts = points[keep]
+            d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
+            d = np.hypot(px[:, None] - pts[None, :, 0], py[:, None] - pts[None, :, 1])
+            bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
+            if bad.any():
+                stop = min(stop, int(np.argmax(bad)))
+        return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+
+    def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        import heapq
+
+        self._refresh(tree, refused)
+        p, kin = self.params, self.kinematics
+        n = self._n
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        target = lo + rng.random(2) * (hi - lo)
+        pose = self._pose[:n]
+        dx, dy = target[0] - pose[:, 0], target[1] - pose[:, 1]
+        far = np.hypot(dx, dy)
+        bearing = _wrap(np.arctan2(dy, dx) - pose[:, 2])
+        ahead = np.abs(bearing) <= math.radians(p.arc_deg)
+        # The arc tangent to the heading through the target turns twice the bearing.
+        theta = 2 * bearing
+        half = np.where(np.abs(theta) < 1e-9, 1.0, np.sin(theta / 2) / np.where(theta == 0, 1, theta / 2))
+        length = far / half
+        dist = np.minimum(length, self.max_move)
+        base = p.depth_cost * self._depth[:n] + self._penalty[:n]
+        cost = np.where(ahead, self._gap(pose, dist, theta * dist / np.maximum(length, 1e-9), target), far)
+        cost = cost + base
+        cost[~self._open[:n]] = np.inf
+        order = np.argsort(cost, kind="stable")
+        order = order[np.isfinite(cost[order])]
+        walls = np.array(self._touch, dtype=float).reshape(-1, 5)
+        contacts = self.contacts()
+        heap: list[tuple[float, int, int, float, float]] = []  # cost, rank, node, dist, turn
+        for rank, node in enumerate(order[:256].tolist()):
+            if ahead[node]:
+                d = float(dist[node])
+                item = (float(cost[node]), rank, node, d, float(theta[node] * d / max(length[node], 1e-9)))
+            else:
+                item = (float(cost[node]), rank, node, 0.0, float(bearing[node]))
+            heap.append(item)
+        heapq.heapify(heap)
+        clipped: set[int] = set()
+        fallback = None
+        while heap:
+            c, rank, node, d, turn = heapq.heappop(heap)
+            act = kin.wheels(d, turn)
+            if act.left == act.right == 0 or not self._novel(node, act.wheels):
+                continue
+            if fallback is None:
+                fallback = (node, act.name)
+            if d > 0 and node not in clipped:
+                clipped.add(node)
+                short = self._clip(node, d, turn, walls, contacts)
+                if short < d:
+                    if short < p.clearance:
+                        continue
+                    t = turn * short / d
+                    gap = float(self._gap(pose[node : node + 1], np.array([short]), np.array([t]), target)[0])
+                    heapq.heappush(heap, (gap + float(base[node]), rank, node, short, t))
+                    continue
+            return Choice(node, (act.name,))
+        if fallback is None:
+            return Choice(tree.root)
+        # Every way on keeps too close to a known wall: the best of them all the same.
+        return Choice(fallback[0], (fallback[1],))
+
+    def _gap(self, pose: np.ndarray, dist: np.ndarray, turn: np.ndarray, target) -> np.ndarray:
+        """The distance from the end of each arc ``(dist, turn)`` from ``pose`` to ``target``."""
+        small = np.abs(turn) < 1e-9
+        chord = np.where(small, dist, 2 * dist / np.where(small, 1.0, turn) * np.sin(turn / 2))
+        mid = pose[:, 2] + turn / 2
+        x1, y1 = pose[:, 0] + chord * np.cos(mid), pose[:, 1] + chord * np.sin(mid)
+        return np.hypot(target[0] - x1, target[1] - y1)
+
+    def contacts(self) -> np.ndarray:
+        """The contacts: end points of actions that collided while their local test held."""
+        return np.array(self._contacts, dtype=float).reshape(-1, 5)
+
+
 def build(spec, territorial: bool | None = None) -> Strategy:
     """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``).
 
@@ -459,5 +632,5 @@ def build(spec, territorial: bool | None = None) -> Strategy:
     if spec.strategy == "thesis":
         return ThesisWalk(spec, territorial)
     if spec.strategy == "directed":
-        return Directed(spec, territorial)
+        return Steered(spec, territorial) if spec.continuous else Directed(spec, territorial)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")

@@ -2,8 +2,14 @@
 
 >>> from pathrev.scenarios._table import Table
 >>> spec = parse(Table({"runs": 50, "eps_back_path": 400}, "box.toml", "explore"))
->>> spec.runs, spec.actions, spec.eps_local, spec.eps_back_path
-(50, ('a5', 'a6', 'a7', 'a8'), 150.0, 400.0)
+>>> spec.runs, spec.continuous, spec.max_move_mm, spec.eps_local, spec.eps_back_path
+(50, True, 200.0, 150.0, 400.0)
+>>> spec = parse(Table({"actions": ["a5", "a6", "a7", "a8"]}, "box.toml", "explore"))
+>>> spec.continuous, spec.space().names
+(False, ('a5', 'a6', 'a7', 'a8'))
+>>> parse(Table({"max_move_mm": 0}, "box.toml", "explore"))
+Traceback (most recent call last):
+pathrev.errors.ScenarioError: box.toml: key 'explore.max_move_mm': must be > 0 (the longest straight move of a steered action), got 0
 >>> spec = parse(Table({"predefined": [{"name": "wall", "sequence": ["a5", "a5"]}]}, "w.toml", "explore"))
 >>> spec.predefined[0].prefixes()
 (('a5',), ('a5', 'a5'))
@@ -15,8 +21,15 @@ pathrev.errors.ScenarioError: box.toml: key 'explore.p_novel': must be <= 1, got
 
 Keys (all optional; see ``scenarios/README.md``):
 
-- ``actions`` — the actions the explorer may append to a sequence (default the 2D set
-  ``a5``..``a8``, thesis §4.6.2). Each needs its counter-action for the reverse path.
+- ``actions`` — the thesis' discrete actions the explorer may append to a sequence (the 2D set
+  ``a5``..``a8``, thesis §4.6.2). Each needs its counter-action for the reverse path. Given,
+  the session explores with these actions only; left out (the default), the directed strategy
+  steers with continuous wheel moves (:mod:`pathrev.explorer.strategies`), and the thesis'
+  walk (``strategy = "thesis"``) and ``weights`` still use ``a5``..``a8``.
+- ``max_move_mm`` — continuous actions: the longest move of a steered action, mm of the
+  centre's travel (default 200; > 0, within the robot's wheel limit).
+- ``eps_act`` — continuous actions: the action metric's threshold, in pulses of wheel travel
+  (default 20, >= 0): an action is novel at a node when no child's action lies within it.
 - ``weights`` — one relative weight per action, used when a novel action is drawn
   (default uniform). The thesis says only "pseudo-random"; the default box weighs the
   forward step higher so that sequences leave HOME's corner.
@@ -39,7 +52,7 @@ Keys (all optional; see ``scenarios/README.md``):
 - ``territorial`` — never extend a sequence known to be irreversible (default false;
   ``--territorial`` turns it on).
 - ``[[explore.predefined]]`` — runs along a fixed path (Fig. 16–18): ``name``,
-  ``sequence`` (action names) and ``repeat`` (default 1). Every prefix of the path is one run;
+  ``sequence`` (action names: thesis actions, or wheel moves ``"(left,right)"`` in pulses) and ``repeat`` (default 1). Every prefix of the path is one run;
   predefined runs come before the random ones.
 
 The thresholds are not the thesis' 2D value (2200 in raw sensor units), decided here: the
@@ -54,8 +67,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+from pathrev.environments.robot import kinematics as _robot
 from pathrev.scenarios._table import Table
-from pathrev.theory.actions import ACTIONS, ACTIONS_2D, COUNTERS
+from pathrev.theory.actions import (
+    ACTIONS,
+    ACTIONS_2D,
+    COUNTERS,
+    Discrete,
+    Kinematics,
+    WheelMoves,
+    parse_move,
+)
 from pathrev.theory.metrics import Distance, distance
 
 #: Defaults of the ``[explore]`` table.
@@ -63,6 +85,9 @@ DEFAULT_RUNS = 1000
 DEFAULT_P_NOVEL = 0.05
 DEFAULT_MAX_DEPTH = 64
 DEFAULT_EPS = 150.0
+#: Continuous actions: the longest steered move (mm) and the action threshold (pulses).
+DEFAULT_MAX_MOVE_MM = 200.0
+DEFAULT_EPS_ACT = 20.0
 #: How a walk picks among known children: in proportion to their subtrees, or to ``weights``.
 FOLLOW = ("subtree", "weights")
 #: The explorer's strategies (:mod:`pathrev.explorer.strategies`); the first is the default.
@@ -78,6 +103,8 @@ class DirectedParams:
     Lengths and costs in mm (``turn_cost`` per radian, ``depth_cost`` per action); see
     :mod:`pathrev.explorer.strategies` for what each does. The defaults suit the Khepera's
     16 mm steps and 35° turns: a wall radius of about one step, a margin of five.
+    ``clearance``, ``probe`` (mm) and ``arc_deg`` (the largest bearing to the target that one
+    arc steers to; beyond it the robot turns in place) are for continuous actions only.
 
     >>> DirectedParams(candidates=0)
     Traceback (most recent call last):
@@ -92,6 +119,9 @@ class DirectedParams:
     candidates: int = 4
     hazard_limit: int = 2
     hazard_rate: float = 0.25
+    clearance: float = 10.0
+    probe: float = 40.0
+    arc_deg: float = 60.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -140,6 +170,17 @@ class ExploreSpec:
     directed: DirectedParams = field(default_factory=DirectedParams)
     predictor: str = "IRR"
     censor: bool = False
+    continuous: bool = True
+    max_move_mm: float = DEFAULT_MAX_MOVE_MM
+    eps_act: float = DEFAULT_EPS_ACT
+    kinematics: Kinematics = field(default_factory=_robot)
+
+    def space(self) -> Discrete | WheelMoves:
+        """The session's action space: wheel moves within the robot's limit (continuous), or
+        the thesis' discrete ``actions`` with their counters."""
+        if self.continuous:
+            return WheelMoves(limit=self.kinematics.limit, eps=self.eps_act)
+        return Discrete.thesis(self.actions)
 
     def action_weights(self) -> tuple[float, ...]:
         """The relative weight of each action when a novel one is drawn (uniform by default)."""
@@ -169,8 +210,35 @@ def _action_names(table: Table, key: str, default) -> tuple[str, ...]:
     return tuple(names)
 
 
-def parse(table: Table) -> ExploreSpec:
-    """Read an ``[explore]`` table into an :class:`ExploreSpec`."""
+def _sequence(table: Table, kin: Kinematics) -> tuple[str, ...]:
+    """A predefined path: thesis actions or wheel moves ``"(left,right)"`` within the limit."""
+    raw = table.raw("sequence", None)
+    ok = isinstance(raw, list) and bool(raw) and all(isinstance(n, str) for n in raw)
+    table.check("sequence", ok, f"expected a non-empty list of action names, got {raw!r}")
+    out = []
+    for n in raw:
+        try:
+            act = parse_move(n)
+        except ValueError as e:
+            table.check("sequence", False, str(e))
+        table.check("sequence", n not in ACTIONS or n in COUNTERS, f"action {n!r} has no counter-action")
+        table.check(
+            "sequence",
+            WheelMoves(kin.limit).contains(act),
+            f"action {n}: a wheel move beyond the robot's limit of {kin.limit} pulses",
+        )
+        out.append(act.name)
+    return tuple(out)
+
+
+def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
+    """Read an ``[explore]`` table into an :class:`ExploreSpec`.
+
+    ``kinematics`` is the robot's motion model (default the Khepera II's), against whose wheel
+    limit ``max_move_mm`` and predefined moves are checked.
+    """
+    kin = kinematics or _robot()
+    continuous = table.raw("actions", None) is None
     actions = _action_names(table, "actions", list(ACTIONS_2D))
     table.check("actions", len(set(actions)) == len(actions), f"repeated action in {list(actions)}")
     weights = table.numbers("weights", None, minimum=0)
@@ -215,9 +283,7 @@ def parse(table: Table) -> ExploreSpec:
     predefined = []
     for t in table.tables("predefined"):
         name = t.string("name")
-        seq = t.strings("sequence", choices=ACTIONS, nonempty=True)
-        for n in seq:
-            t.check("sequence", n in COUNTERS, f"action {n!r} has no counter-action")
+        seq = _sequence(t, kin)
         repeat = t.integer("repeat", 1, minimum=1)
         t.done()
         predefined.append(PredefinedRun(name, tuple(seq), repeat))
@@ -228,6 +294,22 @@ def parse(table: Table) -> ExploreSpec:
     strategy = table.string("strategy", STRATEGIES[0], choices=STRATEGIES)
     predictor = table.string("predictor", "IRR", choices=PREDICTORS)
     censor = table.boolean("censor", False)
+    max_move = table.number("max_move_mm", DEFAULT_MAX_MOVE_MM)
+    table.check(
+        "max_move_mm",
+        max_move > 0,
+        f"must be > 0 (the longest straight move of a steered action), got {max_move:g}",
+    )
+    # The steered move's wheels: the straight part plus, at most, half a turn each way.
+    pulses = (max_move + math.pi * kin.wheel_base_mm / 2) / kin.mm_per_pulse
+    table.check(
+        "max_move_mm",
+        pulses <= kin.limit,
+        f"{max_move:g} mm needs wheel moves of {pulses:.0f} pulses, beyond the robot's limit "
+        f"of {kin.limit}",
+    )
+    eps_act = table.number("eps_act", DEFAULT_EPS_ACT)
+    table.check("eps_act", eps_act >= 0, f"must be >= 0 (pulses of wheel travel), got {eps_act:g}")
     directed = DirectedParams()
     t = table.table("directed")
     if t is not None:
@@ -264,4 +346,8 @@ def parse(table: Table) -> ExploreSpec:
         directed=directed,
         predictor=predictor,
         censor=censor,
+        continuous=continuous,
+        max_move_mm=max_move,
+        eps_act=eps_act,
+        kinematics=kin,
     )

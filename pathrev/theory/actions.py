@@ -412,6 +412,102 @@ class WheelMoves:
         return self.check(parse_move(name))
 
 
+# --- what a wheel move does to a differential-drive robot ------------------------------------
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """A differential-drive robot's motion model: wheel travel per pulse, wheel base, the
+    largest relative move (pulses per wheel) it can be commanded, and its body's radius (a
+    round robot).
+
+    The environment knows these numbers (``pathrev.environments.robot.KINEMATICS`` for the
+    Khepera II); code above the environments receives them as this value, never by importing
+    the robot's constants.
+
+    >>> k = Kinematics(mm_per_pulse=0.08, wheel_base_mm=53.0, limit=100_000)
+    >>> [round(v, 3) for v in k.motion(action("a6"))]
+    [0.0, 0.604]
+    >>> k.describe(move(1200, 1200)), k.describe(move(-200, 200)), k.describe(action("a5"))
+    ('96 mm', 'turn 35°', 'a5')
+    >>> k.describe(move(1000, 1400))
+    'turn 35°, 96 mm'
+    >>> [round(v, 1) for v in k.end((0.0, 0.0, 0.0), move(-200, 200))]
+    [0.0, 0.0, 0.6]
+    """
+
+    mm_per_pulse: float
+    wheel_base_mm: float
+    limit: int
+    radius_mm: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("mm_per_pulse", "wheel_base_mm"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if isinstance(self.limit, bool) or not isinstance(self.limit, int) or self.limit < 1:
+            raise ValueError(f"limit must be a whole number of pulses >= 1, got {self.limit!r}")
+
+    def motion(self, act: Action) -> tuple[float, float]:
+        """The nominal ``(distance mm, turn rad)`` of a move: the centre's arc length, and the
+        heading change."""
+        k = self.mm_per_pulse
+        return (act.left + act.right) / 2 * k, (act.right - act.left) * k / self.wheel_base_mm
+
+    def wheels(self, distance_mm: float, turn_rad: float) -> Action:
+        """The wheel move (whole pulses) whose centre travels ``distance_mm`` along an arc
+        while the heading turns by ``turn_rad``: the inverse of :meth:`motion`.
+
+        >>> Kinematics(0.08, 53.0, 100_000).wheels(96.0, 0.0)
+        Action(name='(1200,1200)', left=1200, right=1200)
+        """
+        half = turn_rad * self.wheel_base_mm / 2
+        k = self.mm_per_pulse
+        return move(round((distance_mm - half) / k), round((distance_mm + half) / k))
+
+    def end(self, pose: Sequence[float], act: Action) -> tuple[float, float, float]:
+        """The pose ``(x, y, heading)`` a move nominally takes the robot to from ``pose``."""
+        dist, turn = self.motion(act)
+        x, y, h = (float(v) for v in pose)
+        if abs(turn) < 1e-12:
+            return x + dist * math.cos(h), y + dist * math.sin(h), h
+        chord = 2 * dist / turn * math.sin(turn / 2)
+        return x + chord * math.cos(h + turn / 2), y + chord * math.sin(h + turn / 2), h + turn
+
+    def describe(self, act: Action) -> str:
+        """A move as a person reads it: ``"turn 35°, 96 mm"`` (a thesis action keeps its name).
+
+        Turns are counter-clockwise positive; a negative distance is a move backward.
+        """
+        if ACTIONS.get(act.name) == act:
+            return act.name
+        dist, turn = self.motion(act)
+        parts = []
+        deg = math.degrees(turn)
+        if round(deg) != 0:
+            parts.append(f"turn {deg:.0f}°")
+        if round(dist) != 0 or not parts:
+            parts.append(f"{dist:.0f} mm")
+        return ", ".join(parts)
+
+
+def describe(name: str, kinematics: Kinematics | None = None) -> str:
+    """An action's name as a person reads it (see :meth:`Kinematics.describe`); a name that is
+    no move, or no kinematics to read it with, is returned as it is.
+
+    >>> describe("a5"), describe("(10,10)"), describe("(1200,1200)", Kinematics(0.08, 53.0, 9999))
+    ('a5', '(10,10)', '96 mm')
+    """
+    if kinematics is None:
+        return name
+    try:
+        act = parse_move(name)
+    except ValueError:
+        return name
+    return kinematics.describe(act)
+
+
 #: The thesis' 1D and 2D action spaces (§4.6.1).
 THESIS_1D = Discrete.thesis(ACTIONS_1D)
 THESIS_2D = Discrete.thesis(ACTIONS_2D)
