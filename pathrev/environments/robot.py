@@ -25,6 +25,11 @@ RESPONSE_TABLE: tuple[tuple[float, float], ...] = (
     (8, 1023), (10, 1000), (20, 450), (30, 275), (40, 190), (50, 150),
     (60, 125), (70, 110), (80, 100), (90, 90), (100, 80),
 )  # fmt: skip
+#: The largest relative move of one wheel in one action, pulses (2**20, ~84 m). The driver
+#: parks the position counters at 2**20 after each (re)initialisation and takes zeroed
+#: counters for a reboot (docs/design.md, D4), so a move beyond this from the parked position
+#: could pass through zero; nothing a robot in a room does comes near it.
+MAX_MOVE_PULSES = 2**20
 #: Names of the logical sensors of thesis §4.6, in state order.
 LOGICAL_SENSORS: tuple[str, ...] = ("front", "rear", "left", "right")
 
@@ -42,11 +47,6 @@ def logical(proximity: tuple[int, ...] | list[int]) -> tuple[float, float, float
         raise ValueError(f"expected 8 proximity values, got {len(proximity)}")
     p = proximity
     return ((p[2] + p[3]) / 2, (p[6] + p[7]) / 2, float(p[0]), float(p[5]))
-
-
-#: The largest relative move of one wheel, pulses: the controller caps a position target at
-#: ±(2²³−2) and the driver parks the counters at 2²⁰ (docs/khepera.md, docs/design.md D4).
-MAX_MOVE_PULSES = 2**23 - 2 - 2**20
 
 
 def kinematics():

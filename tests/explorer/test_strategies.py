@@ -11,7 +11,8 @@ import pytest
 from pathrev.errors import ScenarioError
 from pathrev.explorer import coverage, session
 from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
-from pathrev.explorer.strategies import Directed, build, irreversible, motion
+from pathrev.environments.robot import kinematics
+from pathrev.explorer.strategies import Directed, Steered, build, irreversible, motion
 from pathrev.explorer.tree import SequenceTree
 from pathrev.predictors import NAMES
 from pathrev.recording import read_events
@@ -23,6 +24,12 @@ from pathrev.scenarios.explore import PREDICTORS, ExploreSpec, parse
 @pytest.fixture(scope="module")
 def box():
     return load(None)
+
+
+@pytest.fixture(scope="module")
+def discrete():
+    """The default box with the thesis' discrete actions."""
+    return load(None).with_overrides({"explore.actions": ["a5", "a6", "a7", "a8"]})
 
 
 def grow(box, runs=80, seed=0, **options):
@@ -38,10 +45,10 @@ def test_explorer_predictors_are_the_predictor_names():
 
 
 @pytest.mark.parametrize("strategy", ["directed", "thesis"])
-def test_choice_is_never_a_tried_refused_or_irreversible_extension(box, strategy):
+def test_choice_is_never_a_tried_refused_or_irreversible_extension(discrete, strategy):
     """A novel action is never one already tried or refused at the node, nor at a node known
     irreversible (territorial) or locally irreversible (directed)."""
-    ex = grow(box, runs=60, strategy=strategy, territorial=True)
+    ex = grow(discrete, runs=60, strategy=strategy, territorial=True)
     tree = ex.tree
     refused = {0: {"a5"}}
     for r in range(40):
@@ -54,10 +61,33 @@ def test_choice_is_never_a_tried_refused_or_irreversible_extension(box, strategy
             assert not (c.node == 0 and a == "a5")
 
 
-def test_directed_read_whole_equals_directed_kept_up_to_date(box):
+def test_steered_choice_is_novel_under_eps_act_and_never_extends_a_closed_node(box):
+    """With continuous actions, a chosen move lies further than eps_act from every action
+    tried or refused at its node, and the node is neither locally irreversible nor a contact."""
+    from pathrev.theory.actions import parse_move
+
+    ex = grow(box, runs=80, territorial=True)
+    assert isinstance(ex.strategy, Steered)
+    tree, space = ex.tree, ex.spec.space()
+    first = parse_move(tree.sequence(1)[0])
+    refused = {0: {first.name}}
+    for r in range(40):
+        c = ex.strategy.choose(tree, refused, np.random.default_rng([7, r]))
+        attrs = tree.attrs(c.node)
+        assert attrs["local"] is not False and not irreversible(attrs)
+        obs = attrs["observations"]
+        assert c.node == 0 or not obs[-1].get("contact")
+        for a in c.actions:
+            act = space.parse(a)
+            others = [*tree.children(c.node), *refused.get(c.node, ())]
+            assert all(space.distance(act, parse_move(b)) > space.eps for b in others)
+
+
+@pytest.mark.parametrize("scenario", ["box", "discrete"])
+def test_directed_read_whole_equals_directed_kept_up_to_date(scenario, request):
     """A directed strategy that reads a finished tree at once chooses as the one that saw it grow."""
-    ex = grow(box, runs=120)
-    fresh = Directed(ex.spec, ex.territorial)
+    ex = grow(request.getfixturevalue(scenario), runs=120)
+    fresh = type(ex.strategy)(ex.spec, ex.territorial)
     for node in ex.hazards:
         fresh.hazard(node)
     for r in range(30):
@@ -72,20 +102,22 @@ def test_directed_stops_when_nothing_is_left():
     for a in ("a5", "a6", "a7", "a8"):
         n = tree.extend([a])
         tree.observe(n, {"local": False, "back_path": False, "pose": [0.0, 0.0, 0.0]})
-    c = Directed(ExploreSpec()).choose(tree, {}, np.random.default_rng(0))
+    c = Directed(ExploreSpec(continuous=False)).choose(tree, {}, np.random.default_rng(0))
     assert c.node == tree.root and c.actions == ()
 
 
-def test_weightless_actions_are_never_tried_by_the_directed_strategy(box):
+def test_weightless_actions_are_never_tried_by_the_directed_strategy(discrete):
     """An action of weight 0 is never a novel action of the directed strategy either."""
-    ex = grow(box, runs=60, weights=(1.0, 1.0, 1.0, 0.0))
+    ex = grow(discrete, runs=60, weights=(1.0, 1.0, 1.0, 0.0))
     assert all(e != "a8" for n in range(1, len(ex.tree)) for e in ex.tree.sequence(n)[-1:])
 
 
 def test_motion_is_the_wheels_nominal_kinematics():
     """A step is 16 mm, a turn about 35 degrees, as the Khepera's 200 pulses make them."""
-    assert motion("a5") == (16.0, 0.0) and motion("a8") == (-16.0, 0.0)
-    assert motion("a6")[0] == 0.0 and 0.6 < motion("a6")[1] < 0.61 and motion("a7")[1] < 0
+    k = kinematics()
+    assert motion("a5", k) == (16.0, 0.0) and motion("a8", k) == (-16.0, 0.0)
+    assert motion("a6", k)[0] == 0.0 and 0.6 < motion("a6", k)[1] < 0.61
+    assert motion("a7", k)[1] < 0
 
 
 def test_directed_maps_more_of_the_box_than_the_thesis_walk(box, tmp_path):
@@ -136,10 +168,10 @@ def test_every_novel_action_is_predicted_and_scored(box, tmp_path):
         assert e["predictions"][-1]["action"] == e["sequence"][-1]
 
 
-def test_the_censor_refuses_and_never_executes_what_it_refused(box, tmp_path):
+def test_the_censor_refuses_and_never_executes_what_it_refused(discrete, tmp_path):
     """A refused action is recorded, counted and never tried at that node in the same run; the
     predictor learns from every local test, so it does come to refuse."""
-    s = session.run(box, out=tmp_path, seed=3, runs=300, censor=True)
+    s = session.run(discrete, out=tmp_path, seed=3, runs=300, censor=True)
     _, events = read_events(tmp_path)
     refusals = [e for e in events if e.get("type") == "refusal"]
     assert s["predictor"]["refused"] == len(refusals) > 0
