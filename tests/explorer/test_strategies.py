@@ -143,8 +143,13 @@ def test_directed_maps_more_of_the_box_than_the_thesis_walk(box, tmp_path):
     ],
     ids=["thesis", "directed", "directed-censor-territorial", "thesis-censor-REW2"],
 )
-def test_resumed_session_equals_uninterrupted_with_every_strategy(box, tmp_path, options):
-    """Stopping half-way and resuming gives the same tree and summary, with every strategy."""
+@pytest.mark.parametrize("scenario", ["box", "discrete"])
+def test_resumed_session_equals_uninterrupted_with_every_strategy(
+    scenario, request, tmp_path, options
+):
+    """Stopping half-way and resuming gives the same tree and summary, with every strategy,
+    with continuous actions (the default box) and with the thesis' discrete ones."""
+    box = request.getfixturevalue(scenario)
     full = session.run(box, out=tmp_path / "full", seed=2, runs=40, **options)
     session.run(box, out=tmp_path / "cut", seed=2, runs=20, **options)
     again = session.run(box, out=tmp_path / "cut", runs=40, resume=True)

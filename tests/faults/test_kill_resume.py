@@ -161,7 +161,7 @@ def faulty_robot():
 
 ON_A_PORT = {
     "local": ["local", "--scenario", S1D, "--steps", "400", "--predictors", "IRR"],
-    "explore": ["explore", "--no-progress", "--scenario", S1D, "--runs", "25", "--home", "virtual"],
+    "explore": ["explore", "--no-progress", "--scenario", S1D, "--runs", "60", "--home", "virtual"],
 }
 
 
@@ -197,13 +197,13 @@ def test_killed_on_a_faulty_port_then_resumed_records_every_step_once(
         return
     last_start = {e["run"]: e["i"] for e in events if e["type"] == "run"}
     ends = {e["run"]: e for e in events if e["type"] == "run_end"}
-    assert sorted(ends) == list(range(25))
+    assert sorted(ends) == list(range(60))
     for r, end in ends.items():
         made = [(e["phase"], e["k"]) for e in actions if e["run"] == r and e["i"] > last_start[r]]
         n = len(end["sequence"])
         assert made == [("forward", k) for k in range(n)] + [("reverse", k) for k in range(n)]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["runs"] == 25
+    assert summary["runs"] == 60
     # On a port each run records the time it really took, beside a Khepera II's robot time.
     assert all(end["wall_s"] >= 0 for end in ends.values())
     assert summary["wall_time_s"] > 0 and summary["robot_time_s"] > 0
