@@ -136,11 +136,20 @@ def _pose(p: Any) -> str:
 
 
 def _sequence(seq: list[str]) -> str:
+    """The sequence as the table shows it: wheel moves read as turns and distances.
+
+    >>> _sequence(["a5", "a6"]), _sequence(["(1200,1200)", "(-200,200)"])
+    ('a5 a6', '96 mm | turn 35°')
+    """
+    from pathrev.environments.robot import kinematics
+    from pathrev.theory.actions import describe
+
     if not seq:
         return "HOME"
-    if len(seq) > SHOW_ACTIONS:
-        return "... " + " ".join(seq[-SHOW_ACTIONS:])
-    return " ".join(seq)
+    k = kinematics()
+    names = [describe(a, k) for a in seq[-SHOW_ACTIONS:]]
+    sep = " | " if any(n != a for n, a in zip(names, seq[-SHOW_ACTIONS:], strict=True)) else " "
+    return ("... " if len(seq) > SHOW_ACTIONS else "") + sep.join(names)
 
 
 COLUMNS = (

@@ -471,6 +471,8 @@ class Steered(Directed):
         self._contacts: list[tuple[float, ...]] = []
         self._touched_nodes: set[int] = set()
         self._refused_seen: dict[int, list[str]] = {}
+        self._travel = np.zeros(0)
+        self._crowd = np.zeros(0)  # end points within ``spread`` of each node's
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -491,7 +493,10 @@ class Steered(Directed):
             contact = bool(obs) and bool(obs[-1].get("contact"))
             if attrs.get("local") is False or contact:
                 self._touched_nodes.add(node)
-                point = self._touched(self._pose[node], parse_move(attrs["action"]))
+                # A failed local test without a contact (the sensors changed, nothing was
+                # touched: a narrow corridor's walls read steeply) marks the centre only.
+                act = parse_move(attrs["action"]) if contact else parse_move("(0,0)")
+                point = self._touched(self._pose[node], act)
                 if attrs.get("local") is False:
                     self._touch.append(point)
                 else:  # a contact: closed, and a wall point a probe from nearby may test
@@ -510,10 +515,58 @@ class Steered(Directed):
         x, y, h = (float(v) for v in pose)
         dist, _ = self.kinematics.motion(act)
         r, c = self.kinematics.radius_mm, self.params.clearance
-        if abs(dist) < 1.0:
+        r = min(self.params.ahead, r)
+        if abs(dist) < 1.0 or r <= 0:
             return (x, y, c, x, y)
         u = 1.0 if dist > 0 else -1.0
         return (x + u * r * math.cos(h), y + u * r * math.sin(h), r + c, x, y)
+
+    def _target(self, rng: np.random.Generator) -> np.ndarray:
+        """The run's target: with probability ``frontier``, a point a move away from an open
+        node drawn in inverse proportion to the square of the end points within ``spread`` of
+        it (the sparse edge of what is known: a doorway's far side, the way down a corridor);
+        otherwise a point drawn uniformly in the box around the end points, widened by
+        ``margin``."""
+        p, n = self.params, self._n
+        if n > len(self._crowd):
+            crowd = np.zeros(n)
+            crowd[: len(self._crowd)] = self._crowd
+            for node in range(len(self._crowd), n):
+                near = np.hypot(*(self._pose[:node, :2] - self._pose[node, :2]).T) < p.spread
+                crowd[:node] += near
+                crowd[node] = 1 + near.sum()
+            self._crowd = crowd
+        u = rng.random(4)
+        open_ = np.flatnonzero(self._open[:n])
+        if u[0] < p.frontier and len(open_):
+            w = 1.0 / self._crowd[open_] ** 2
+            c = np.cumsum(w)
+            node = int(open_[min(int(np.searchsorted(c, u[1] * c[-1], side="right")), len(c) - 1)])
+            x, y = self._pose[node, :2]
+            # Outward: away from the end points around it, within 60 degrees either side.
+            d = self._pose[:n, :2] - self._pose[node, :2]
+            around = np.hypot(d[:, 0], d[:, 1]) < 3 * p.spread
+            mx, my = -d[around].mean(axis=0)
+            out = math.atan2(my, mx) if mx or my else 2 * math.pi * u[2]
+            angle = out + (u[2] - 0.5) * (2 * math.pi / 3)
+            reach = p.spread + u[3] * max(self.max_move - p.spread, 0.0)
+            return np.array([x + reach * math.cos(angle), y + reach * math.sin(angle)])
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        return lo + u[1:3] * (hi - lo)
+
+    def _travel_of(self, tree: SequenceTree) -> np.ndarray:
+        """Each node's sequence's travel from HOME: the centre's path, mm (turns in place count
+        their wheels' travel)."""
+        have = len(self._travel)
+        if have < self._n:
+            out = np.zeros(self._n)
+            out[:have] = self._travel
+            k = self.kinematics.mm_per_pulse
+            for node in range(max(have, 1), self._n):
+                act = parse_move(tree.attrs(node)["action"])
+                out[node] = out[tree.parent(node)] + (abs(act.left) + abs(act.right)) / 2 * k
+            self._travel = out
+        return self._travel
 
     def _novel(self, node: int, wheels: tuple[int, int]) -> bool:
         eps = self.space.eps
@@ -554,9 +607,8 @@ class Steered(Directed):
         self._refresh(tree, refused)
         p, kin = self.params, self.kinematics
         n = self._n
-        lo, hi = self._lo - p.margin, self._hi + p.margin
-        target = lo + rng.random(2) * (hi - lo)
         pose = self._pose[:n]
+        target = self._target(rng)
         dx, dy = target[0] - pose[:, 0], target[1] - pose[:, 1]
         far = np.hypot(dx, dy)
         bearing = _wrap(np.arctan2(dy, dx) - pose[:, 2])
@@ -566,7 +618,8 @@ class Steered(Directed):
         half = np.where(np.abs(theta) < 1e-9, 1.0, np.sin(theta / 2) / np.where(theta == 0, 1, theta / 2))
         length = far / half
         dist = np.minimum(length, self.max_move)
-        base = p.depth_cost * self._depth[:n] + self._penalty[:n]
+        travel = self._travel_of(tree)
+        base = p.depth_cost * self._depth[:n] + self._penalty[:n] + p.travel_cost * travel
         cost = np.where(ahead, self._gap(pose, dist, theta * dist / np.maximum(length, 1e-9), target), far)
         cost = cost + base
         cost[~self._open[:n]] = np.inf

@@ -122,6 +122,10 @@ class DirectedParams:
     clearance: float = 10.0
     probe: float = 40.0
     arc_deg: float = 60.0
+    travel_cost: float = 0.0
+    frontier: float = 0.5
+    ahead: float = 0.0
+    spread: float = 40.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -130,8 +134,8 @@ class DirectedParams:
                 low = 1 if f.name == "candidates" else 0
                 if isinstance(v, bool) or not isinstance(v, int) or v < low:
                     raise ValueError(f"{f.name} must be an integer >= {low}, got {v!r}")
-            elif f.name == "hazard_rate" and not (isinstance(v, int | float) and 0 <= v <= 1):
-                raise ValueError(f"hazard_rate must be a number from 0 to 1, got {v!r}")
+            elif f.name in ("hazard_rate", "frontier") and not (isinstance(v, int | float) and 0 <= v <= 1):
+                raise ValueError(f"{f.name} must be a number from 0 to 1, got {v!r}")
             elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
                 raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
 
@@ -323,7 +327,7 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
                 )
             else:
                 values[f.name] = t.number(
-                    f.name, default, minimum=0, maximum=1 if f.name == "hazard_rate" else None
+                    f.name, default, minimum=0, maximum=1 if f.name in ("hazard_rate", "frontier") else None
                 )
                 t.check(f.name, values[f.name] < math.inf, "must be finite")
         t.done()

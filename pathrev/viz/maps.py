@@ -51,10 +51,10 @@ from typing import Any
 
 import numpy as np
 
-from pathrev.environments.robot import RADIUS_MM
+from pathrev.environments.robot import RADIUS_MM, kinematics
 from pathrev.errors import RecordingError
 from pathrev.explorer.tree import SequenceTree
-from pathrev.theory.actions import ACTIONS_2D
+from pathrev.theory.actions import ACTIONS_2D, describe
 from pathrev.viz.palette import (
     BLUE,
     FRONTIER,
@@ -377,7 +377,7 @@ class MapSink:
                 self._walls.put(self._found, r, point)
                 self._found += 1
             self._distances.append((r, float(obs["d_local"]), float(obs["d_back_path"])))
-            seq = " ".join(event["sequence"])
+            seq = _sequence(event["sequence"])
             yes = {True: "holds", False: "fails"}
             self._lines.append(
                 (
@@ -687,3 +687,14 @@ def screenshot(
     if not png.exists():
         raise PathrevError(f"cannot take a screenshot: the viewer wrote no {png.name}")
     return png
+
+
+def _sequence(names: Sequence[str]) -> str:
+    """A run's sequence as the log line shows it: wheel moves as turns and distances.
+
+    >>> _sequence(["a5", "a6"]), _sequence(["(1200,1200)", "(-200,200)"])
+    ('a5 a6', '96 mm | turn 35°')
+    """
+    k = kinematics()
+    shown = [describe(a, k) for a in names]
+    return (" | " if shown != list(names) else " ").join(shown)

@@ -193,7 +193,8 @@ def layout(root: int, children: Callable[[int], list[int]]) -> dict[int, tuple[f
 
 def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
     """Log the folded tree to ``/tree`` as ``rr.GraphNodes`` and ``rr.GraphEdges``; returns
-    what was drawn."""
+    what was drawn. A wheel move's label reads as a turn and a distance (``turn 35°, 96 mm``);
+    the thesis' actions keep their names."""
     import rerun as rr
 
     front = set(frontier)
@@ -207,7 +208,7 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
     for n in f.shown:
         a = tree[n]
         ids.append(str(n))
-        name = f"{n} {a.get('action') or 'HOME'}"
+        name = f"{n} {_label(a.get('action'))}"
         if f.size[n] > 1:
             name += f" +{f.size[n] - 1}"
             parts = [f"{k} {c}" for c, k in sorted(f.mix[n].items()) if len(f.mix[n]) > 1]
@@ -237,3 +238,18 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
     )
     rec.log("/tree", rr.GraphEdges(edges, graph_type="directed"))
     return f
+
+
+def _label(action: str | None) -> str:
+    """A node's action as its label shows it: ``HOME`` for the root, a wheel move as a turn and
+    a distance, a thesis action by its name.
+
+    >>> _label(None), _label("a5"), _label("(1000,1400)")
+    ('HOME', 'a5', 'turn 35°, 96 mm')
+    """
+    if not action:
+        return "HOME"
+    from pathrev.environments.robot import kinematics
+    from pathrev.theory.actions import describe
+
+    return describe(action, kinematics())

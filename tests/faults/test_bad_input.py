@@ -63,6 +63,19 @@ SCENARIOS = {
     "empty-local-actions": ('actions = "1d"', "actions = []", "key 'local.actions'"),
     "empty-explore-actions": ("runs = 3", "runs = 3\nactions = []", "key 'explore.actions'"),
     "no-weight-left": ("runs = 3", "runs = 3\nweights = [0, 0, 0, 0]", "key 'explore.weights'"),
+    "zero-max-move": ("runs = 3", "runs = 3\nmax_move_mm = 0", "key 'explore.max_move_mm'"),
+    "negative-max-move": ("runs = 3", "runs = 3\nmax_move_mm = -5", "key 'explore.max_move_mm'"),
+    "max-move-beyond-the-wheels": (
+        "runs = 3",
+        "runs = 3\nmax_move_mm = 1e6",
+        "key 'explore.max_move_mm'",
+    ),
+    "move-beyond-the-wheels": (
+        "runs = 3",
+        'runs = 3\n[[explore.predefined]]\nname = "far"\nsequence = ["(2000000,2000000)"]',
+        "key 'explore.predefined[0].sequence'",
+    ),
+    "negative-eps-act": ("runs = 3", "runs = 3\neps_act = -1", "key 'explore.eps_act'"),
 }
 
 
