@@ -3,7 +3,8 @@
 For the default box and two other arenas of ``scenarios/`` (the box with a partition, the box
 with a pillar), 5 seeds and 1000 runs each, every strategy side by side — the thesis' walk and
 the directed strategy — and the directed strategy in territorial mode, with and without
-``--censor IRR``. Ground truth is the simulator's ``true_pose`` kept in each observation of
+``--censor IRR``, and the directed strategy with the thesis' discrete actions
+(``directed-discrete``) beside the default continuous ones. Ground truth is the simulator's ``true_pose`` kept in each observation of
 ``tree.json`` (:mod:`pathrev.explorer.coverage`). For each arena and variant it prints, as the
 median and the worst seed:
 
@@ -20,13 +21,15 @@ median and the worst seed:
 ``balanced_accuracy`` of a censoring explorer is about 0.5 by construction: the actions it
 predicted irreversible were refused, never executed, so never scored.
 
-Usage: ``python benchmarks/coverage.py [--runs 1000] [--seeds 0-4] [--workers 2]``; the last
-line is the JSON of every figure.
+Usage: ``python benchmarks/coverage.py [--runs 1000] [--seeds 0-4] [--workers 2] [--arenas
+box,...] [--variants directed,directed-discrete,...]``; the last line is the JSON of every
+figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import statistics
 import sys
@@ -37,9 +40,15 @@ from pathlib import Path
 
 import arenas
 
+# This folder's serial.py (a benchmark) must not stand in for pyserial, which the Khepera
+# package imports: the folder was needed on the path for arenas only.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+
 VARIANTS = {
     "thesis": {"strategy": "thesis"},
     "directed": {"strategy": "directed"},
+    # The directed strategy with the thesis' discrete actions instead of continuous ones.
+    "directed-discrete": {"strategy": "directed", "actions": ["a5", "a6", "a7", "a8"]},
     "directed-territorial": {"strategy": "directed", "territorial": True},
     "directed-territorial-censor": {"strategy": "directed", "territorial": True, "censor": True},
 }
@@ -50,11 +59,17 @@ LOWER_BETTER = {"sequence_collided", "reverse_only", "actions_per_run"}
 def one(arena: str, variant: str, seed: int, runs: int) -> dict:
     from pathrev.explorer import coverage, session
     from pathrev.recording import read_events
+    from pathrev.scenarios import from_dict
 
     scenario = arenas.scenario(arena)
+    options = dict(VARIANTS[variant])
+    if "actions" in options:  # into the scenario's [explore] table (made if it has none)
+        data = copy.deepcopy(scenario.raw)
+        data.setdefault("explore", {})["actions"] = options.pop("actions")
+        scenario = from_dict(data, scenario.source)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.process_time()
-        s = session.run(scenario, out=tmp, seed=seed, runs=runs, **VARIANTS[variant])
+        s = session.run(scenario, out=tmp, seed=seed, runs=runs, **options)
         cpu = time.process_time() - t0
         tree = json.loads((Path(tmp) / "tree.json").read_text())
         _, events = read_events(Path(tmp))
@@ -83,9 +98,11 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=arenas.seeds, default=arenas.seeds("0-4"))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--arenas", default=",".join(arenas.ARENAS))
+    ap.add_argument("--variants", default=",".join(VARIANTS))
     args = ap.parse_args(argv)
+    variants = args.variants.split(",")
     jobs = [
-        (a, v, s, args.runs) for a in args.arenas.split(",") for v in VARIANTS for s in args.seeds
+        (a, v, s, args.runs) for a in args.arenas.split(",") for v in variants for s in args.seeds
     ]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(one, *zip(*jobs, strict=True)))
@@ -111,7 +128,7 @@ def main(argv=None) -> int:
             f"\n{arena} ({args.runs} runs, seeds {args.seeds[0]}-{args.seeds[-1]}): median / worst seed"
         )
         print(f"{'variant':<28}" + "".join(f"{f[:12]:>15}" for f in figures))
-        for variant in VARIANTS:
+        for variant in variants:
             mine = [r for r in rows if r["arena"] == arena and r["variant"] == variant]
             cell = {}
             line = f"{variant:<28}"

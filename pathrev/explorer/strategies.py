@@ -49,12 +49,55 @@ tree is rebuilt from its events, chooses exactly as an uninterrupted one).
     (:class:`~pathrev.scenarios.explore.DirectedParams`) were chosen on the default box and
     checked on two other arenas (``benchmarks/coverage.py``).
 
+Continuous actions (:class:`Steered`, the default when a scenario names no ``actions``)
+    The directed strategy *steers*, as a rapidly-exploring random tree does: the action is
+    computed from the target, not picked from a list. From every open node it takes **one
+    wheel move**: the arc tangent to the node's heading that passes through the target,
+    ``(left, right) = (s - θb/2, s + θb/2) / (mm per pulse)`` for a turn ``θ`` of twice the
+    bearing and an arc length ``s``, cut at ``max_move_mm``; a target more than ``arc_deg``
+    off the heading gets a turn in place to face it instead (the next run goes on from the
+    turned node). The robot's motion model (mm per pulse, wheel base, wheel limit, body
+    radius) is the :class:`~pathrev.theory.actions.Kinematics` the scenario gives
+    (``spec.kinematics``), never the robot's constants imported here.
+
+    *Why one combined move, not a turn and a straight move as two actions (two tree levels).*
+    The turn and the move of one arc are one local test and one node: a turn in place,
+    tested alone, teaches nothing about walls (the round body touches nothing turning) and
+    its end point is its parent's, so it would spend every other run without seeing new
+    ground, and make sequences twice as deep (each action is a start, a stop and a sensor
+    read). The arc's counter-action (both wheels negated) retraces the same arc backward, so
+    the reverse path is as exact as a straight one's. Turns in place remain for targets
+    behind the robot, where an arc would sweep a half circle.
+
+    Candidates are scored as in the discrete case: the distance from the arc's end to the
+    target, plus ``depth_cost`` per action, ``travel_cost`` per mm the sequence travels from
+    HOME (drift grows with travel) and the back-path penalty; every term but the distance is
+    ``>= 0``. A move is novel at a node when no child's (nor refused) move lies within
+    ``eps_act`` of it (``space.near``). Best first, each candidate's path is checked against
+    the known wall points and **cut** ``clearance`` mm before the first one it approaches
+    rather than dropped (doorways: in a gap a little wider than the robot, a contact at its
+    edge would otherwise veto every move through it). A wall point is put ``ahead`` mm in
+    front of (behind, moving backward) the centre of a move that collided, with radius
+    ``ahead + clearance``; a failed local test without contact, a turn, or a refused move
+    marks the centre. A move that collided but passed its local test (it stalled far from
+    where it started, so the sensors before and after it agree) is a *contact*: its node is
+    not extended (its way back is off by the travel the wall held), and a node within
+    ``probe`` mm of it may still move into it, so that the wall is tested from near.
+
+    Targets: with probability ``frontier``, a point a move away from an open node drawn in
+    inverse proportion to the square of its crowd (end points within ``spread``), outward
+    from that crowd (a corridor's far end, a doorway's other side); otherwise uniform in the
+    box around the end points, widened by ``margin``.
+
 >>> from pathrev.explorer.tree import SequenceTree
 >>> from pathrev.scenarios.explore import ExploreSpec
 >>> tree = SequenceTree()
->>> s = build(ExploreSpec(strategy="directed"))
+>>> s = build(ExploreSpec(strategy="directed", continuous=False))
 >>> c = s.choose(tree, {}, np.random.default_rng(0))
 >>> c.node, c.actions[0] in ("a5", "a6", "a7", "a8")
+(0, True)
+>>> c = build(ExploreSpec()).choose(tree, {}, np.random.default_rng(0))
+>>> c.node, c.actions[0].startswith("(")
 (0, True)
 >>> build(ExploreSpec(strategy="thesis")).choose(tree, {}, np.random.default_rng(0)).node
 0

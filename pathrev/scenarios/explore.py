@@ -103,8 +103,13 @@ class DirectedParams:
     Lengths and costs in mm (``turn_cost`` per radian, ``depth_cost`` per action); see
     :mod:`pathrev.explorer.strategies` for what each does. The defaults suit the Khepera's
     16 mm steps and 35° turns: a wall radius of about one step, a margin of five.
-    ``clearance``, ``probe`` (mm) and ``arc_deg`` (the largest bearing to the target that one
-    arc steers to; beyond it the robot turns in place) are for continuous actions only.
+    The rest are for continuous actions only (:class:`~pathrev.explorer.strategies.Steered`):
+    ``clearance`` (mm a steered path keeps from a known wall point), ``ahead`` (mm ahead of a
+    contact's centre its wall point is put), ``probe`` (mm within which a node may still probe
+    a contact), ``arc_deg`` (the largest bearing one arc steers to; beyond it the robot turns
+    in place), ``travel_cost`` (mm per mm of the sequence's travel from HOME), ``frontier``
+    (the share of targets drawn beyond the sparse edge of the known end points) and
+    ``spread`` (mm: the radius within which end points count as a node's crowd).
 
     >>> DirectedParams(candidates=0)
     Traceback (most recent call last):
@@ -119,13 +124,13 @@ class DirectedParams:
     candidates: int = 4
     hazard_limit: int = 2
     hazard_rate: float = 0.25
-    clearance: float = 10.0
+    clearance: float = 12.0
     probe: float = 40.0
     arc_deg: float = 60.0
-    travel_cost: float = 0.0
-    frontier: float = 0.5
-    ahead: float = 0.0
+    travel_cost: float = 0.3
+    frontier: float = 0.2
     spread: float = 40.0
+    ahead: float = 20.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
