@@ -291,3 +291,36 @@ def test_a_recording_made_before_strategies_resumes_as_the_thesis_walk(box, tmp_
     full = json.loads((tmp_path / "full" / "tree.json").read_text())
     old = json.loads((tmp_path / "old" / "tree.json").read_text())
     assert [n["sequence"] for n in old["nodes"]] == [n["sequence"] for n in full["nodes"]]
+
+
+def test_a_wall_point_beside_a_doorway_cuts_no_path_through_it_and_one_ahead_cuts_it_short():
+    """A steered path keeps `clearance` from the wall points it approaches: one 20 mm beside
+    the line (the edge of a doorway) leaves the move whole; one on the line cuts it before it."""
+    spec = ExploreSpec()
+    s = Steered(spec)
+    tree = SequenceTree()
+    s._refresh(tree, {})
+    clear = spec.directed.clearance
+    beside = np.array([[100.0, 20.0, clear, 100.0, 20.0]])
+    ahead = np.array([[100.0, 3.0, clear, 100.0, 3.0]])
+    none = np.zeros((0, 5))
+    assert s._clip(0, 180.0, 0.0, beside, none) == 180.0
+    cut = s._clip(0, 180.0, 0.0, ahead, none)
+    assert 100.0 - clear - 3.0 < cut < 100.0 - clear + 3.0
+    # A contact within `probe` of the start does not cut: the wall is tested from near.
+    near = np.array([[20.0, 0.0, clear, 10.0, 0.0]])
+    assert s._clip(0, 180.0, 0.0, none, near) == 180.0
+    assert s._clip(0, 180.0, 0.0, near, none) < 20.0
+
+
+def test_steered_moves_stay_within_max_move_and_the_wheels_limit(box):
+    """Every move the steered strategy chose travels at most max_move_mm (plus a pulse's
+    rounding) and lies within the robot's wheel limit."""
+    from pathrev.theory.actions import parse_move
+
+    ex = grow(box, runs=60, max_move_mm=120.0)
+    k = ex.spec.kinematics
+    for n in range(1, len(ex.tree)):
+        act = parse_move(ex.tree.attrs(n)["action"])
+        assert abs(k.motion(act)[0]) <= 120.0 + k.mm_per_pulse
+        assert ex.spec.space().contains(act)

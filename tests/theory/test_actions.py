@@ -163,3 +163,30 @@ def test_bad_wheel_families_name_the_key():
         WheelMoves(limit=5, eps=float("nan"))
     with pytest.raises(ValueError, match="beyond the robot's limit of 100"):
         WheelMoves(limit=100).parse("(150,0)")
+
+
+@given(
+    st.floats(min_value=-500, max_value=500, allow_nan=False),
+    st.floats(min_value=-3.0, max_value=3.0, allow_nan=False),
+)
+def test_kinematics_wheels_inverts_motion_to_a_pulse(dist, turn):
+    """wheels(distance, turn) is the wheel move whose nominal motion is that distance and turn,
+    to within the rounding of whole pulses."""
+    from pathrev.environments.robot import kinematics
+
+    k = kinematics()
+    d, t = k.motion(k.wheels(dist, turn))
+    assert abs(d - dist) <= k.mm_per_pulse
+    assert abs(t - turn) <= 2 * k.mm_per_pulse / k.wheel_base_mm
+
+
+@given(st.integers(-5000, 5000), st.integers(-5000, 5000))
+def test_a_move_and_its_counter_end_where_they_started(left, right):
+    """The nominal end pose of a move followed by its counter-action is the start pose."""
+    from pathrev.environments.robot import kinematics
+    from pathrev.theory.actions import counter, move
+
+    k = kinematics()
+    a = move(left, right)
+    x, y, h = k.end(k.end((10.0, -5.0, 0.3), a), counter(a))
+    assert abs(x - 10.0) < 1e-6 and abs(y + 5.0) < 1e-6 and abs(h - 0.3) < 1e-9
