@@ -433,6 +433,9 @@ class Explorer:
             # Whether the tested action itself collided (a stall far from where it started
             # can pass its local test: the steered strategy marks its end point a contact).
             "contact": bool(out_tested.collided),
+            # The state at the end of the sequence: where a contact's wall is (the sensor
+            # that reads it nearest).
+            "end_state": [float(v) for v in s_middle],
         }
         lesson = {
             "before": [float(v) for v in s_test],

@@ -539,7 +539,7 @@ class Steered(Directed):
                 # A failed local test without a contact (the sensors changed, nothing was
                 # touched: a narrow corridor's walls read steeply) marks the centre only.
                 act = parse_move(attrs["action"]) if contact else parse_move("(0,0)")
-                point = self._touched(self._pose[node], act)
+                point = self._touched(self._pose[node], act, obs[-1].get("end_state"))
                 if attrs.get("local") is False:
                     self._touch.append(point)
                 else:  # a contact: closed, and a wall point a probe from nearby may test
@@ -547,7 +547,7 @@ class Steered(Directed):
                     self._contacts.append(point)
         return todo
 
-    def _touched(self, pose, act) -> tuple[float, float, float, float, float]:
+    def _touched(self, pose, act, state=None) -> tuple[float, float, float, float, float]:
         """The wall an action ending at ``pose`` ran into: ``(x, y, radius, cx, cy)``.
 
         A move that travelled (forward or backward) touched it with the front (or the back)
@@ -561,8 +561,12 @@ class Steered(Directed):
         r = min(self.params.ahead, r)
         if abs(dist) < 1.0 or r <= 0:
             return (x, y, c, x, y)
-        u = 1.0 if dist > 0 else -1.0
-        return (x + u * r * math.cos(h), y + u * r * math.sin(h), r + c, x, y)
+        side = 0.0 if dist > 0 else math.pi
+        if state is not None and len(state) == 4:
+            # The logical sensors front, rear, left, right: the wall is where the nearest
+            # reads (a swipe along a corridor's side touches it with the flank, not the front).
+            side = (0.0, math.pi, math.pi / 2, -math.pi / 2)[int(np.argmax(state))]
+        return (x + r * math.cos(h + side), y + r * math.sin(h + side), r + c, x, y)
 
     def _target(self, rng: np.random.Generator) -> np.ndarray:
         """The run's target: with probability ``frontier``, a point a move away from an open
