@@ -24,7 +24,7 @@ def entities(path) -> set[str]:
 @pytest.fixture(scope="module")
 def explored(tmp_path_factory):
     out = tmp_path_factory.mktemp("render") / "explore"
-    assert cli.main(["explore", "--no-progress", "--runs", "15", "--out", str(out)]) == 0
+    assert cli.main(["explore", "--no-progress", "--runs", "40", "--out", str(out)]) == 0
     return out
 
 
