@@ -81,6 +81,14 @@ SCENARIOS = {
         "[world.motion]\nwheel_noise = 0.03\nslip = 0.1\n\n[[world.movables]]",
         "key 'world.motion.wheel_noise'",
     ),
+    "wheel-moves-beyond-the-robot": (
+        'actions = "1d"',
+        'actions = "wheels"\nmove_range = [-3000000, 300]',
+        "key 'local.move_range'",
+    ),
+    "negative-local-eps-act": (
+        'actions = "1d"', 'actions = "wheels"\neps_act = -5', "key 'local.eps_act'"
+    ),
 }
 
 
@@ -185,6 +193,7 @@ VALUES = {
     "unknown-scenario-file": (["explore", "--scenario", "no-such.toml"], "no-such.toml"),
     "unknown-predictor-in-replay": (["replay", "DIR", "--predictors", "NOPE"], "'NOPE'"),
     "unknown-replay-key": (["replay", "DIR", "--set", "loudness=3"], "loudness"),
+    "eps-act-for-discrete-actions": (["replay", "DIR", "--set", "eps_act=50"], "local.eps_act"),
     "resume-with-another-scenario": (["local", "--resume", "--scenario", "BOX"], "--scenario"),
 }
 
