@@ -171,11 +171,12 @@ class Learner:
     (the same calls in the same order) when a session resumes.
     """
 
-    def __init__(self, name: str, params, seed: int) -> None:
+    def __init__(self, name: str, params, seed: int, space=None) -> None:
         from pathrev.predictors import build
 
         self.name = name
-        self.predictor = build(name, params, seed)
+        # Continuous actions: the predictor matches experiences by d_act <= eps_act.
+        self.predictor = build(name, params, seed, space=space)
 
     def predict(self, state, name: str) -> bool | None:
         return self.predictor.predict(tuple(state), name)
@@ -257,7 +258,12 @@ class Explorer:
         self.actions: tuple[Action, ...] = tuple(parse_move(n) for n in spec.actions)
         self.strategy = strategies.build(spec)
         self.censor = spec.censor
-        self.learner = Learner(spec.predictor, spec.predictor_params(), self.seed)
+        self.learner = Learner(
+            spec.predictor,
+            spec.predictor_params(),
+            self.seed,
+            space=spec.space() if spec.continuous else None,
+        )
         self.refused: dict[int, set[str]] = {}
         self.hazards: list[int] = []
         for e in events:
