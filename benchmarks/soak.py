@@ -36,7 +36,7 @@ def soak(
     out: Path,
     *,
     steps: int = 5000,
-    runs: int = 260,
+    runs: int = 1000,
     seed: int = 1,
     reboot_every: tuple[int, int] = (100, 2000),
     corrupt: float = 1e-3,
@@ -134,7 +134,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--command", choices=("local", "explore"), default="local")
     parser.add_argument("--steps", type=int, default=5000, help="local: actions (default 5000)")
-    parser.add_argument("--runs", type=int, default=260, help="explore: runs (default 260)")
+    parser.add_argument("--runs", type=int, default=1000, help="explore: runs (default 1000: some 5000 actions with continuous actions)")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

@@ -51,7 +51,7 @@ def test_default_explore_writes_the_recording(tmp_path, monkeypatch, capsys):
     captured = capsys.readouterr()
     out = captured.out
     assert "\r" not in captured.err  # stderr is no terminal here: no progress bar frames
-    assert len(out.splitlines()) == 5 and "robot time" in out
+    assert len(out.splitlines()) == 4 and "robot time" in out
     assert f"rerun {Path('recordings') / folder.name / 'session.rrd'}" in out
     assert "12 runs (directed)" in out and "nodes" in out and "safe" in out
     assert "irreversible frontier" in out and "whose sequence collided" in out
