@@ -52,7 +52,7 @@ import numpy as np
 from pathrev.environments.base import Environment
 from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
-from pathrev.theory.actions import Action, action, counter
+from pathrev.theory.actions import Action, counter, parse_move
 from pathrev.theory.metrics import Distance, within
 
 Event = dict
@@ -171,11 +171,12 @@ class Learner:
     (the same calls in the same order) when a session resumes.
     """
 
-    def __init__(self, name: str, params, seed: int) -> None:
+    def __init__(self, name: str, params, seed: int, space=None) -> None:
         from pathrev.predictors import build
 
         self.name = name
-        self.predictor = build(name, params, seed)
+        # Continuous actions: the predictor matches experiences by d_act <= eps_act.
+        self.predictor = build(name, params, seed, space=space)
 
     def predict(self, state, name: str) -> bool | None:
         return self.predictor.predict(tuple(state), name)
@@ -185,11 +186,12 @@ class Learner:
         from pathrev.predictors.base import Transition
 
         for role, before, act, after, (commanded, achieved, collided) in (
-            ("action", lesson["before"], lesson["action"], lesson["middle"], lesson["moves"][0]),
+            ("action", lesson["before"], parse_move(lesson["action"]), lesson["middle"],
+             lesson["moves"][0]),
             (
                 "counter",
                 lesson["middle"],
-                counter(action(lesson["action"])).name,
+                counter(parse_move(lesson["action"])),
                 lesson["after"],
                 lesson["moves"][1],
             ),
@@ -253,10 +255,15 @@ class Explorer:
         self.record = record or (lambda e: e)
         self.observers = list(observers)
         self.metric: Distance = spec.metric()
-        self.actions: tuple[Action, ...] = tuple(action(n) for n in spec.actions)
+        self.actions: tuple[Action, ...] = tuple(parse_move(n) for n in spec.actions)
         self.strategy = strategies.build(spec)
         self.censor = spec.censor
-        self.learner = Learner(spec.predictor, spec.predictor_params(), self.seed)
+        self.learner = Learner(
+            spec.predictor,
+            spec.predictor_params(),
+            self.seed,
+            space=spec.space() if spec.continuous else None,
+        )
         self.refused: dict[int, set[str]] = {}
         self.hazards: list[int] = []
         for e in events:
@@ -300,7 +307,7 @@ class Explorer:
         else:
             choice = self.strategy.choose(tree, self.refused, rng)
         parent = choice.node
-        prefix = [action(n) for n in tree.sequence(parent)]
+        prefix = [parse_move(n) for n in tree.sequence(parent)]
         self.emit(
             {
                 "type": "run",
@@ -368,7 +375,7 @@ class Explorer:
 
         if chosen is not None:
             node = tree.child(parent, chosen)
-            tested = action(chosen)
+            tested = parse_move(chosen)
             k = len(prefix)
             out = env.act(tested)
             forward_collisions += bool(out.collided)
@@ -396,6 +403,7 @@ class Explorer:
                 }
             )
         sequence = [a.name for a in forward]
+        out_tested = out
         end_pose, end_true = out.pose, out.true_pose
         s_middle = env.read().state
         first_move = out
@@ -428,6 +436,12 @@ class Explorer:
             "pose": _pose(end_pose),
             "true_pose": _pose(end_true),
             "collisions": collisions,
+            # Whether the tested action itself collided (a stall far from where it started
+            # can pass its local test: the steered strategy marks its end point a contact).
+            "contact": bool(out_tested.collided),
+            # The state at the end of the sequence: where a contact's wall is (the sensor
+            # that reads it nearest).
+            "end_state": [float(v) for v in s_middle],
         }
         lesson = {
             "before": [float(v) for v in s_test],

@@ -49,12 +49,55 @@ tree is rebuilt from its events, chooses exactly as an uninterrupted one).
     (:class:`~pathrev.scenarios.explore.DirectedParams`) were chosen on the default box and
     checked on two other arenas (``benchmarks/coverage.py``).
 
+Continuous actions (:class:`Steered`, the default when a scenario names no ``actions``)
+    The directed strategy *steers*, as a rapidly-exploring random tree does: the action is
+    computed from the target, not picked from a list. From every open node it takes **one
+    wheel move**: the arc tangent to the node's heading that passes through the target,
+    ``(left, right) = (s - θb/2, s + θb/2) / (mm per pulse)`` for a turn ``θ`` of twice the
+    bearing and an arc length ``s``, cut at ``max_move_mm``; a target more than ``arc_deg``
+    off the heading gets a turn in place to face it instead (the next run goes on from the
+    turned node). The robot's motion model (mm per pulse, wheel base, wheel limit, body
+    radius) is the :class:`~pathrev.theory.actions.Kinematics` the scenario gives
+    (``spec.kinematics``), never the robot's constants imported here.
+
+    *Why one combined move, not a turn and a straight move as two actions (two tree levels).*
+    The turn and the move of one arc are one local test and one node: a turn in place,
+    tested alone, teaches nothing about walls (the round body touches nothing turning) and
+    its end point is its parent's, so it would spend every other run without seeing new
+    ground, and make sequences twice as deep (each action is a start, a stop and a sensor
+    read). The arc's counter-action (both wheels negated) retraces the same arc backward, so
+    the reverse path is as exact as a straight one's. Turns in place remain for targets
+    behind the robot, where an arc would sweep a half circle.
+
+    Candidates are scored as in the discrete case: the distance from the arc's end to the
+    target, plus ``depth_cost`` per action, ``travel_cost`` per mm the sequence travels from
+    HOME (drift grows with travel) and the back-path penalty; every term but the distance is
+    ``>= 0``. A move is novel at a node when no child's (nor refused) move lies within
+    ``eps_act`` of it (``space.near``). Best first, each candidate's path is checked against
+    the known wall points and **cut** ``clearance`` mm before the first one it approaches
+    rather than dropped (doorways: in a gap a little wider than the robot, a contact at its
+    edge would otherwise veto every move through it). A wall point is put ``ahead`` mm in
+    front of (behind, moving backward) the centre of a move that collided, with radius
+    ``ahead + clearance``; a failed local test without contact, a turn, or a refused move
+    marks the centre. A move that collided but passed its local test (it stalled far from
+    where it started, so the sensors before and after it agree) is a *contact*: its node is
+    not extended (its way back is off by the travel the wall held), and a node within
+    ``probe`` mm of it may still move into it, so that the wall is tested from near.
+
+    Targets: with probability ``frontier``, a point a move away from an open node drawn in
+    inverse proportion to the square of its crowd (end points within ``spread``), outward
+    from that crowd (a corridor's far end, a doorway's other side); otherwise uniform in the
+    box around the end points, widened by ``margin``.
+
 >>> from pathrev.explorer.tree import SequenceTree
 >>> from pathrev.scenarios.explore import ExploreSpec
 >>> tree = SequenceTree()
->>> s = build(ExploreSpec(strategy="directed"))
+>>> s = build(ExploreSpec(strategy="directed", continuous=False))
 >>> c = s.choose(tree, {}, np.random.default_rng(0))
 >>> c.node, c.actions[0] in ("a5", "a6", "a7", "a8")
+(0, True)
+>>> c = build(ExploreSpec()).choose(tree, {}, np.random.default_rng(0))
+>>> c.node, c.actions[0].startswith("(")
 (0, True)
 >>> build(ExploreSpec(strategy="thesis")).choose(tree, {}, np.random.default_rng(0)).node
 0
@@ -69,10 +112,9 @@ from typing import Protocol
 
 import numpy as np
 
-from pathrev.environments.robot import MM_PER_PULSE, WHEEL_BASE_MM
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
-from pathrev.theory.actions import action
+from pathrev.theory.actions import Kinematics, parse_move
 
 Refused = Mapping[int, frozenset[str] | set[str]]
 
@@ -203,16 +245,16 @@ class ThesisWalk:
 # -- the directed strategy ----------------------------------------------------------------------
 
 
-def motion(name: str) -> tuple[float, float]:
-    """The nominal ``(distance mm, turn rad)`` of an action, by its wheels (an arc's chord
-    length is close to its arc length at these sizes; pathrev's actions are straight steps or
-    turns in place).
+def motion(name: str, kinematics: Kinematics) -> tuple[float, float]:
+    """The nominal ``(distance mm, turn rad)`` of an action, by its wheels and the robot's
+    ``kinematics`` (an arc's chord length is close to its arc length at these sizes; the
+    thesis' actions are straight steps or turns in place).
 
-    >>> [tuple(round(v, 3) for v in motion(a)) for a in ("a5", "a6", "a7", "a8")]
+    >>> from pathrev.environments.robot import kinematics
+    >>> [tuple(round(v, 3) for v in motion(a, kinematics())) for a in ("a5", "a6", "a7", "a8")]
     [(16.0, 0.0), (0.0, 0.604), (0.0, -0.604), (-16.0, 0.0)]
     """
-    left, right = action(name).wheels
-    return (left + right) / 2 * MM_PER_PULSE, (right - left) * MM_PER_PULSE / WHEEL_BASE_MM
+    return kinematics.motion(parse_move(name))
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -233,8 +275,9 @@ class Directed:
         self.spec = spec
         self.territorial = bool(territorial)
         self.params = params or spec.directed
+        self.kinematics: Kinematics = spec.kinematics
         self.names = tuple(spec.actions)
-        self.moves = np.array([motion(a) for a in self.names])  # (A, 2): distance, turn
+        self.moves = np.array([motion(a, self.kinematics) for a in self.names])  # (A, 2)
         # An action of weight 0 is never tried as a novel one (the thesis walk's rule too).
         self._never = np.array([w <= 0 for w in spec.action_weights()], dtype=bool)
         self._n = 0
@@ -308,8 +351,9 @@ class Directed:
         if limit and count >= limit and count >= rate * self._passes.get(node, count):
             self._hazards.append(node)  # closed at the next choice
 
-    def _refresh(self, tree: SequenceTree, refused: Refused) -> None:
-        """Read the nodes created or changed since the last choice into the arrays."""
+    def _refresh(self, tree: SequenceTree, refused: Refused) -> set[int]:
+        """Read the nodes created or changed since the last choice into the arrays; returns
+        the nodes read."""
         first = self._n
         self._grow(tree)
         todo = set(range(first, self._n)) | self._dirty
@@ -351,6 +395,7 @@ class Directed:
             for a in sorted(set(refused.get(node, ())) - seen):
                 if a in index:
                     self._tried[node, index[a]] = True
+                if a in index or self.spec.continuous:
                     x, y, _ = self.predicted(node, a)
                     self._walls.append((x, y))
             if node in refused:
@@ -361,10 +406,11 @@ class Directed:
             else:
                 self._lo = np.minimum(self._lo, poses[node, :2])
                 self._hi = np.maximum(self._hi, poses[node, :2])
+        return todo
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (nominally)."""
-        dist, turn = motion(name)
+        dist, turn = motion(name, self.kinematics)
         x, y, h = self._pose[node]
         h1 = h + turn
         return (
@@ -448,6 +494,233 @@ class Directed:
         return Choice(best, tuple(chosen))
 
 
+class Steered(Directed):
+    """The directed strategy with continuous actions: it steers (see the module docstring,
+    "Continuous actions").
+
+    Beside :class:`Directed`'s arrays it keeps each node's tried and refused wheel moves (for
+    novelty under ``eps_act``), the known wall points (end points of locally irreversible
+    actions and refused ones) and the contacts (end points of actions that collided while their
+    local test held: the robot stalled far from where it started, so the test could not see
+    the wall). A contact's node is closed: its way back is off by the travel the wall held.
+    """
+
+    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+        super().__init__(spec, territorial, params)
+        self.space = spec.space()
+        self.max_move = float(spec.max_move_mm)
+        self._kids: dict[int, list[tuple[int, int]]] = {}
+        self._touch: list[tuple[float, ...]] = []  # known walls: (x, y, radius, cx, cy)
+        self._contacts: list[tuple[float, ...]] = []
+        self._touched_nodes: set[int] = set()
+        self._refused_seen: dict[int, list[str]] = {}
+        self._travel = np.zeros(0)
+        self._crowd = np.zeros(0)  # end points within ``spread`` of each node's
+
+    def predicted(self, node: int, name: str) -> tuple[float, float, float]:
+        """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
+        return self.kinematics.end(self._pose[node], parse_move(name))
+
+    def _refresh(self, tree: SequenceTree, refused: Refused) -> set[int]:
+        todo = super()._refresh(tree, refused)
+        for node in sorted(todo):
+            no = sorted(refused.get(node, ()))
+            self._kids[node] = [parse_move(a).wheels for a in (*tree.children(node), *no)]
+            for a in no[len(self._refused_seen.get(node, ())):]:
+                self._touch.append(self._touched(self.predicted(node, a), parse_move(a)))
+            self._refused_seen[node] = no
+            attrs = tree.attrs(node)
+            if node == tree.root or node in self._touched_nodes:
+                continue
+            obs = attrs.get("observations") or ()
+            contact = bool(obs) and bool(obs[-1].get("contact"))
+            if attrs.get("local") is False or contact:
+                self._touched_nodes.add(node)
+                # A failed local test without a contact (the sensors changed, nothing was
+                # touched: a narrow corridor's walls read steeply) marks the centre only.
+                act = parse_move(attrs["action"]) if contact else parse_move("(0,0)")
+                point = self._touched(self._pose[node], act, obs[-1].get("end_state"))
+                if attrs.get("local") is False:
+                    self._touch.append(point)
+                else:  # a contact: closed, and a wall point a probe from nearby may test
+                    self._open[node] = False
+                    self._contacts.append(point)
+        return todo
+
+    def _touched(self, pose, act, state=None) -> tuple[float, float, float, float, float]:
+        """The wall an action ending at ``pose`` ran into: ``(x, y, radius, cx, cy)``.
+
+        A move that travelled (forward or backward) touched it with the front (or the back)
+        of the body, one radius ahead of the centre: no centre may come within a radius plus
+        ``clearance`` of that point. A turn in place (a round body touches nothing turning;
+        drift did) keeps ``clearance`` from the centre. ``(cx, cy)`` is the centre.
+        """
+        x, y, h = (float(v) for v in pose)
+        dist, _ = self.kinematics.motion(act)
+        r, c = self.kinematics.radius_mm, self.params.clearance
+        r = min(self.params.ahead, r)
+        if abs(dist) < 1.0 or r <= 0:
+            return (x, y, c, x, y)
+        side = 0.0 if dist > 0 else math.pi
+        if state is not None and len(state) == 4:
+            # The logical sensors front, rear, left, right: the wall is where the nearest
+            # reads (a swipe along a corridor's side touches it with the flank, not the front).
+            side = (0.0, math.pi, math.pi / 2, -math.pi / 2)[int(np.argmax(state))]
+        return (x + r * math.cos(h + side), y + r * math.sin(h + side), r + c, x, y)
+
+    def _target(self, rng: np.random.Generator) -> np.ndarray:
+        """The run's target: with probability ``frontier``, a point a move away from an open
+        node drawn in inverse proportion to the square of the end points within ``spread`` of
+        it (the sparse edge of what is known: a doorway's far side, the way down a corridor);
+        otherwise a point drawn uniformly in the box around the end points, widened by
+        ``margin``."""
+        p, n = self.params, self._n
+        if n > len(self._crowd):
+            crowd = np.zeros(n)
+            crowd[: len(self._crowd)] = self._crowd
+            for node in range(len(self._crowd), n):
+                near = np.hypot(*(self._pose[:node, :2] - self._pose[node, :2]).T) < p.spread
+                crowd[:node] += near
+                crowd[node] = 1 + near.sum()
+            self._crowd = crowd
+        u = rng.random(4)
+        open_ = np.flatnonzero(self._open[:n])
+        if u[0] < p.frontier and len(open_):
+            w = 1.0 / self._crowd[open_] ** 2
+            c = np.cumsum(w)
+            node = int(open_[min(int(np.searchsorted(c, u[1] * c[-1], side="right")), len(c) - 1)])
+            x, y = self._pose[node, :2]
+            # Outward: away from the end points around it, within 60 degrees either side.
+            d = self._pose[:n, :2] - self._pose[node, :2]
+            around = np.hypot(d[:, 0], d[:, 1]) < 3 * p.spread
+            mx, my = -d[around].mean(axis=0)
+            out = math.atan2(my, mx) if mx or my else 2 * math.pi * u[2]
+            angle = out + (u[2] - 0.5) * (2 * math.pi / 3)
+            reach = p.spread + u[3] * max(self.max_move - p.spread, 0.0)
+            return np.array([x + reach * math.cos(angle), y + reach * math.sin(angle)])
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        return lo + u[1:3] * (hi - lo)
+
+    def _travel_of(self, tree: SequenceTree) -> np.ndarray:
+        """Each node's sequence's travel from HOME: the centre's path, mm (turns in place count
+        their wheels' travel)."""
+        have = len(self._travel)
+        if have < self._n:
+            out = np.zeros(self._n)
+            out[:have] = self._travel
+            k = self.kinematics.mm_per_pulse
+            for node in range(max(have, 1), self._n):
+                act = parse_move(tree.attrs(node)["action"])
+                out[node] = out[tree.parent(node)] + (abs(act.left) + abs(act.right)) / 2 * k
+            self._travel = out
+        return self._travel
+
+    def _novel(self, node: int, wheels: tuple[int, int]) -> bool:
+        eps = self.space.eps
+        return all(math.hypot(wheels[0] - l, wheels[1] - r) > eps for l, r in self._kids.get(node, ()))
+
+    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
+        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
+        known walls it approaches (and of the contacts whose centre lies further than
+        ``probe`` from its start): its travel in mm."""
+        x, y, h = self._pose[node]
+        t = np.arange(2.0, dist + 1e-9, 2.0)
+        if not len(t):
+            return dist
+        if abs(turn) < 1e-12:
+            px, py = x + t * math.cos(h), y + t * math.sin(h)
+        else:
+            rad = dist / turn
+            hh = h + turn * t / dist
+            px, py = x + rad * (np.sin(hh) - math.sin(h)), y - rad * (np.cos(hh) - math.cos(h))
+        stop = len(t)
+        for points, exempt in ((walls, -1.0), (contacts, self.params.probe)):
+            if not len(points):
+                continue
+            keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
+            if not keep.any():
+                continue
+            pts = points[keep]
+            d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
+            d = np.hypot(px[:, None] - pts[None, :, 0], py[:, None] - pts[None, :, 1])
+            bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
+            if bad.any():
+                stop = min(stop, int(np.argmax(bad)))
+        return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+
+    def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        import heapq
+
+        self._refresh(tree, refused)
+        p, kin = self.params, self.kinematics
+        n = self._n
+        pose = self._pose[:n]
+        target = self._target(rng)
+        dx, dy = target[0] - pose[:, 0], target[1] - pose[:, 1]
+        far = np.hypot(dx, dy)
+        bearing = _wrap(np.arctan2(dy, dx) - pose[:, 2])
+        ahead = np.abs(bearing) <= math.radians(p.arc_deg)
+        # The arc tangent to the heading through the target turns twice the bearing.
+        theta = 2 * bearing
+        half = np.where(np.abs(theta) < 1e-9, 1.0, np.sin(theta / 2) / np.where(theta == 0, 1, theta / 2))
+        length = far / half
+        dist = np.minimum(length, self.max_move)
+        travel = self._travel_of(tree)
+        base = p.depth_cost * self._depth[:n] + self._penalty[:n] + p.travel_cost * travel
+        cost = np.where(ahead, self._gap(pose, dist, theta * dist / np.maximum(length, 1e-9), target), far)
+        cost = cost + base
+        cost[~self._open[:n]] = np.inf
+        order = np.argsort(cost, kind="stable")
+        order = order[np.isfinite(cost[order])]
+        walls = np.array(self._touch, dtype=float).reshape(-1, 5)
+        contacts = self.contacts()
+        heap: list[tuple[float, int, int, float, float]] = []  # cost, rank, node, dist, turn
+        for rank, node in enumerate(order[:256].tolist()):
+            if ahead[node]:
+                d = float(dist[node])
+                item = (float(cost[node]), rank, node, d, float(theta[node] * d / max(length[node], 1e-9)))
+            else:
+                item = (float(cost[node]), rank, node, 0.0, float(bearing[node]))
+            heap.append(item)
+        heapq.heapify(heap)
+        clipped: set[int] = set()
+        fallback = None
+        while heap:
+            c, rank, node, d, turn = heapq.heappop(heap)
+            act = kin.wheels(d, turn)
+            if act.left == act.right == 0 or not self._novel(node, act.wheels):
+                continue
+            if fallback is None:
+                fallback = (node, act.name)
+            if d > 0 and node not in clipped:
+                clipped.add(node)
+                short = self._clip(node, d, turn, walls, contacts)
+                if short < d:
+                    if short < p.clearance:
+                        continue
+                    t = turn * short / d
+                    gap = float(self._gap(pose[node : node + 1], np.array([short]), np.array([t]), target)[0])
+                    heapq.heappush(heap, (gap + float(base[node]), rank, node, short, t))
+                    continue
+            return Choice(node, (act.name,))
+        if fallback is None:
+            return Choice(tree.root)
+        # Every way on keeps too close to a known wall: the best of them all the same.
+        return Choice(fallback[0], (fallback[1],))
+
+    def _gap(self, pose: np.ndarray, dist: np.ndarray, turn: np.ndarray, target) -> np.ndarray:
+        """The distance from the end of each arc ``(dist, turn)`` from ``pose`` to ``target``."""
+        small = np.abs(turn) < 1e-9
+        chord = np.where(small, dist, 2 * dist / np.where(small, 1.0, turn) * np.sin(turn / 2))
+        mid = pose[:, 2] + turn / 2
+        x1, y1 = pose[:, 0] + chord * np.cos(mid), pose[:, 1] + chord * np.sin(mid)
+        return np.hypot(target[0] - x1, target[1] - y1)
+
+    def contacts(self) -> np.ndarray:
+        """The contacts: end points of actions that collided while their local test held."""
+        return np.array(self._contacts, dtype=float).reshape(-1, 5)
+
+
 def build(spec, territorial: bool | None = None) -> Strategy:
     """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``).
 
@@ -459,5 +732,5 @@ def build(spec, territorial: bool | None = None) -> Strategy:
     if spec.strategy == "thesis":
         return ThesisWalk(spec, territorial)
     if spec.strategy == "directed":
-        return Directed(spec, territorial)
+        return Steered(spec, territorial) if spec.continuous else Directed(spec, territorial)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")

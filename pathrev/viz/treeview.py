@@ -241,7 +241,7 @@ def visual_bounds():
 
 def short_label(tree, folded: Folded, node: int) -> str:
     """The label written out: ``id action``, and ``+k`` for a fold (HOME is ``0 HOME``)."""
-    text = f"{node} {tree[node].get('action') or 'HOME'}"
+    text = f"{node} {_label(tree[node].get('action'))}"
     return text + (f" +{folded.size[node] - 1}" if folded.size[node] > 1 else "")
 
 
@@ -290,7 +290,8 @@ def readable(
 def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
     """Log the folded tree to ``/tree`` as ``rr.GraphNodes`` (every label for hovering and
     selection, none written out) and ``rr.GraphEdges``, and the readable labels to
-    ``/tree/labels``; returns what was drawn."""
+    ``/tree/labels``; returns what was drawn. A wheel move's label reads as a turn and a
+    distance (``turn 35°, 96 mm``); the thesis' actions keep their names."""
     import rerun as rr
 
     front = set(frontier)
@@ -336,3 +337,18 @@ def log_tree(rec: Any, tree, frontier: Iterable[int] = ()) -> Folded:
                       show_labels=True),
     )  # fmt: skip
     return f
+
+
+def _label(action: str | None) -> str:
+    """A node's action as its label shows it: ``HOME`` for the root, a wheel move as a turn and
+    a distance, a thesis action by its name.
+
+    >>> _label(None), _label("a5"), _label("(1000,1400)")
+    ('HOME', 'a5', 'turn 35°, 96 mm')
+    """
+    if not action:
+        return "HOME"
+    from pathrev.environments.robot import kinematics
+    from pathrev.theory.actions import describe
+
+    return describe(action, kinematics())
