@@ -23,6 +23,7 @@ to a temporary file beside the target, then renamed over it.
 
 from __future__ import annotations
 
+import glob
 import itertools
 import json
 import math
@@ -302,9 +303,15 @@ def drop_torn_tail(path: Path | str) -> bool:
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically: a temporary file beside it, then a rename."""
+    """Write ``data`` to ``path`` atomically: a temporary file beside it, then a rename.
+
+    A temporary file of ``path`` that a kill left behind (``.NAME.XXXX``) is dropped first: a
+    folder has one writer, so the next write of the same file finishes what the kill cut.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in path.parent.glob(f".{glob.escape(path.name)}.*"):
+        stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
         umask = os.umask(0)

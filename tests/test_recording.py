@@ -181,3 +181,13 @@ def test_atomic_json_writes_what_the_walk_writes(tmp_path_factory, value):
     atomic_write_json(path, value)
     want = json.dumps(finite_json(value), indent=2, sort_keys=False, allow_nan=False) + "\n"
     assert path.read_text() == want
+
+
+def test_a_temporary_file_a_kill_left_is_dropped_by_the_next_write(tmp_path):
+    from pathrev.recording import atomic_write_json
+
+    (tmp_path / ".summary.json.k1ll3d").write_text('{"half": ')
+    (tmp_path / ".tree.json.other").write_text("kept: another file's")
+    atomic_write_json(tmp_path / "summary.json", {"steps": 3})
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".tree.json.other", "summary.json"]
+    assert (tmp_path / "summary.json").read_text() == '{\n  "steps": 3\n}\n'
