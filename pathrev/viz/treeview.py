@@ -21,8 +21,8 @@ about the shape of the panel, and the blueprint frames exactly that (:func:`visu
 with the graph's forces off), so the whole tree is in view at every snapshot. A frame unit is
 about a screen point in the default window, which keeps a label's text legible.
 
-Labels: only what can be read is written out (:func:`readable`): HOME, the first actions, and
-then the largest folds and the shallowest nodes, each as long as its label does not overlap
+Labels: only what can be read is written out (:func:`readable`): HOME, the first actions (the
+largest first), and then the largest folds and the shallowest nodes, each as long as its label does not overlap
 one already placed. They are logged to ``/tree/labels`` as text boxes under their nodes. Every
 node of ``/tree`` still carries its full label (``id action``, ``+k`` and what a fold holds),
 shown when the pointer rests on it and in the selection panel.
@@ -254,8 +254,10 @@ def readable(
     folded: Folded, xy: dict[int, tuple[float, float]], text: Callable[[int], str],
     depth: Callable[[int], int], limit: int = MAX_LABELS,
 ) -> list[int]:  # fmt: skip
-    """The nodes whose labels are written out: HOME and the first actions, then the folds,
-    largest first, then the other nodes, shallowest first; each only if its label, a box of
+    """The nodes whose labels are written out: HOME and the first actions (the largest folds
+    among them first: a session of continuous moves fans out into dozens of first actions, too
+    many to label them all), then the deeper folds, largest first, then the other nodes,
+    shallowest first; each only if its label, a box of
     ``len(text) * CHAR + PAD`` by ``LINE`` at :func:`label_at`, keeps :data:`GAP` from every
     label already placed and stays within the view. At most ``limit``.
 
@@ -265,7 +267,8 @@ def readable(
     [0, 1]
     """
     width, height = FRAME
-    first = [n for n in folded.shown if depth(n) <= 1]
+    first = sorted((n for n in folded.shown if depth(n) <= 1),
+                   key=lambda n: (depth(n), -folded.size[n], n))  # fmt: skip
     folds = sorted((n for n in folded.shown if folded.size[n] > 1 and depth(n) > 1),
                    key=lambda n: (-folded.size[n], n))  # fmt: skip
     rest = sorted((n for n in folded.shown if folded.size[n] == 1 and depth(n) > 1),

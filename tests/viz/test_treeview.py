@@ -194,3 +194,25 @@ def test_the_counts_plot_shows_every_run_with_its_legend_at_the_top_left():
         corner = plot.properties["PlotLegend"].corner.as_arrow_array().to_pylist()
         assert corner == [1]  # Corner2D.LeftTop
         assert "VisibleTimeRanges" in plot.properties and "TimeAxis" in plot.properties
+
+
+def test_a_fan_of_first_actions_labels_its_largest_folds_first():
+    """A tree that fans out from HOME (as continuous moves do: dozens of first actions, too many
+    to label on one row) writes out the labels of its largest first folds, not of its first ids."""
+    tree = SequenceTree()
+    sizes = [2, 3, 2, 4, 2, 3, 2, 7, 2, 2, 9, 2, 2, 5, 2, 2, 2, 3, 2, 2]
+    for i, size in enumerate(sizes):
+        first = f"({100 + i},{200 + i})"
+        tree.plant(tree.extend([first]), local=True, back_path=True)
+        for j in range(size - 1):
+            tree.plant(tree.extend([first, f"({300 + j},{300 + j})"]), local=True, back_path=True)
+    rec = Logged()
+    folded = treeview.log_tree(rec, tree)
+    firsts = [n for n in folded.shown if folded.parent[n] == tree.root]
+    assert len(firsts) == len(sizes) and all(folded.size[n] > 1 for n in firsts)
+    named = [int(i) for i in rec.nodes("/tree/labels")["ids"]]
+    assert named[0] == tree.root and 1 < len(named) < len(firsts)
+    assert folded.size[named[1]] == max(sizes)  # the largest fold comes right after HOME
+    labelled = [folded.size[n] for n in named[1:]]
+    unlabelled = [folded.size[n] for n in firsts if n not in named]
+    assert sum(labelled) / len(labelled) > sum(unlabelled) / len(unlabelled)
