@@ -34,3 +34,73 @@ def test_every_benchmark_script_is_in_the_readme_table():
     for script in sorted((ROOT / "benchmarks").glob("*.py")):
         if script.name != "arenas.py":
             assert f"| `{script.name}` |" in README, script.name
+
+
+def _commands() -> list[str]:
+    """Every ``pathrev ...`` command of the README: the lines of its shell blocks (continued
+    lines joined, comments and ``&&`` chains split) and its inline code spans."""
+    found: list[str] = []
+    for block in re.findall(r"```sh\n(.*?)```", README, re.S):
+        for line in block.replace("\\\n", " ").splitlines():
+            for part in line.split("#")[0].split("&&"):
+                found.append(part.strip())
+    found += re.findall(r"`([^`\n]+)`", re.sub(r"```.*?```", "", README, flags=re.S))
+    commands = []
+    for text in found:
+        text = re.sub(r"^(\.venv/bin/)?pathrev\b", "pathrev", text.strip())
+        for part in text.split("&&"):
+            part = part.strip()
+            if part.startswith("pathrev ") and "..." not in part and "…" not in part:
+                commands.append(part)
+    return commands
+
+
+#: What the README's placeholders stand for when its commands are parsed.
+PLACEHOLDERS = {"DIR": "recordings/box", "ID": "17", "NAME": "IRR", "N": "2", "S": "3", "RATE": "0.01",
+                "MIN:MAX": "1:5", "KEY=VALUE": "eps_rev=50", "HEAD:6379": "10.0.0.1:6379"}  # fmt: skip
+
+
+def test_every_pathrev_command_in_the_readme_parses():
+    """Each ``pathrev ...`` command the README shows is accepted by the real argument parser:
+    its subcommand exists and every flag it gives is one of that subcommand's."""
+    import shlex
+
+    from pathrev.cli import build_parser
+
+    commands = _commands()
+    assert len(commands) > 20 and any(c.startswith("pathrev explore") for c in commands)
+    for command in commands:
+        argv = [PLACEHOLDERS.get(w, w) for w in shlex.split(command)[1:]]
+        parser = build_parser()
+        if len(argv) == 1:  # a command named, not run (`pathrev tree`): it exists
+            assert argv[0] in parser._subparsers._group_actions[0].choices, command
+            continue
+        try:
+            args, extras = parser.parse_known_args(argv)
+        except SystemExit as exc:  # argparse's verdict on a bad command
+            raise AssertionError(f"README command does not parse: {command}") from exc
+        assert not extras, f"README command has unknown options {extras}: {command}"
+        assert getattr(args, "func", None) is not None, command
+
+
+def test_the_python_api_example_calls_the_real_signatures():
+    """Each ``pathrev.NAME(...)`` / ``pathrev.api.NAME(...)`` call of the README's Python
+    example binds to the signature of that function in ``pathrev.api``."""
+    import ast
+    import inspect
+
+    from pathrev import api
+
+    block = next(b for b in re.findall(r"```python\n(.*?)```", README, re.S) if "pathrev.explore" in b)
+    calls = []
+    for node in ast.walk(ast.parse(block)):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            owner = ast.unparse(node.func.value)
+            if owner in ("pathrev", "pathrev.api"):
+                calls.append(node)
+    assert len(calls) >= 4
+    for call in calls:
+        func = getattr(api, call.func.attr)
+        args = [ast.unparse(a) for a in call.args]
+        kwargs = {k.arg: ast.unparse(k.value) for k in call.keywords}
+        inspect.signature(func).bind(*args, **kwargs)  # a TypeError names what does not fit
