@@ -104,3 +104,25 @@ def test_the_python_api_example_calls_the_real_signatures():
         args = [ast.unparse(a) for a in call.args]
         kwargs = {k.arg: ast.unparse(k.value) for k in call.keywords}
         inspect.signature(func).bind(*args, **kwargs)  # a TypeError names what does not fit
+
+
+#: Flags the README gives to other programs: the Rerun viewer, Ray and pytest (``--runslow`` is
+#: this suite's own, in ``tests/conftest.py``).
+OTHER_FLAGS = {"--bind", "--serve-web", "--web-viewer", "--web-viewer-port", "--head", "--runslow"}
+
+
+def test_every_flag_the_readme_names_exists():
+    """Each ``--flag`` of the README is an option of some ``pathrev`` subcommand, of a
+    benchmark script, or one of the few it gives to other programs."""
+    from pathrev.cli import build_parser
+
+    parser = build_parser()
+    known = set(OTHER_FLAGS)
+    for sub in parser._subparsers._group_actions[0].choices.values():
+        for action in sub._actions:
+            known.update(action.option_strings)
+    for script in (ROOT / "benchmarks").glob("*.py"):
+        known.update(re.findall(r"add_argument\(\s*\"(--[a-z0-9-]+)\"", script.read_text()))
+    assert "--runslow" in (ROOT / "tests" / "conftest.py").read_text()
+    flags = set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", README))
+    assert flags and flags <= known, sorted(flags - known)
