@@ -24,8 +24,10 @@ Prints one line per figure and, last, one JSON line with ``s_per_action`` (``{"w
 sink at the largest of ``--runs`` / at the smallest), ``growth_3e4`` (the same at 30,000 runs /
 at the smallest), ``render_overhead`` (``pathrev render`` of the largest recording of
 ``--runs`` / its session without the sink), ``rrd_bytes_per_run`` (of that one),
-``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice) and ``choice_growth``
-(at the most nodes / at the fewest), and, per size of ``--runs``, ``bytes_per_run_N``: what
+``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice), ``choice_growth``
+(at the most nodes / at the fewest), ``choice_reference_s_per_run`` (the same of the
+exhaustive reference scoring, ``build(spec, exhaustive=True)``, asked in lock-step with the
+same generators) and ``choice_same_as_reference`` (every choice was the reference's), and, per size of ``--runs``, ``bytes_per_run_N``: what
 the recording folder holds a run, file by file (``events.jsonl``, the record; ``tree.json``,
 ``summary.json`` and ``session.rrd``, derived) and in ``all``.
 
@@ -81,9 +83,10 @@ def posed_tree(nodes: int, seed: int):
     return tree
 
 
-def choice_cost(nodes: int, runs: int, seed: int) -> float:
+def choice_cost(nodes: int, runs: int, seed: int) -> tuple[float, float, bool]:
     """Mean CPU seconds of one choice of the default scenario's strategy on a tree of
-    ``nodes`` nodes that grows by one node a run (see the module docstring)."""
+    ``nodes`` nodes that grows by one node a run (see the module docstring), the same of its
+    exhaustive reference asked in lock-step, and whether every choice was the reference's."""
     import numpy as np
 
     from pathrev.explorer import strategies
@@ -93,15 +96,22 @@ def choice_cost(nodes: int, runs: int, seed: int) -> float:
     spec = load(None).explore or ExploreSpec()
     tree = posed_tree(nodes, seed)
     strategy = strategies.build(spec)
-    rng = np.random.default_rng(seed)
+    reference = strategies.build(spec, exhaustive=True)
     jitter = np.random.default_rng([seed, 1])
     refused: dict = {}
-    strategy.choose(tree, refused, rng)  # reads the whole tree once
-    spent = 0.0
-    for _ in range(runs):
+    same = strategy.choose(tree, refused, np.random.default_rng([seed, 0])) == reference.choose(
+        tree, refused, np.random.default_rng([seed, 0])
+    )  # each reads the whole tree once
+    spent = spent_ref = 0.0
+    for r in range(runs):
         c0 = time.process_time()
-        choice = strategy.choose(tree, refused, rng)
-        spent += time.process_time() - c0
+        choice = strategy.choose(tree, refused, np.random.default_rng([seed, r + 1]))
+        c1 = time.process_time()
+        expected = reference.choose(tree, refused, np.random.default_rng([seed, r + 1]))
+        c2 = time.process_time()
+        spent += c1 - c0
+        spent_ref += c2 - c1
+        same = same and choice == expected
         changed = [choice.node]
         if choice.actions:
             child = tree.extend([choice.actions[0]], choice.node)
@@ -111,7 +121,8 @@ def choice_cost(nodes: int, runs: int, seed: int) -> float:
             tree.observe(child, {"local": True, "back_path": True, "pose": pose})
             changed.append(child)
         strategy.changed(changed)
-    return spent / runs
+        reference.changed(changed)
+    return spent / runs, spent_ref / runs, bool(same)
 
 
 def main() -> int:
@@ -130,9 +141,14 @@ def main() -> int:
     figures: dict[str, object] = {"seed": args.seed}
     if "choice" in parts:
         trees = sorted(int(v) for v in args.choice_nodes.split(","))
-        per_run = {n: choice_cost(n, args.choice_runs, args.seed) for n in trees}
+        measured = {n: choice_cost(n, args.choice_runs, args.seed) for n in trees}
+        per_run = {n: m[0] for n, m in measured.items()}
         figures["choice_s_per_run"] = {str(n): float(f"{v:.3g}") for n, v in per_run.items()}
         figures["choice_growth"] = round(per_run[trees[-1]] / per_run[trees[0]], 2)
+        figures["choice_reference_s_per_run"] = {
+            str(n): float(f"{m[1]:.3g}") for n, m in measured.items()
+        }
+        figures["choice_same_as_reference"] = all(m[2] for m in measured.values())
         print(f"choice: {figures['choice_s_per_run']}, growth {figures['choice_growth']}", flush=True)
     if "sessions" in parts:
         figures.update(sessions(sizes, args.long, args.seed))

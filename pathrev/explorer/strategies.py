@@ -112,6 +112,7 @@ from typing import Protocol
 
 import numpy as np
 
+from pathrev.explorer.spatial import Points
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
 from pathrev.theory.actions import Kinematics, parse_move
@@ -505,7 +506,16 @@ class Steered(Directed):
     the wall). A contact's node is closed: its way back is off by the travel the wall held.
     """
 
-    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+    first_k = 64  # the nearest open nodes the indexed choice scores first
+    grow_k = 4  # and the factor by which it asks for more while the bound allows
+
+    def __init__(
+        self,
+        spec,
+        territorial: bool = False,
+        params: DirectedParams | None = None,
+        exhaustive: bool = False,
+    ):
         super().__init__(spec, territorial, params)
         self.space = spec.space()
         self.max_move = float(spec.max_move_mm)
@@ -516,6 +526,13 @@ class Steered(Directed):
         self._refused_seen: dict[int, list[str]] = {}
         self._travel = np.zeros(0)
         self._crowd = np.zeros(0)  # end points within ``spread`` of each node's
+        # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
+        self.exhaustive = bool(exhaustive)
+        self._every = Points()  # every node's end point
+        self._opened = Points()  # the open nodes' end points
+        self._wall_index = Points()  # the known wall points, by their number in ``_touch``
+        self._walls_indexed = 0
+        self._reach = 0.0  # the largest radius of a known wall point or contact
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -579,9 +596,16 @@ class Steered(Directed):
             crowd = np.zeros(n)
             crowd[: len(self._crowd)] = self._crowd
             for node in range(len(self._crowd), n):
-                near = np.hypot(*(self._pose[:node, :2] - self._pose[node, :2]).T) < p.spread
-                crowd[:node] += near
-                crowd[node] = 1 + near.sum()
+                if self.exhaustive:
+                    near = np.hypot(*(self._pose[:node, :2] - self._pose[node, :2]).T) < p.spread
+                    crowd[:node] += near
+                    crowd[node] = 1 + near.sum()
+                    continue
+                ids = self._every.ball(self._pose[node, :2], p.spread)
+                ids = ids[ids < node]
+                ids = ids[np.hypot(*(self._pose[ids, :2] - self._pose[node, :2]).T) < p.spread]
+                crowd[ids] += 1
+                crowd[node] = 1 + len(ids)
             self._crowd = crowd
         u = rng.random(4)
         open_ = np.flatnonzero(self._open[:n])
@@ -591,7 +615,11 @@ class Steered(Directed):
             node = int(open_[min(int(np.searchsorted(c, u[1] * c[-1], side="right")), len(c) - 1)])
             x, y = self._pose[node, :2]
             # Outward: away from the end points around it, within 60 degrees either side.
-            d = self._pose[:n, :2] - self._pose[node, :2]
+            if self.exhaustive:
+                d = self._pose[:n, :2] - self._pose[node, :2]
+            else:  # the same rows, in the same order, found through the index
+                ids = np.sort(self._every.ball(self._pose[node, :2], 3 * p.spread))
+                d = self._pose[ids[ids < n], :2] - self._pose[node, :2]
             around = np.hypot(d[:, 0], d[:, 1]) < 3 * p.spread
             mx, my = -d[around].mean(axis=0)
             out = math.atan2(my, mx) if mx or my else 2 * math.pi * u[2]
@@ -649,6 +677,157 @@ class Steered(Directed):
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        """The run's choice: the best open node's steered move (see the module docstring).
+
+        Every cost term but the distance from the move's end to the target is ``>= 0``
+        (:class:`~pathrev.scenarios.explore.DirectedParams` refuses negative ones), and a
+        move's end lies within ``max_move_mm`` of its node, so a node's distance to the target
+        less ``max_move_mm`` bounds its cost from below. The nodes are therefore scored
+        nearest first, through a spatial index of the open nodes' end points, and only until
+        that bound passes the best cost still wanted; the walls a move is checked against are
+        those the index finds within its reach. The choice is exactly that of the exhaustive
+        scan (``exhaustive=True``, kept as the reference), which scores every open node.
+        """
+        if self.exhaustive:
+            return self._choose_reference(tree, refused, rng)
+        return self._choose_indexed(tree, refused, rng)
+
+    def _score(self, nodes, target, travel):
+        """The steered move of each of ``nodes`` towards ``target`` and its cost:
+        ``(cost, ahead, dist, theta, length, bearing, base)``, arrays over ``nodes``."""
+        p = self.params
+        pose = self._pose[nodes]
+        dx, dy = target[0] - pose[:, 0], target[1] - pose[:, 1]
+        far = np.hypot(dx, dy)
+        bearing = _wrap(np.arctan2(dy, dx) - pose[:, 2])
+        ahead = np.abs(bearing) <= math.radians(p.arc_deg)
+        # The arc tangent to the heading through the target turns twice the bearing.
+        theta = 2 * bearing
+        half = np.where(np.abs(theta) < 1e-9, 1.0, np.sin(theta / 2) / np.where(theta == 0, 1, theta / 2))
+        length = far / half
+        dist = np.minimum(length, self.max_move)
+        base = p.depth_cost * self._depth[nodes] + self._penalty[nodes] + p.travel_cost * travel[nodes]
+        cost = np.where(ahead, self._gap(pose, dist, theta * dist / np.maximum(length, 1e-9), target), far)
+        cost = cost + base
+        return cost, ahead, dist, theta, length, bearing, base
+
+    @staticmethod
+    def _item(node, c, ahead, dist, theta, length, bearing):
+        """The heap entry of a node's steered move: ``(dist, turn)``."""
+        if ahead:
+            d = float(dist)
+            return d, float(theta * d / max(length, 1e-9))
+        return 0.0, float(bearing)
+
+    def _sync(self, todo) -> None:
+        """Bring the indexes up to date with the nodes just read and the walls found."""
+        for node in sorted(todo):
+            x, y = float(self._pose[node, 0]), float(self._pose[node, 1])
+            self._every.put(node, x, y)
+            if self._open[node]:
+                self._opened.put(node, x, y)
+            else:
+                self._opened.drop(node)
+        for i in range(self._walls_indexed, len(self._touch)):
+            w = self._touch[i]
+            self._wall_index.put(i, w[0], w[1])
+            self._reach = max(self._reach, float(w[2]))
+        self._walls_indexed = len(self._touch)
+        for c in self._contacts:
+            self._reach = max(self._reach, float(c[2]))
+
+    def _ordered(self, target, travel):
+        """The open nodes as the reference orders them, by ``(cost, node)``, lazily:
+        yields ``(cost, node, dist, turn)``."""
+        import heapq
+
+        bound_gap = self.max_move
+        k, seen, pending = self.first_k, set(), []
+        while True:
+            ids, r = self._opened.near(target, k)
+            ids = np.unique(ids)
+            ids = ids[self._open[ids]]
+            if seen:
+                ids = ids[[int(i) not in seen for i in ids.tolist()]] if len(ids) else ids
+            if len(ids):
+                seen.update(ids.tolist())
+                cost, ahead, dist, theta, length, bearing, _ = self._score(ids, target, travel)
+                for j, node in enumerate(ids.tolist()):
+                    c = float(cost[j])
+                    if math.isfinite(c):
+                        d, t = self._item(node, c, ahead[j], dist[j], theta[j], length[j], bearing[j])
+                        heapq.heappush(pending, (c, node, d, t))
+            # A node not found lies at least r from the target: its cost is at least this.
+            bound = r - bound_gap - 1e-6 * (1.0 + r) if r < math.inf else math.inf
+            while pending and pending[0][0] < bound:
+                yield heapq.heappop(pending)
+            if r == math.inf:
+                return
+            k *= self.grow_k
+
+    def _walls_near(self, node: int, d: float, walls: np.ndarray) -> np.ndarray:
+        """The known wall points a move of ``d`` mm from ``node`` may approach."""
+        if not len(walls):
+            return walls
+        ids = self._wall_index.ball(self._pose[node, :2], d + self._reach + 1.0)
+        return walls[np.sort(ids)]
+
+    def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        import heapq
+
+        todo = self._refresh(tree, refused)
+        self._sync(todo)
+        p, kin = self.params, self.kinematics
+        target = self._target(rng)
+        travel = self._travel_of(tree)
+        walls = np.array(self._touch, dtype=float).reshape(-1, 5) if self._touch else np.zeros((0, 5))
+        contacts = self.contacts()
+        stream = self._ordered(target, travel)
+        heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
+        taken = 0
+        head = None
+        clipped: set[int] = set()
+        fallback = None
+        while True:
+            if head is None and taken < 256:
+                head = next(stream, None)
+                if head is None:
+                    taken = 256
+                else:
+                    taken += 1
+            if head is not None and (not heap or (head[0], head[0], head[1]) < heap[0][:3]):
+                c, node, d, turn = head
+                first = c
+                head = None
+            elif heap:
+                c, first, node, d, turn = heapq.heappop(heap)
+            else:
+                break
+            act = kin.wheels(d, turn)
+            if act.left == act.right == 0 or not self._novel(node, act.wheels):
+                continue
+            if fallback is None:
+                fallback = (node, act.name)
+            if d > 0 and node not in clipped:
+                clipped.add(node)
+                near = self._walls_near(node, d, walls)
+                short = self._clip(node, d, turn, near, contacts)
+                if short < d:
+                    if short < p.clearance:
+                        continue
+                    t = turn * short / d
+                    gap = float(self._gap(self._pose[node : node + 1], np.array([short]), np.array([t]), target)[0])
+                    base = float(self._score(np.array([node]), target, travel)[6][0])
+                    heapq.heappush(heap, (gap + base, first, node, short, t))
+                    continue
+            return Choice(node, (act.name,))
+        if fallback is None:
+            return Choice(tree.root)
+        # Every way on keeps too close to a known wall: the best of them all the same.
+        return Choice(fallback[0], (fallback[1],))
+
+    def _choose_reference(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        """The exhaustive choice: every open node scored (the reference of the indexed one)."""
         import heapq
 
         self._refresh(tree, refused)
@@ -721,8 +900,10 @@ class Steered(Directed):
         return np.array(self._contacts, dtype=float).reshape(-1, 5)
 
 
-def build(spec, territorial: bool | None = None) -> Strategy:
-    """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``).
+def build(spec, territorial: bool | None = None, exhaustive: bool = False) -> Strategy:
+    """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``); with
+    ``exhaustive`` the steered strategy scores every open node (the reference of its indexed
+    choice, which makes the same choices).
 
     >>> from pathrev.scenarios.explore import ExploreSpec
     >>> build(ExploreSpec(strategy="thesis")).name
@@ -732,5 +913,7 @@ def build(spec, territorial: bool | None = None) -> Strategy:
     if spec.strategy == "thesis":
         return ThesisWalk(spec, territorial)
     if spec.strategy == "directed":
-        return Steered(spec, territorial) if spec.continuous else Directed(spec, territorial)
+        if spec.continuous:
+            return Steered(spec, territorial, exhaustive=exhaustive)
+        return Directed(spec, territorial)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")

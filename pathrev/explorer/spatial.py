@@ -1,0 +1,137 @@
+"""A dynamic index of 2-D points for the directed strategy: nearest-first and ball queries.
+
+Points are keyed by an integer (a node, a wall's number). A k-d tree (``scipy``'s
+``cKDTree``) holds the points as of its last build; points put since then sit in a small
+buffer that every query scans; a point dropped or moved is only marked dead in the tree
+(lazy deletion). The tree is rebuilt, from the live points in key order, when the buffer
+or the dead outgrow a share of it, so a query costs a tree query plus a short scan, and
+rebuilds cost a constant per point put. The index only ever speeds a search up: what a
+caller concludes from it does not depend on when it was rebuilt.
+
+>>> ix = Points()
+>>> for i, (x, y) in enumerate([(0, 0), (10, 0), (0, 30)]):
+...     ix.put(i, x, y)
+>>> ids, r = ix.near((1.0, 0.0), 2)
+>>> sorted(ids.tolist()), r
+([0, 1, 2], inf)
+>>> ix.drop(2)
+>>> sorted(ix.ball((0.0, 0.0), 15.0).tolist())
+[0, 1]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+class Points:
+    """Live points ``key -> (x, y)``; see the module docstring."""
+
+    def __init__(self, buffer: int = 64) -> None:
+        self._buffer_min = int(buffer)
+        self._live: dict[int, tuple[float, float]] = {}
+        self._tree: cKDTree | None = None
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._alive = np.zeros(0, dtype=bool)
+        self._slot: dict[int, int] = {}
+        self._dead = 0
+        self._new: dict[int, tuple[float, float]] = {}
+        self._new_arrays: tuple[np.ndarray, np.ndarray] | None = None
+
+    def __len__(self) -> int:
+        return len(self._live)
+
+    def put(self, key: int, x: float, y: float) -> None:
+        """Add the point ``key`` at ``(x, y)``, or move it there."""
+        xy = (float(x), float(y))
+        if self._live.get(key) == xy:
+            return
+        self._live[key] = xy
+        self._kill(key)
+        self._new[key] = xy
+        self._new_arrays = None
+        self._settle()
+
+    def drop(self, key: int) -> None:
+        """Remove the point ``key`` (nothing if it is not there)."""
+        if self._live.pop(key, None) is None:
+            return
+        self._kill(key)
+        if self._new.pop(key, None) is not None:
+            self._new_arrays = None
+        self._settle()
+
+    def _kill(self, key: int) -> None:
+        s = self._slot.pop(key, None)
+        if s is not None:
+            self._alive[s] = False
+            self._dead += 1
+
+    def _settle(self) -> None:
+        built = len(self._keys)
+        limit = max(self._buffer_min, int(4 * math.sqrt(built + 1)))
+        if len(self._new) > limit or (self._dead > 64 and self._dead * 2 > built):
+            self._rebuild()
+
+    def _rebuild(self) -> None:
+        keys = sorted(self._live)
+        self._keys = np.array(keys, dtype=np.int64)
+        self._alive = np.ones(len(keys), dtype=bool)
+        self._slot = {k: i for i, k in enumerate(keys)}
+        self._dead = 0
+        self._new = {}
+        self._new_arrays = None
+        if keys:
+            self._tree = cKDTree(np.array([self._live[k] for k in keys], dtype=float))
+        else:
+            self._tree = None
+
+    def _buffered(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._new_arrays is None:
+            keys = np.array(list(self._new), dtype=np.int64)
+            xy = np.array(list(self._new.values()), dtype=float).reshape(-1, 2)
+            self._new_arrays = (keys, xy)
+        return self._new_arrays
+
+    def near(self, q, k: int) -> tuple[np.ndarray, float]:
+        """Keys of at least every live point nearer to ``q`` than the returned radius ``r``
+        (``inf``: every live point), from the ``k`` nearest of the tree and the buffer.
+        The keys come without duplicates, in no particular order."""
+        q = (float(q[0]), float(q[1]))
+        r = math.inf
+        out = []
+        tree = self._tree
+        if tree is not None:
+            m = tree.n
+            kk = min(int(k), m)
+            d, s = tree.query(q, kk)
+            d, s = np.atleast_1d(d), np.atleast_1d(s)
+            if kk < m:
+                r = float(d[-1])
+            s = s[self._alive[s]]
+            out.append(self._keys[s])
+        keys, xy = self._buffered()
+        if len(keys):
+            if r < math.inf:
+                keys = keys[np.hypot(xy[:, 0] - q[0], xy[:, 1] - q[1]) < r]
+            out.append(keys)
+        ids = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+        return ids, r
+
+    def ball(self, q, r: float) -> np.ndarray:
+        """Keys of at least every live point within ``r`` of ``q`` (a few just beyond may
+        come too: callers test the distance themselves)."""
+        q = (float(q[0]), float(q[1]))
+        out = []
+        if self._tree is not None:
+            s = np.asarray(self._tree.query_ball_point(q, r * (1 + 1e-9) + 1e-9), dtype=np.int64)
+            if len(s):
+                s = s[self._alive[s]]
+                out.append(self._keys[s])
+        keys, xy = self._buffered()
+        if len(keys):
+            out.append(keys[np.hypot(xy[:, 0] - q[0], xy[:, 1] - q[1]) <= r * (1 + 1e-9) + 1e-9])
+        return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)

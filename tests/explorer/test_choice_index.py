@@ -1,0 +1,151 @@
+"""The indexed choice of the steered strategy equals the exhaustive reference, exactly
+(pathrev.explorer.strategies, pathrev.explorer.spatial)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pathrev.explorer import synthetic
+from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.spatial import Points
+from pathrev.explorer.strategies import Steered
+from pathrev.scenarios import load
+from pathrev.scenarios.explore import ExploreSpec
+
+
+@pytest.fixture(scope="module")
+def box():
+    return load(None)
+
+
+def pair(spec, territorial=False, first_k=1):
+    """An indexed strategy (that asks its index for ``first_k`` nodes first, then twice as
+    many: small numbers test the stopping bound often) and the exhaustive reference."""
+    fast = Steered(spec, territorial)
+    fast.first_k, fast.grow_k = first_k, 2
+    return fast, Steered(spec, territorial, exhaustive=True)
+
+
+def posed(nodes, seed, spread):
+    """A random tree with poses, some on a small grid (equal end points: ties in cost)."""
+    tree = synthetic.random_tree(nodes, seed=seed)
+    rng = np.random.default_rng([seed, nodes])
+    for n in range(1, nodes):
+        a = tree[n]
+        if rng.random() < 0.3:
+            xy = rng.integers(-3, 4, size=2) * 20.0
+            h = float(rng.integers(-2, 3)) * 0.5
+        else:
+            xy = rng.uniform(-spread, spread, size=2)
+            h = float(rng.uniform(-np.pi, np.pi))
+        local = a["local"] if rng.random() < 0.8 else False
+        tree.observe(n, {"local": local, "back_path": a["back_path"], "pose": [float(xy[0]), float(xy[1]), h]})
+    return tree
+
+
+def same_choices(tree, refused, runs, seed, spec, hazards=(), territorial=False, first_k=1):
+    """Grow ``tree`` with the indexed strategy's choices, asking both at every run."""
+    fast, ref = pair(spec, territorial, first_k)
+    rng_pose = np.random.default_rng([seed, 2])
+    hazards = list(hazards)
+    for r in range(runs):
+        if hazards and r % 5 == 0:
+            h = hazards.pop()
+            for s in (fast, ref):
+                for _ in range(spec.directed.hazard_limit or 1):
+                    s.hazard(h)
+        a = fast.choose(tree, refused, np.random.default_rng([seed, r]))
+        b = ref.choose(tree, refused, np.random.default_rng([seed, r]))
+        assert a == b, f"run {r}"
+        changed = [a.node]
+        if a.actions:
+            if r % 7 == 3:  # a refusal: a wall point at the move's centre
+                refused.setdefault(a.node, set()).add(a.actions[0])
+            else:
+                child = tree.extend([a.actions[0]], a.node)
+                x, y, h = fast.predicted(a.node, a.actions[0])
+                dx, dy, dh = rng_pose.normal(0.0, (3.0, 3.0, 0.05))
+                local = bool(rng_pose.random() > 0.15)
+                obs = {"local": local, "back_path": True, "pose": [x + dx, y + dy, h + dh]}
+                tree.observe(child, obs)
+                changed.append(child)
+        for s in (fast, ref):
+            s.changed(changed)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    nodes=st.integers(2, 400),
+    seed=st.integers(0, 2**16),
+    spread=st.sampled_from([30.0, 200.0, 800.0]),
+    frontier=st.sampled_from([0.0, 0.2, 1.0]),
+    territorial=st.booleans(),
+    first_k=st.sampled_from([1, 3, 64]),
+)
+def test_indexed_steered_choice_equals_the_exhaustive_one_on_random_trees(
+    nodes, seed, spread, frontier, territorial, first_k
+):
+    """Random trees with walls (failed local tests), refusals, closed subtrees (hazards),
+    equal end points: the indexed choice is the reference's at every run."""
+    spec = ExploreSpec()
+    spec = dataclasses.replace(spec, directed=dataclasses.replace(spec.directed, frontier=frontier))
+    tree = posed(nodes, seed, spread)
+    rng = np.random.default_rng(seed)
+    refused = {int(n): {"(10,-10)"} for n in rng.integers(0, nodes, size=3)}
+    hazards = [int(n) for n in rng.integers(0, nodes, size=4)]
+    same_choices(tree, refused, 30, seed, spec, hazards, territorial, first_k)
+
+
+def test_indexed_choice_equals_the_exhaustive_one_in_an_exploration(box):
+    """After a real exploration of the box (contacts, walls, refusals), many targets."""
+    spec = dataclasses.replace(box.explore, runs=150)
+    ex = Explorer(Reseeded(simulator(box.world), 1), spec, seed=1)
+    ex.explore(plan(spec))
+    fast, ref = pair(spec)
+    for r in range(300):
+        a = fast.choose(ex.tree, ex.refused, np.random.default_rng([5, r]))
+        b = ref.choose(ex.tree, ex.refused, np.random.default_rng([5, r]))
+        assert a == b
+    assert len(fast._touch) > 0  # walls were there to be checked against
+
+
+def test_indexed_choice_equals_the_exhaustive_one_past_index_rebuilds():
+    """A tree big enough that the indexes rebuild while it grows."""
+    tree = posed(3000, 11, 600.0)
+    same_choices(tree, {}, 120, 11, ExploreSpec())
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    ops=st.lists(
+        st.tuples(st.booleans(), st.integers(0, 60), st.integers(-5, 5), st.integers(-5, 5)),
+        max_size=300,
+    ),
+    q=st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+    k=st.integers(1, 80),
+    r=st.floats(0, 12),
+)
+def test_points_find_every_live_point_they_promise(ops, q, k, r):
+    """near() returns every live point nearer than its radius; ball() every one within r;
+    never a dropped point, whatever the rebuilds."""
+    ix, live = Points(buffer=4), {}
+    for put, key, x, y in ops:
+        if put:
+            ix.put(key, x, y)
+            live[key] = (x, y)
+        else:
+            ix.drop(key)
+            live.pop(key, None)
+    ids, radius = ix.near(q, k)
+    got = set(ids.tolist())
+    assert len(got) == len(ids) and got <= set(live)
+    for key, (x, y) in live.items():
+        if np.hypot(x - q[0], y - q[1]) < radius:
+            assert key in got
+    inside = {key for key, (x, y) in live.items() if np.hypot(x - q[0], y - q[1]) <= r}
+    assert inside <= set(ix.ball(q, r).tolist()) <= set(live)
