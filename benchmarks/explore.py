@@ -66,15 +66,18 @@ def actions(directory: Path) -> int:
     return sum(1 for e in events if e.get("type") == "action")
 
 
-def posed_tree(nodes: int, seed: int):
-    """A synthetic tree of ``nodes`` nodes whose nodes (but HOME) have odometry poses."""
+def posed_tree(nodes: int, seed: int, box: str = "fixed"):
+    """A synthetic tree of ``nodes`` nodes whose nodes (but HOME) have odometry poses, drawn
+    in a 1000 x 700 mm box (``fixed``) or in a box of that shape holding 1000 nodes per
+    1000 x 700 mm whatever ``nodes`` (``scaled``: a large tree maps a large arena)."""
     import numpy as np
 
     from pathrev.explorer import synthetic
 
     tree = synthetic.random_tree(nodes, seed=seed)
     rng = np.random.default_rng([seed, nodes])
-    xy = rng.uniform((-500.0, -350.0), (500.0, 350.0), size=(nodes, 2))
+    grow = max(1.0, (nodes / 1000) ** 0.5) if box == "scaled" else 1.0
+    xy = rng.uniform((-500.0 * grow, -350.0 * grow), (500.0 * grow, 350.0 * grow), size=(nodes, 2))
     heading = rng.uniform(-np.pi, np.pi, size=nodes)
     for n in range(1, nodes):
         a = tree[n]
@@ -83,7 +86,7 @@ def posed_tree(nodes: int, seed: int):
     return tree
 
 
-def choice_cost(nodes: int, runs: int, seed: int) -> tuple[float, float, bool]:
+def choice_cost(nodes: int, runs: int, seed: int, box: str = "fixed") -> tuple[float, float, bool]:
     """Mean CPU seconds of one choice of the default scenario's strategy on a tree of
     ``nodes`` nodes that grows by one node a run (see the module docstring), the same of its
     exhaustive reference asked in lock-step, and whether every choice was the reference's."""
@@ -94,7 +97,7 @@ def choice_cost(nodes: int, runs: int, seed: int) -> tuple[float, float, bool]:
     from pathrev.scenarios.explore import ExploreSpec
 
     spec = load(None).explore or ExploreSpec()
-    tree = posed_tree(nodes, seed)
+    tree = posed_tree(nodes, seed, box)
     strategy = strategies.build(spec)
     reference = strategies.build(spec, exhaustive=True)
     jitter = np.random.default_rng([seed, 1])
@@ -135,13 +138,20 @@ def main() -> int:
     p.add_argument("--choice-nodes", default="1000,10000,100000", help="tree sizes, comma-separated")
     p.add_argument("--choice-runs", type=int, default=200, help="choices timed per tree size")
     p.add_argument("--parts", default="sessions,choice", help="sessions, choice or both")
+    p.add_argument(
+        "--choice-box",
+        default="fixed",
+        choices=("fixed", "scaled"),
+        help="the synthetic trees' poses: in one 1000 x 700 mm box, or in a box that grows with the tree",
+    )
     args = p.parse_args()
     sizes = sorted(int(v) for v in args.runs.split(","))
     parts = set(args.parts.split(","))
     figures: dict[str, object] = {"seed": args.seed}
     if "choice" in parts:
         trees = sorted(int(v) for v in args.choice_nodes.split(","))
-        measured = {n: choice_cost(n, args.choice_runs, args.seed) for n in trees}
+        measured = {n: choice_cost(n, args.choice_runs, args.seed, args.choice_box) for n in trees}
+        figures["choice_box"] = args.choice_box
         per_run = {n: m[0] for n, m in measured.items()}
         figures["choice_s_per_run"] = {str(n): float(f"{v:.3g}") for n, v in per_run.items()}
         figures["choice_growth"] = round(per_run[trees[-1]] / per_run[trees[0]], 2)

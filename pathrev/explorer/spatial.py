@@ -1,4 +1,4 @@
-"""A dynamic index of 2-D points for the directed strategy: nearest-first and ball queries.
+"""A dynamic index of points for the directed strategy: nearest-first and ball queries.
 
 Points are keyed by an integer (a node, a wall's number). A k-d tree (``scipy``'s
 ``cKDTree``) holds the points as of its last build; points put since then sit in a small
@@ -30,23 +30,25 @@ from scipy.spatial import cKDTree
 class Points:
     """Live points ``key -> (x, y)``; see the module docstring."""
 
-    def __init__(self, buffer: int = 64) -> None:
+    def __init__(self, buffer: int = 64, dim: int = 2) -> None:
         self._buffer_min = int(buffer)
-        self._live: dict[int, tuple[float, float]] = {}
+        self.dim = int(dim)
+        self._live: dict[int, tuple[float, ...]] = {}
         self._tree: cKDTree | None = None
         self._keys = np.zeros(0, dtype=np.int64)
         self._alive = np.zeros(0, dtype=bool)
         self._slot: dict[int, int] = {}
         self._dead = 0
-        self._new: dict[int, tuple[float, float]] = {}
+        self._new: dict[int, tuple[float, ...]] = {}
         self._new_arrays: tuple[np.ndarray, np.ndarray] | None = None
+        self.defer = False  # while True, no rebuild: a batch of puts ends with settle()
 
     def __len__(self) -> int:
         return len(self._live)
 
-    def put(self, key: int, x: float, y: float) -> None:
-        """Add the point ``key`` at ``(x, y)``, or move it there."""
-        xy = (float(x), float(y))
+    def put(self, key: int, *xy: float) -> None:
+        """Add the point ``key`` at ``xy`` (``dim`` coordinates), or move it there."""
+        xy = tuple(float(v) for v in xy)
         if self._live.get(key) == xy:
             return
         self._live[key] = xy
@@ -70,7 +72,14 @@ class Points:
             self._alive[s] = False
             self._dead += 1
 
+    def settle(self) -> None:
+        """Rebuild now if the buffer or the dead have outgrown their share."""
+        self.defer = False
+        self._settle()
+
     def _settle(self) -> None:
+        if self.defer:
+            return
         built = len(self._keys)
         limit = max(self._buffer_min, int(4 * math.sqrt(built + 1)))
         if len(self._new) > limit or (self._dead > 64 and self._dead * 2 > built):
@@ -92,7 +101,7 @@ class Points:
     def _buffered(self) -> tuple[np.ndarray, np.ndarray]:
         if self._new_arrays is None:
             keys = np.array(list(self._new), dtype=np.int64)
-            xy = np.array(list(self._new.values()), dtype=float).reshape(-1, 2)
+            xy = np.array(list(self._new.values()), dtype=float).reshape(-1, self.dim)
             self._new_arrays = (keys, xy)
         return self._new_arrays
 
@@ -100,7 +109,7 @@ class Points:
         """Keys of at least every live point nearer to ``q`` than the returned radius ``r``
         (``inf``: every live point), from the ``k`` nearest of the tree and the buffer.
         The keys come without duplicates, in no particular order."""
-        q = (float(q[0]), float(q[1]))
+        q = np.array(q, dtype=float)
         r = math.inf
         out = []
         tree = self._tree
@@ -116,7 +125,7 @@ class Points:
         keys, xy = self._buffered()
         if len(keys):
             if r < math.inf:
-                keys = keys[np.hypot(xy[:, 0] - q[0], xy[:, 1] - q[1]) < r]
+                keys = keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) < r]
             out.append(keys)
         ids = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
         return ids, r
@@ -124,7 +133,7 @@ class Points:
     def ball(self, q, r: float) -> np.ndarray:
         """Keys of at least every live point within ``r`` of ``q`` (a few just beyond may
         come too: callers test the distance themselves)."""
-        q = (float(q[0]), float(q[1]))
+        q = np.array(q, dtype=float)
         out = []
         if self._tree is not None:
             s = np.asarray(self._tree.query_ball_point(q, r * (1 + 1e-9) + 1e-9), dtype=np.int64)
@@ -133,5 +142,5 @@ class Points:
                 out.append(self._keys[s])
         keys, xy = self._buffered()
         if len(keys):
-            out.append(keys[np.hypot(xy[:, 0] - q[0], xy[:, 1] - q[1]) <= r * (1 + 1e-9) + 1e-9])
+            out.append(keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) <= r * (1 + 1e-9) + 1e-9])
         return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)

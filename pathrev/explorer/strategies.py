@@ -529,7 +529,8 @@ class Steered(Directed):
         # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
         self.exhaustive = bool(exhaustive)
         self._every = Points()  # every node's end point
-        self._opened = Points()  # the open nodes' end points
+        # The open nodes as (x, y, base cost): see :meth:`choose`.
+        self._opened = Points(dim=3)
         self._wall_index = Points()  # the known wall points, by their number in ``_touch``
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
@@ -711,23 +712,20 @@ class Steered(Directed):
         cost = cost + base
         return cost, ahead, dist, theta, length, bearing, base
 
-    @staticmethod
-    def _item(node, c, ahead, dist, theta, length, bearing):
-        """The heap entry of a node's steered move: ``(dist, turn)``."""
-        if ahead:
-            d = float(dist)
-            return d, float(theta * d / max(length, 1e-9))
-        return 0.0, float(bearing)
-
-    def _sync(self, todo) -> None:
+    def _sync(self, todo, travel) -> None:
         """Bring the indexes up to date with the nodes just read and the walls found."""
+        p = self.params
+        self._every.defer = self._opened.defer = True
         for node in sorted(todo):
             x, y = float(self._pose[node, 0]), float(self._pose[node, 1])
             self._every.put(node, x, y)
             if self._open[node]:
-                self._opened.put(node, x, y)
+                base = p.depth_cost * self._depth[node] + self._penalty[node] + p.travel_cost * travel[node]
+                self._opened.put(node, x, y, float(base))
             else:
                 self._opened.drop(node)
+        self._every.settle()
+        self._opened.settle()
         for i in range(self._walls_indexed, len(self._touch)):
             w = self._touch[i]
             self._wall_index.put(i, w[0], w[1])
@@ -738,32 +736,47 @@ class Steered(Directed):
 
     def _ordered(self, target, travel):
         """The open nodes as the reference orders them, by ``(cost, node)``, lazily:
-        yields ``(cost, node, dist, turn)``."""
-        import heapq
+        yields ``(cost, node, dist, turn)``.
 
-        bound_gap = self.max_move
-        k, seen, pending = self.first_k, set(), []
+        The index holds each open node as ``(x, y, base)``; its distance to ``(target, 0)``
+        is at most ``far + base``, and a node's cost is at least ``far + base - max_move_mm``.
+        So a node the index did not return, further than ``r``, costs at least
+        ``r - max_move_mm``: every node cheaper than that has been scored.
+        """
+        q = (float(target[0]), float(target[1]), 0.0)
+        k = self.first_k
+        seen = np.zeros(self._n, dtype=bool)
+        pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
         while True:
-            ids, r = self._opened.near(target, k)
-            ids = np.unique(ids)
-            ids = ids[self._open[ids]]
-            if seen:
-                ids = ids[[int(i) not in seen for i in ids.tolist()]] if len(ids) else ids
+            ids, r = self._opened.near(q, k)
+            ids = ids[self._open[ids] & ~seen[ids]]
             if len(ids):
-                seen.update(ids.tolist())
+                seen[ids] = True
                 cost, ahead, dist, theta, length, bearing, _ = self._score(ids, target, travel)
-                for j, node in enumerate(ids.tolist()):
-                    c = float(cost[j])
-                    if math.isfinite(c):
-                        d, t = self._item(node, c, ahead[j], dist[j], theta[j], length[j], bearing[j])
-                        heapq.heappush(pending, (c, node, d, t))
-            # A node not found lies at least r from the target: its cost is at least this.
-            bound = r - bound_gap - 1e-6 * (1.0 + r) if r < math.inf else math.inf
-            while pending and pending[0][0] < bound:
-                yield heapq.heappop(pending)
+                turn = np.where(ahead, theta * dist / np.maximum(length, 1e-9), bearing)
+                d = np.where(ahead, dist, 0.0)
+                keep = np.isfinite(cost)
+                parts = zip(pend, (cost[keep], ids[keep], d[keep], turn[keep]))
+                pend = tuple(np.concatenate(pair) for pair in parts)
+                o = np.lexsort((pend[1], pend[0]))
+                pend = tuple(a[o] for a in pend)
+            bound = r - self.max_move - 1e-6 * (1.0 + r) if r < math.inf else math.inf
+            m = int(np.searchsorted(pend[0], bound, side="left"))
+            for j in range(m):
+                yield float(pend[0][j]), int(pend[1][j]), float(pend[2][j]), float(pend[3][j])
+            pend = tuple(a[m:] for a in pend)
             if r == math.inf:
                 return
             k *= self.grow_k
+
+    def _touch_array(self) -> np.ndarray:
+        """The known wall points as an array (rows appended as walls are found)."""
+        have = getattr(self, "_touch_rows", None)
+        if have is None or len(have) != len(self._touch):
+            rows = np.array(self._touch[len(have) if have is not None else 0 :], dtype=float)
+            rows = rows.reshape(-1, 5)
+            self._touch_rows = rows if have is None else np.concatenate([have, rows])
+        return self._touch_rows
 
     def _walls_near(self, node: int, d: float, walls: np.ndarray) -> np.ndarray:
         """The known wall points a move of ``d`` mm from ``node`` may approach."""
@@ -776,11 +789,11 @@ class Steered(Directed):
         import heapq
 
         todo = self._refresh(tree, refused)
-        self._sync(todo)
+        travel = self._travel_of(tree)
+        self._sync(todo, travel)
         p, kin = self.params, self.kinematics
         target = self._target(rng)
-        travel = self._travel_of(tree)
-        walls = np.array(self._touch, dtype=float).reshape(-1, 5) if self._touch else np.zeros((0, 5))
+        walls = self._touch_array()
         contacts = self.contacts()
         stream = self._ordered(target, travel)
         heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
