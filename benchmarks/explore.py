@@ -11,7 +11,8 @@ first timing (``pathrev explore`` pays it once at start-up).
 
 The choice: synthetic trees of 10^3, 10^4 and 10^5 nodes (:func:`pathrev.explorer.synthetic.
 random_tree`'s shape and planted verdicts, each node given an odometry pose drawn uniformly in
-a 1000 x 700 mm box) are handed to the default scenario's strategy, built and asked through
+a 1000 x 700 mm box, or with ``--choice-box scaled`` in a box of that shape that grows with
+the tree, 1000 nodes per 1000 x 700 mm: a large tree maps a large arena) are handed to the default scenario's strategy, built and asked through
 its public interface only (``strategies.build``, ``choose``, ``changed``), so that the same
 harness measures any strategy behind it. After one choice that reads the whole tree, each of
 ``--choice-runs`` runs asks for a choice (timed, CPU), grows the chosen node by the first
@@ -32,7 +33,8 @@ the recording folder holds a run, file by file (``events.jsonl``, the record; ``
 ``summary.json`` and ``session.rrd``, derived) and in ``all``.
 
     python benchmarks/explore.py [--runs 1000,10000] [--long 30000] [--seed S]
-        [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--parts sessions,choice]
+        [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--choice-box fixed|scaled]
+        [--parts sessions,choice]
 """
 
 from __future__ import annotations
