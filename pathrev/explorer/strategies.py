@@ -258,6 +258,24 @@ def motion(name: str, kinematics: Kinematics) -> tuple[float, float]:
     return kinematics.motion(parse_move(name))
 
 
+def _wider(a: np.ndarray, n: int) -> np.ndarray:
+    """``a`` lengthened to ``n`` with zeros: a view of a buffer whose capacity doubles, so that
+    growing by one each run does not copy the whole array each run.
+
+    >>> b = _wider(np.ones(2), 3)
+    >>> b.tolist(), _wider(b, 4).base is b.base
+    ([1.0, 1.0, 0.0], True)
+    """
+    base = a.base if a.base is not None else a
+    if n <= len(base):
+        out = base[:n]
+        out[len(a) :] = 0.0
+        return out
+    grown = np.zeros(max(n, 2 * len(base), 64), dtype=a.dtype)
+    grown[: len(a)] = a
+    return grown[:n]
+
+
 def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
@@ -594,8 +612,7 @@ class Steered(Directed):
         ``margin``."""
         p, n = self.params, self._n
         if n > len(self._crowd):
-            crowd = np.zeros(n)
-            crowd[: len(self._crowd)] = self._crowd
+            crowd = _wider(self._crowd, n)
             for node in range(len(self._crowd), n):
                 if self.exhaustive:
                     near = np.hypot(*(self._pose[:node, :2] - self._pose[node, :2]).T) < p.spread
@@ -609,7 +626,7 @@ class Steered(Directed):
                 crowd[node] = 1 + len(ids)
             self._crowd = crowd
         u = rng.random(4)
-        open_ = np.flatnonzero(self._open[:n])
+        open_ = np.flatnonzero(self._open[:n]) if u[0] < p.frontier else ()
         if u[0] < p.frontier and len(open_):
             w = 1.0 / self._crowd[open_] ** 2
             c = np.cumsum(w)
@@ -635,8 +652,7 @@ class Steered(Directed):
         their wheels' travel)."""
         have = len(self._travel)
         if have < self._n:
-            out = np.zeros(self._n)
-            out[:have] = self._travel
+            out = _wider(self._travel, self._n)
             k = self.kinematics.mm_per_pulse
             for node in range(max(have, 1), self._n):
                 act = parse_move(tree.attrs(node)["action"])
@@ -745,13 +761,14 @@ class Steered(Directed):
         """
         q = (float(target[0]), float(target[1]), 0.0)
         k = self.first_k
-        seen = np.zeros(self._n, dtype=bool)
+        self._stamp = getattr(self, "_stamp", 0) + 1
+        marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
         pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
         while True:
             ids, r = self._opened.near(q, k)
-            ids = ids[self._open[ids] & ~seen[ids]]
+            ids = ids[self._open[ids] & (marks[ids] != self._stamp)]
             if len(ids):
-                seen[ids] = True
+                marks[ids] = self._stamp
                 cost, ahead, dist, theta, length, bearing, _ = self._score(ids, target, travel)
                 turn = np.where(ahead, theta * dist / np.maximum(length, 1e-9), bearing)
                 d = np.where(ahead, dist, 0.0)
