@@ -699,10 +699,11 @@ class Steered(Directed):
         Every cost term but the distance from the move's end to the target is ``>= 0``
         (:class:`~pathrev.scenarios.explore.DirectedParams` refuses negative ones), and a
         move's end lies within ``max_move_mm`` of its node, so a node's distance to the target
-        less ``max_move_mm`` bounds its cost from below. The nodes are therefore scored
-        nearest first, through a spatial index of the open nodes' end points, and only until
-        that bound passes the best cost still wanted; the walls a move is checked against are
-        those the index finds within its reach. The choice is exactly that of the exhaustive
+        plus its own terms (depth, travel, back path: ``base``), less ``max_move_mm``, bounds
+        its cost from below. The nodes are therefore scored nearest first, through a spatial
+        index of the open nodes as points ``(x, y, base)`` (:meth:`_ordered`), and only until
+        that bound passes the candidates still wanted; the walls a move is checked against are
+        those an index finds within its reach. The choice is exactly that of the exhaustive
         scan (``exhaustive=True``, kept as the reference), which scores every open node.
         """
         if self.exhaustive:
