@@ -11,7 +11,8 @@ first timing (``pathrev explore`` pays it once at start-up).
 
 The choice: synthetic trees of 10^3, 10^4 and 10^5 nodes (:func:`pathrev.explorer.synthetic.
 random_tree`'s shape and planted verdicts, each node given an odometry pose drawn uniformly in
-a 1000 x 700 mm box) are handed to the default scenario's strategy, built and asked through
+a 1000 x 700 mm box, or with ``--choice-box scaled`` in a box of that shape that grows with
+the tree, 1000 nodes per 1000 x 700 mm: a large tree maps a large arena) are handed to the default scenario's strategy, built and asked through
 its public interface only (``strategies.build``, ``choose``, ``changed``), so that the same
 harness measures any strategy behind it. After one choice that reads the whole tree, each of
 ``--choice-runs`` runs asks for a choice (timed, CPU), grows the chosen node by the first
@@ -24,13 +25,16 @@ Prints one line per figure and, last, one JSON line with ``s_per_action`` (``{"w
 sink at the largest of ``--runs`` / at the smallest), ``growth_3e4`` (the same at 30,000 runs /
 at the smallest), ``render_overhead`` (``pathrev render`` of the largest recording of
 ``--runs`` / its session without the sink), ``rrd_bytes_per_run`` (of that one),
-``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice) and ``choice_growth``
-(at the most nodes / at the fewest), and, per size of ``--runs``, ``bytes_per_run_N``: what
+``choice_s_per_run`` (``{nodes: s}``, mean CPU seconds of one choice), ``choice_growth``
+(at the most nodes / at the fewest), ``choice_reference_s_per_run`` (the same of the
+exhaustive reference scoring, ``build(spec, exhaustive=True)``, asked in lock-step with the
+same generators) and ``choice_same_as_reference`` (every choice was the reference's), and, per size of ``--runs``, ``bytes_per_run_N``: what
 the recording folder holds a run, file by file (``events.jsonl``, the record; ``tree.json``,
 ``summary.json`` and ``session.rrd``, derived) and in ``all``.
 
     python benchmarks/explore.py [--runs 1000,10000] [--long 30000] [--seed S]
-        [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--parts sessions,choice]
+        [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--choice-box fixed|scaled]
+        [--parts sessions,choice]
 """
 
 from __future__ import annotations
@@ -64,15 +68,18 @@ def actions(directory: Path) -> int:
     return sum(1 for e in events if e.get("type") == "action")
 
 
-def posed_tree(nodes: int, seed: int):
-    """A synthetic tree of ``nodes`` nodes whose nodes (but HOME) have odometry poses."""
+def posed_tree(nodes: int, seed: int, box: str = "fixed"):
+    """A synthetic tree of ``nodes`` nodes whose nodes (but HOME) have odometry poses, drawn
+    in a 1000 x 700 mm box (``fixed``) or in a box of that shape holding 1000 nodes per
+    1000 x 700 mm whatever ``nodes`` (``scaled``: a large tree maps a large arena)."""
     import numpy as np
 
     from pathrev.explorer import synthetic
 
     tree = synthetic.random_tree(nodes, seed=seed)
     rng = np.random.default_rng([seed, nodes])
-    xy = rng.uniform((-500.0, -350.0), (500.0, 350.0), size=(nodes, 2))
+    grow = max(1.0, (nodes / 1000) ** 0.5) if box == "scaled" else 1.0
+    xy = rng.uniform((-500.0 * grow, -350.0 * grow), (500.0 * grow, 350.0 * grow), size=(nodes, 2))
     heading = rng.uniform(-np.pi, np.pi, size=nodes)
     for n in range(1, nodes):
         a = tree[n]
@@ -81,9 +88,10 @@ def posed_tree(nodes: int, seed: int):
     return tree
 
 
-def choice_cost(nodes: int, runs: int, seed: int) -> float:
+def choice_cost(nodes: int, runs: int, seed: int, box: str = "fixed") -> tuple[float, float, bool]:
     """Mean CPU seconds of one choice of the default scenario's strategy on a tree of
-    ``nodes`` nodes that grows by one node a run (see the module docstring)."""
+    ``nodes`` nodes that grows by one node a run (see the module docstring), the same of its
+    exhaustive reference asked in lock-step, and whether every choice was the reference's."""
     import numpy as np
 
     from pathrev.explorer import strategies
@@ -91,17 +99,24 @@ def choice_cost(nodes: int, runs: int, seed: int) -> float:
     from pathrev.scenarios.explore import ExploreSpec
 
     spec = load(None).explore or ExploreSpec()
-    tree = posed_tree(nodes, seed)
+    tree = posed_tree(nodes, seed, box)
     strategy = strategies.build(spec)
-    rng = np.random.default_rng(seed)
+    reference = strategies.build(spec, exhaustive=True)
     jitter = np.random.default_rng([seed, 1])
     refused: dict = {}
-    strategy.choose(tree, refused, rng)  # reads the whole tree once
-    spent = 0.0
-    for _ in range(runs):
+    same = strategy.choose(tree, refused, np.random.default_rng([seed, 0])) == reference.choose(
+        tree, refused, np.random.default_rng([seed, 0])
+    )  # each reads the whole tree once
+    spent = spent_ref = 0.0
+    for r in range(runs):
         c0 = time.process_time()
-        choice = strategy.choose(tree, refused, rng)
-        spent += time.process_time() - c0
+        choice = strategy.choose(tree, refused, np.random.default_rng([seed, r + 1]))
+        c1 = time.process_time()
+        expected = reference.choose(tree, refused, np.random.default_rng([seed, r + 1]))
+        c2 = time.process_time()
+        spent += c1 - c0
+        spent_ref += c2 - c1
+        same = same and choice == expected
         changed = [choice.node]
         if choice.actions:
             child = tree.extend([choice.actions[0]], choice.node)
@@ -111,7 +126,8 @@ def choice_cost(nodes: int, runs: int, seed: int) -> float:
             tree.observe(child, {"local": True, "back_path": True, "pose": pose})
             changed.append(child)
         strategy.changed(changed)
-    return spent / runs
+        reference.changed(changed)
+    return spent / runs, spent_ref / runs, bool(same)
 
 
 def main() -> int:
@@ -124,15 +140,27 @@ def main() -> int:
     p.add_argument("--choice-nodes", default="1000,10000,100000", help="tree sizes, comma-separated")
     p.add_argument("--choice-runs", type=int, default=200, help="choices timed per tree size")
     p.add_argument("--parts", default="sessions,choice", help="sessions, choice or both")
+    p.add_argument(
+        "--choice-box",
+        default="fixed",
+        choices=("fixed", "scaled"),
+        help="the synthetic trees' poses: in one 1000 x 700 mm box, or in a box that grows with the tree",
+    )
     args = p.parse_args()
     sizes = sorted(int(v) for v in args.runs.split(","))
     parts = set(args.parts.split(","))
     figures: dict[str, object] = {"seed": args.seed}
     if "choice" in parts:
         trees = sorted(int(v) for v in args.choice_nodes.split(","))
-        per_run = {n: choice_cost(n, args.choice_runs, args.seed) for n in trees}
+        measured = {n: choice_cost(n, args.choice_runs, args.seed, args.choice_box) for n in trees}
+        figures["choice_box"] = args.choice_box
+        per_run = {n: m[0] for n, m in measured.items()}
         figures["choice_s_per_run"] = {str(n): float(f"{v:.3g}") for n, v in per_run.items()}
         figures["choice_growth"] = round(per_run[trees[-1]] / per_run[trees[0]], 2)
+        figures["choice_reference_s_per_run"] = {
+            str(n): float(f"{m[1]:.3g}") for n, m in measured.items()
+        }
+        figures["choice_same_as_reference"] = all(m[2] for m in measured.values())
         print(f"choice: {figures['choice_s_per_run']}, growth {figures['choice_growth']}", flush=True)
     if "sessions" in parts:
         figures.update(sessions(sizes, args.long, args.seed))
