@@ -98,7 +98,7 @@ def test_permission_denied(monkeypatch, capsys):
 def test_no_answer(virtual, capsys):
     """A robot that never answers: 'no answer'."""
     vk = virtual(drop=1.0)
-    assert "no answer from" in one_line_error(capsys, "--port", vk.path, "--timeout", "0.05")
+    assert "no answer from" in one_line_error(capsys, "--port", vk.path, "--timeout", "0.5")
 
 
 def test_wrong_baud(virtual, capsys):
@@ -111,7 +111,7 @@ def test_wrong_baud(virtual, capsys):
 def test_auto_with_no_answer_names_the_rates(virtual, capsys):
     """--baud auto on a silent robot names every rate it tried."""
     vk = virtual(drop=1.0)
-    err = one_line_error(capsys, "--port", vk.path, "--baud", "auto", "--timeout", "0.02")
+    err = one_line_error(capsys, "--port", vk.path, "--baud", "auto", "--timeout", "0.25")
     assert "silent at 9600, 19200, 38400, 57600, 115200" in err
 
 

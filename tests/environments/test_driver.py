@@ -361,7 +361,7 @@ def test_no_answer_at_open_closes_the_port(virtual):
     """A robot that never answers fails the opening with one ProtocolError; the port is free."""
     vk = virtual(drop=1.0)
     with pytest.raises(ProtocolError, match="no answer to B"):
-        open_khepera(vk.path, timeout=0.02, retries=0)
+        open_khepera(vk.path, timeout=0.5, retries=0)
     open_port(vk.path).close()
 
 
