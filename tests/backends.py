@@ -2,7 +2,8 @@
 
 :func:`square` is a SimBox in an empty square box; :class:`Recorder` forwards to one and keeps
 every call and outcome; :class:`ManualClock` is a clock a test advances itself, so that the
-virtual robot's real-time behaviour is seen on its own clock, whatever the machine's load.
+virtual robot's real-time behaviour is seen on its own clock, whatever the machine's load;
+:data:`FAST` and :data:`LOSSY` are the driver timings the tests use.
 """
 
 from __future__ import annotations
@@ -10,6 +11,18 @@ from __future__ import annotations
 from pathrev.environments.base import Environment, Outcome, Pose, Reading
 from pathrev.environments.simbox import SimBox, WorldSpec
 from pathrev.theory.actions import Action
+
+#: Driver timings for a virtual robot at time scale 0: polls at once, a stall as soon as the
+#: counters stand still (they never move after the move at this time scale), and a reply
+#: timeout that a loaded machine does not miss. A reply taken for lost makes the driver ask
+#: again, which draws another (noisy) reading and counts a fault, so a test that asserts which
+#: faults occurred, or that two robots of one seed agree, needs it; on a 2-core machine beside
+#: CPU hogs a reply has been seen to take over 0.5 s.
+FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
+#: The reply timeout where replies are dropped on purpose (each drop costs one): such a test
+#: asserts what survived the faults, never that no other fault occurred, and gives retries
+#: enough that all of them together outlast a loaded machine's stalls.
+LOSSY = 0.5
 
 
 def square(size: float = 400.0) -> SimBox:

@@ -317,7 +317,12 @@ class VirtualKhepera:
         time_scale: float = 0.0,
         faults: Iterable[Fault] = (),
         clock: Callable[[], float] = time.monotonic,
+        lacking: Iterable[str] = (),
     ) -> None:
+        lacking = frozenset(lacking)
+        for letter in sorted(lacking):
+            if len(letter) != 1 or not letter.isupper():
+                raise ValueError(f"lacking takes command letters (A-Z), got {letter!r}")
         if not (math.isfinite(time_scale) and time_scale >= 0):
             raise ValueError(f"time_scale must be a finite number >= 0, got {time_scale}")
         if baud is not None and baud not in protocol.BAUDS:
@@ -337,6 +342,9 @@ class VirtualKhepera:
         self.drop = drop
         self.banner = banner
         self.time_scale = float(time_scale)
+        #: The command letters this robot answers as unknown, as a real Khepera answers a
+        #: command it does not have (``lacking="Y"``: a real robot, which cannot teleport).
+        self.lacking = lacking
         self._source = clock
         self._born = clock()
         self._schedule: list[tuple[int, Fault]] = []
@@ -581,7 +589,7 @@ class VirtualKhepera:
             return (
                 protocol.UNKNOWN if str(exc).startswith("unknown") else protocol.BAD_ARGUMENTS
             ), False
-        handler = getattr(self, f"_cmd_{letter}", None)
+        handler = None if letter in self.lacking else getattr(self, f"_cmd_{letter}", None)
         if handler is None:
             return protocol.UNKNOWN, False
         try:

@@ -10,13 +10,12 @@ import textwrap
 
 import pytest
 from waiting import wait_until
+from backends import FAST
 
 from pathrev.environments.khepera import open_khepera
 from pathrev.environments.simbox import SimBox
 from pathrev.scenarios import load
 from pathrev.theory.actions import actions
-
-FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
 
 
 @pytest.fixture

@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 
 import pytest
+from backends import FAST, LOSSY
 
 from pathrev.environments.checker import ConformanceError, check_environment
 from pathrev.environments.khepera import Khepera, open_khepera
@@ -13,11 +14,6 @@ from pathrev.environments.virtual import VirtualKhepera
 from pathrev.scenarios import load
 from pathrev.theory.actions import ACTIONS, ACTIONS_2D, Action
 
-#: A reply timeout a loaded machine does not miss on a clean line (a reply taken for lost would
-#: make the driver ask again: another reading, and two robots of one seed would differ); on a
-#: line that drops replies on purpose each drop costs one, so it is shorter there.
-FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
-LOSSY = 0.5
 #: The thesis' actions plus arbitrary relative moves, a still one among them.
 CHECK_ACTIONS = (
     *ACTIONS.values(),

@@ -7,9 +7,9 @@ import math
 
 import pytest
 import serial
-from backends import Recorder, square
 from hypothesis import given
 from hypothesis import strategies as st
+from backends import FAST, LOSSY, Recorder, square
 
 from pathrev.environments.base import Pose
 from pathrev.environments.khepera import Driver, Khepera, open_khepera, open_port
@@ -18,16 +18,6 @@ from pathrev.environments.simbox import SimBox, WorldSpec
 from pathrev.environments.virtual import Fault, VirtualKhepera
 from pathrev.errors import PortError, ProtocolError, RobotRebooted
 from pathrev.theory.actions import ACTIONS, Action
-
-#: Timings for a virtual robot at time scale 0: polls at once, a stall as soon as the counters
-#: stand still (they never move after the move at this time scale), and a reply timeout that a
-#: loaded machine does not miss (a test that asserts which faults occurred needs one; on a
-#: 2-core machine beside CPU hogs a reply has been seen to take over 0.5 s).
-FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
-#: The reply timeout where replies are dropped on purpose (each drop costs one): such a test
-#: asserts what survived the faults, never that no other fault occurred, and gives retries
-#: enough that all of them together outlast a loaded machine's stalls.
-LOSSY = 0.5
 
 
 @pytest.fixture
@@ -387,8 +377,7 @@ def test_khepera_constructor_checks(virtual):
 
 def test_virtual_home_on_a_robot_without_it(robot):
     """home('virtual') on a robot that refuses Y says it needs a virtual Khepera."""
-    k, vk = robot()
-    vk._cmd_Y = None  # as a real Khepera: no such command
+    k, vk = robot(vk_options={"lacking": "Y"})  # as a real Khepera: no such command
     with pytest.raises(ProtocolError, match="needs a virtual Khepera"):
         k.home("virtual")
 

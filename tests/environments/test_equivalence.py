@@ -13,16 +13,13 @@ import dataclasses
 import random
 
 import pytest
+from backends import FAST
 
 from pathrev.environments.khepera import open_khepera
 from pathrev.environments.simbox import SimBox
 from pathrev.environments.virtual import VirtualKhepera
 from pathrev.scenarios import load
 from pathrev.theory.actions import ACTIONS, ACTIONS_1D, ACTIONS_2D, Action
-
-#: A reply timeout a loaded machine does not miss: a reply taken for lost would make the driver
-#: ask again, and a second N draws another (noisy) reading from the backend.
-FAST = {"timeout": 5.0, "stall_time": 0.02, "poll_interval": 0.002}
 
 
 def sequence(n: int, seed: int, names=ACTIONS_2D) -> list[Action]:

@@ -245,6 +245,22 @@ def test_default_backend_is_the_default_scenario_box():
         assert vk.backend.world == load(None).world and vk.backend.seed == 3
 
 
+def test_lacking_commands_are_answered_as_unknown():
+    """``lacking`` makes the virtual robot answer those commands as a real one lacking them."""
+    vk = VirtualKhepera(Recorder(), lacking="Y")
+    link = serial.Serial(vk.path, 9600, timeout=5.0)
+    try:
+        link.write(b"Y\n")
+        assert link.readline() == protocol.UNKNOWN
+        link.write(b"N\n")
+        assert link.readline().startswith(b"n,")  # every other command is served
+    finally:
+        link.close()
+        vk.close()
+    with pytest.raises(ValueError, match="lacking takes command letters"):
+        VirtualKhepera(Recorder(), lacking=["y"])
+
+
 def test_backend_bug_stops_serving_and_is_kept():
     """An exception in the backend is not disguised as a protocol error: it stops the thread."""
 
@@ -253,7 +269,7 @@ def test_backend_bug_stops_serving_and_is_kept():
             raise ValueError("a bug in the backend")
 
     vk = VirtualKhepera(Broken())
-    link = serial.Serial(vk.path, 9600, timeout=0.2)
+    link = serial.Serial(vk.path, 9600, timeout=0.5)
     try:
         link.write(b"N\n")
         wait_until(lambda: not vk.serving, 30, "the serving thread did not stop")
