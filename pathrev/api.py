@@ -198,8 +198,7 @@ def _connect(connect: str | None, viewer: bool) -> str | None:
     try:
         address = viewer_address(connect)
     except PathrevError as exc:
-        detail = str(exc).removeprefix(f"--connect {connect!r}: ")
-        raise UsageError(f"connect={connect!r}: {detail}") from None
+        raise UsageError(str(exc)) from None
     if not viewer:
         check_viewer(address)
     return address

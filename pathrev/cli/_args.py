@@ -59,7 +59,7 @@ def address(text: str) -> str:
     try:
         return viewer_address(text)
     except PathrevError as exc:
-        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--connect {text!r}: ")) from None
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"connect={text!r}: ")) from None
 
 
 #: ``--connect``'s help, shared by the commands that stream live.

@@ -67,14 +67,14 @@ def viewer_address(text: str) -> str:
     'rerun+http://[::1]:9877/proxy'
     >>> viewer_address("localhost")
     Traceback (most recent call last):
-    pathrev.errors.PathrevError: --connect 'localhost': expected HOST:PORT or rerun+http://HOST:PORT/proxy
+    pathrev.errors.PathrevError: connect='localhost': expected HOST:PORT or rerun+http://HOST:PORT/proxy
     """
     from urllib.parse import urlsplit
 
     given = text
     text = text.strip()
     bad = PathrevError(
-        f"--connect {given!r}: expected HOST:PORT or rerun+http://HOST:PORT/proxy"
+        f"connect={given!r}: expected HOST:PORT or rerun+http://HOST:PORT/proxy"
     )
     if "://" not in text:
         text = f"rerun+http://{text}"
@@ -154,7 +154,7 @@ def open_stream(
         try:
             sinks.append(rr.GrpcSink(address))
         except RuntimeError as exc:  # Rerun's own check of the address
-            raise PathrevError(f"--connect {connect!r}: {exc}") from None
+            raise PathrevError(f"connect={connect!r}: {exc}") from None
     rec.set_sinks(*sinks, default_blueprint=blueprint)
     return Stream(rec=rec, path=path, tmp=tmp)
 
@@ -165,7 +165,7 @@ def check_viewer(address: str, timeout: float = 3.0) -> None:
 
     >>> check_viewer("rerun+http://127.0.0.1:9/proxy")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
-    pathrev.errors.PathrevError: --connect rerun+http://127.0.0.1:9/proxy: no Rerun viewer ...
+    pathrev.errors.PathrevError: connect='rerun+http://127.0.0.1:9/proxy': no Rerun viewer ...
     """
     import socket
     from urllib.parse import urlsplit
@@ -177,8 +177,8 @@ def check_viewer(address: str, timeout: float = 3.0) -> None:
     except OSError as exc:
         reason = exc.strerror or type(exc).__name__
     raise PathrevError(
-        f"--connect {address}: no Rerun viewer answers there ({reason}); start one ('rerun', "
-        "or without a display 'rerun --serve-web --bind 127.0.0.1') or use --viewer"
+        f"connect={address!r}: no Rerun viewer answers there ({reason}); start one ('rerun', "
+        "or without a display 'rerun --serve-web --bind 127.0.0.1') or use viewer=True"
     )
 
 

@@ -83,5 +83,6 @@ def test_check_viewer_passes_a_listener_and_names_a_closed_port():
         server.listen()
         port = server.getsockname()[1]
         check_viewer(f"127.0.0.1:{port}")
-    with pytest.raises(PathrevError, match=f"127.0.0.1:{port}: no Rerun viewer answers"):
+    named = rf"^connect='127\.0\.0\.1:{port}': no Rerun viewer answers"
+    with pytest.raises(PathrevError, match=named):  # the parameter, not a flag
         check_viewer(f"127.0.0.1:{port}")
