@@ -21,7 +21,8 @@ import statistics
 import time
 
 from pathrev import scenarios
-from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.environments.simbox import simulator
 from pathrev.explorer.session import counts
 
 

@@ -23,8 +23,9 @@ Layers, each importing only those below it (checked by the import-linter contrac
   exact graph reversibility). Imports nothing of pathrev.
 - :mod:`pathrev.recording` (``events.jsonl``), then :mod:`pathrev.errors` at the bottom.
 
-Two imports of the explorer are still listed as exceptions there (it builds the simulator,
-and its directed strategy reads the Khepera's geometry).
+The explorer knows no particular robot: its environment declares its actions, motion and
+timing models, and the simulator comes from the scenario
+(:meth:`~pathrev.scenarios.Scenario.simulator`).
 
 A session from Python::
 

@@ -39,12 +39,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from pathrev.environments.base import Environment
 from pathrev.environments.port import LineEvents, LineReport, Port
 from pathrev.errors import ParameterTypeError, PathrevError, UsageError
 from pathrev.scenarios import Scenario
 
 if TYPE_CHECKING:
+    from pathrev.explorer.strategies import Strategy
     from pathrev.explorer.tree import SequenceTree
+    from pathrev.predictors.base import Predictor
 
 #: An observer: called with each event the session records (a dict, as in ``events.jsonl``).
 Observer = Callable[[dict[str, Any]], object]
@@ -213,6 +216,34 @@ def _callables(name: str, values: Iterable[object]) -> list[Any]:
     return out
 
 
+def _strategy(value: object) -> None:
+    if value is None or isinstance(value, str):
+        return
+    missing = [m for m in ("choose", "changed", "hazard", "passed") if not callable(getattr(value, m, None))]
+    if missing or not isinstance(getattr(value, "name", None), str):
+        raise ParameterTypeError(
+            f"strategy={value!r}: expected a name or a Strategy (name, choose, changed, "
+            "hazard, passed)"
+        )
+
+
+def _predictor(value: object) -> None:
+    if value is None or isinstance(value, str):
+        return
+    missing = [m for m in ("predict", "observe") if not callable(getattr(value, m, None))]
+    if missing or not isinstance(getattr(value, "name", None), str):
+        raise ParameterTypeError(
+            f"predictor={value!r}: expected a name or a Predictor (name, predict, observe)"
+        )
+
+
+def _names(env: Any, default: Sequence[str]) -> Sequence[str]:
+    """The action names of the environment's declared discrete space, else ``default``."""
+    space = getattr(env, "actions", None)
+    names = getattr(space, "names", None)
+    return tuple(names) if names else default
+
+
 class _Live:
     """The maps' sink and its stream as one observer of an exploration; at its close the
     stream publishes ``session.rrd`` (``failed``: the live stream broke, the file is
@@ -245,10 +276,11 @@ def explore(
     *,
     runs: int | None = None,
     seed: int | None = None,
-    strategy: str | None = None,
-    predictor: str | None = None,
+    strategy: str | Strategy | None = None,
+    predictor: str | Predictor | None = None,
     censor: str | None = None,
     territorial: bool | None = None,
+    environment: Environment | None = None,
     out: str | Path | None = None,
     resume: bool = False,
     port: str | Port | None = None,
@@ -269,6 +301,13 @@ def explore(
     ``predictor`` (default: the scenario's); ``censor=NAME`` refuses novel actions that
     predictor NAME expects to be irreversible (NAME becomes the predictor);
     ``territorial`` True or False overrides the scenario's ``[explore] territorial``.
+    ``strategy`` and ``predictor`` may be objects implementing
+    :class:`~pathrev.explorer.strategies.Strategy` and
+    :class:`~pathrev.predictors.base.Predictor` (recorded by their ``name``; a resume is
+    given them again). ``environment`` is the robot to explore with (any
+    :class:`~pathrev.environments.base.Environment`, e.g. a
+    :class:`pathrev.gym.GymEnvironment`; the caller's to close; a resume is given it again);
+    by default the scenario's simulator, or the Khepera on ``port``.
     ``resume=True`` continues the session recorded in ``out`` (the same call with
     ``resume=True``: what is given must be what was recorded; see :func:`resume_explore`).
     ``port`` drives a Khepera II on that serial port (``baud``, ``timeout``, ``retries``,
@@ -284,7 +323,7 @@ def explore(
     (3, False, True)
     """
     from pathrev.explorer import session as ses
-    from pathrev.explorer.explorer import Reseeded, plan, simulator
+    from pathrev.explorer.explorer import plan
     from pathrev.explorer.tree import SequenceTree
     from pathrev.recording import RRD, SUMMARY, TREE, read_events
     from pathrev.scenarios.explore import ExploreSpec
@@ -296,15 +335,36 @@ def explore(
     _maybe_flag("territorial", territorial)
     _whole("runs", runs, 1)
     _whole("seed", seed, 0)
-    for key, value in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
-        _name(key, value)
+    _name("censor", censor)
+    _strategy(strategy)
+    _predictor(predictor)
+    if environment is not None and not isinstance(environment, Environment):
+        raise ParameterTypeError(
+            f"environment={environment!r}: expected a pathrev.environments.Environment"
+        )
     folder = _output(out)
     robot = _port(port, baud, timeout, retries, stall_time, home)
+    if robot is not None and environment is not None:
+        raise UsageError("environment= and port=: the session explores with one robot")
     watchers = _callables("observers", observers)
-    chosen, censoring = ses.choose_predictor(predictor, censor)
+    chosen: str | Predictor | None
+    censoring: bool | None
+    if isinstance(predictor, str) or predictor is None:
+        chosen, censoring = ses.choose_predictor(predictor, censor)
+    else:
+        chosen, censoring = predictor, (True if censor else None)
+        if censor is not None and censor != ses.option_name(predictor):
+            raise UsageError(
+                f"censor={censor!r}: the explorer has one predictor, and censor names it "
+                f"(predictor is {ses.option_name(predictor)!r})"
+            )
     address = _connect(connect, viewer)
     given = _scenario(scenario)
-    options: dict[str, Any] = {"environment": "khepera" if robot else "simbox"}
+    if environment is not None:
+        env_name = ses.environment_name(environment)
+    else:
+        env_name = "khepera" if robot else "simbox"
+    options: dict[str, Any] = {"environment": env_name}
     if robot is not None:
         options.update(port=robot.device, baud=robot.baud, home=robot.home or "prompt")
     setup = ses.prepare(
@@ -336,12 +396,14 @@ def explore(
     try:
         if viewer:
             address = spawn_viewer(maps.viewer_binary())  # type: ignore[attr-defined]
-        if robot is not None:
+        if environment is not None:
+            env = environment
+        elif robot is not None:
             from pathrev.environments.port import open_environment
 
             env = open_environment(scenario_, setup.seed, robot, on_event=line)
         else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
-            env = Reseeded(simulator(scenario_.world), setup.seed)
+            env = scenario_.simulator(setup.seed)
         header = setup.header or {}
         stream = open_stream(
             out_ / RRD,
@@ -350,7 +412,10 @@ def explore(
             connect=address,
         )
         sink = maps.MapSink(
-            stream.rec, arena, every=maps.snapshot_every(len(planned)), actions=spec.actions
+            stream.rec,
+            arena,
+            every=maps.snapshot_every(len(planned)),
+            actions=_names(env, spec.actions),
         )
         live = _Live(sink, stream)
         count = [done]
@@ -369,9 +434,9 @@ def explore(
                 seed=setup.seed,
                 runs=setup.runs,
                 territorial=setup.territorial,
-                strategy=setup.strategy,
-                predictor=setup.predictor,
-                censor=setup.censor,
+                strategy=strategy,
+                predictor=chosen,
+                censor=censoring,
                 environment=env,
                 header=None if setup.resuming else setup.header,
                 resume=setup.resuming,
@@ -383,7 +448,7 @@ def explore(
             stop.out = out_
             interrupted = stop
     finally:
-        if env is not None:
+        if env is not None and env is not environment:
             env.close()
         if stream is not None and not (live is not None and live.published):
             stream.abandon()
@@ -402,6 +467,9 @@ def resume_explore(
     out: str | Path,
     *,
     runs: int | None = None,
+    environment: Environment | None = None,
+    strategy: Strategy | None = None,
+    predictor: Predictor | None = None,
     port: str | Port | None = None,
     baud: int = 9600,
     timeout: float | None = None,
@@ -415,11 +483,16 @@ def resume_explore(
 ) -> ExploreResult:
     """Continue the exploration recorded in ``out`` (after a kill, a Ctrl-C, or for more
     ``runs``): its scenario, seed and options are the recorded ones, and the result equals
-    an uninterrupted session's. A finished session is left as it is (``finished``)."""
+    an uninterrupted session's. A finished session is left as it is (``finished``). A session
+    recorded with an ``environment``, a ``strategy`` or a ``predictor`` object is given them
+    again."""
     return explore(
         out=out,
         resume=True,
         runs=runs,
+        environment=environment,
+        strategy=strategy,
+        predictor=predictor,
         port=port,
         baud=baud,
         timeout=timeout,

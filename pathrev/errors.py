@@ -69,3 +69,8 @@ class OutputError(RecordingError, ValueError):
     The library names the parameter (``out='notes.txt': a file, not a folder``); it is a
     :class:`ValueError` too, as a bad parameter's value is.
     """
+
+
+class ObservationError(PathrevError, ValueError):
+    """An environment's observations cannot be compared: a read that is not a state vector,
+    or a state vector whose length changed between steps; the message names the step."""

@@ -7,7 +7,8 @@ virtual robot's real-time behaviour is seen on its own clock, whatever the machi
 
 from __future__ import annotations
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.robot import Reading
 from pathrev.environments.simbox import SimBox, WorldSpec
 from pathrev.theory.actions import Action
 

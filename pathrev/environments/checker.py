@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.robot import Reading
 from pathrev.environments.robot import PROXIMITY_MAX
 from pathrev.theory.actions import Action
 

@@ -32,7 +32,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.robot import Reading
 from pathrev.errors import RecordingError
 from pathrev.theory.actions import Action
 
@@ -43,6 +44,8 @@ def _pose(value) -> Pose | None:
 
 class ReplayEnvironment(Environment):
     """Serves a recording's readings and outcomes; optionally continues with ``then``."""
+
+    name = "replay"
 
     def __init__(self, events: Iterable[dict], then: Environment | None = None) -> None:
         self._items: list[tuple[str, object]] = []

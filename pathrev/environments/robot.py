@@ -8,6 +8,10 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+from pathrev.environments.base import Observation
+
 #: Body diameter and radius, mm.
 DIAMETER_MM = 70.0
 RADIUS_MM = DIAMETER_MM / 2
@@ -58,3 +62,23 @@ def kinematics():
     from pathrev.theory.actions import Kinematics
 
     return Kinematics(MM_PER_PULSE, WHEEL_BASE_MM, MAX_MOVE_PULSES, RADIUS_MM)
+
+
+@dataclass(frozen=True, init=False)
+class Reading(Observation):
+    """One reading of a Khepera's sensors: the 8 raw proximity values (0–1023, higher =
+    nearer), and the ambient ones where read. As an :class:`Observation` its ``state`` is the
+    4 logical sensors ``(front, rear, left, right)`` of thesis §4.6 (:func:`logical`).
+
+    >>> r = Reading((10, 99, 200, 300, 99, 40, 60, 80))
+    >>> r.state, r.names
+    ((250.0, 70.0, 10.0, 40.0), ('front', 'rear', 'left', 'right'))
+    """
+
+    proximity: tuple[int, ...] = ()
+    ambient: tuple[int, ...] | None = None
+
+    def __init__(self, proximity, ambient=None) -> None:
+        object.__setattr__(self, "proximity", tuple(proximity))
+        object.__setattr__(self, "ambient", None if ambient is None else tuple(ambient))
+        Observation.__init__(self, logical(self.proximity), LOGICAL_SENSORS)

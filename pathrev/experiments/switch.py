@@ -40,7 +40,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any, Protocol, runtime_checkable
 
-from pathrev.environments.base import Environment, Outcome, Reading
+from pathrev.environments.base import Environment, Outcome
+from pathrev.environments.robot import Reading
 from pathrev.theory.actions import Action
 
 #: The roles whose predictions are scored (thesis §4.6.1 steps 3–6); ``explore`` is not.

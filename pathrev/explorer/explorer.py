@@ -49,88 +49,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pathrev.environments.base import Environment
+from pathrev.environments.reseeded import Reseeded, run_seed
+from pathrev.errors import ObservationError
 from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
 from pathrev.theory.actions import Action, counter, parse_move
 from pathrev.theory.metrics import Distance, within
 
+__all__ = ["Explorer", "Learner", "ObservationError", "Planned", "Reseeded", "plan", "run_seed"]
+
 Event = dict
 Observer = Callable[[Event], object]
 
 
-def run_seed(seed: int, run: int) -> int:
-    """The seed of run ``run`` of a session seeded ``seed``: independent of every other run.
-
-    >>> run_seed(0, 1) == run_seed(0, 1) != run_seed(0, 2)
-    True
-    """
-    return int(
-        np.random.SeedSequence([int(seed), int(run)]).generate_state(1, dtype=np.uint64)[0] >> 1
-    )
+def _wheels(v) -> list | None:
+    return None if v is None else list(v)
 
 
-def simulator(world) -> Callable[[int], Environment]:
-    """A maker of simulated boxes of ``world``, one per seed, for :class:`Reseeded`.
-
-    ``make(seed)`` is ``SimBox(world, seed)``; the simulator prepares its geometry once per
-    world, so a box per run costs little beside the run itself.
-    """
-    from pathrev.environments.simbox import SimBox
-
-    def make(seed: int) -> Environment:
-        return SimBox(world, seed=int(seed))
-
-    return make
-
-
-class Reseeded(Environment):
-    """An environment made afresh for each run by ``make(run_seed(seed, run))``.
-
-    The simulator's noise then depends on the session's seed and the run number only, not on
-    how many actions came before, so a resumed session equals an uninterrupted one.
-    """
-
-    def __init__(self, make: Callable[[int], Environment], seed: int) -> None:
-        self.make = make
-        self.seed = int(seed)
-        self.run = 0
-        self.inner = make(run_seed(self.seed, 0))
-        self._fresh = True
-
-    def reseed(self, run: int) -> None:
-        """Replace the environment by the one of run ``run`` (unless it is that one, unused)."""
-        if self._fresh and run == self.run:
-            self._fresh = False
-            return
-        self.inner.close()
-        self.run = run
-        self.inner = self.make(run_seed(self.seed, run))
-        self._fresh = False
-
-    @property
-    def true_pose(self):
-        return getattr(self.inner, "true_pose", None)
-
-    def read(self):
-        return self.inner.read()
-
-    def act(self, action):
-        return self.inner.act(action)
-
-    def home(self) -> None:
-        self.inner.home()
-
-    def odometry(self):
-        return self.inner.odometry()
-
-    def close(self) -> None:
-        self.inner.close()
-
-
-def _move(out) -> list:
-    """An outcome as a lesson records it: ``[commanded, achieved, collided]``."""
-    return [list(out.commanded), list(out.achieved), bool(out.collided)]
+def _move(out, collided: bool | None = None) -> list:
+    """An outcome as a lesson records it: ``[commanded, achieved, collided]`` (wheel
+    counters ``None`` for a robot without them)."""
+    hit = bool(out.collided) if collided is None else bool(collided)
+    return [_wheels(out.commanded), _wheels(out.achieved), hit]
 
 
 def _pose(p) -> list[float] | None:
@@ -169,35 +109,60 @@ class Learner:
     run's local test then scores that verdict (``True``: reversible). Everything it learns and
     predicts is carried by the ``run_end`` events, so :meth:`replay` rebuilds it exactly
     (the same calls in the same order) when a session resumes.
+
+    ``predictor`` is a name (built with ``params``, ``seed`` and, for continuous actions,
+    ``space``) or an object implementing :class:`~pathrev.predictors.base.Predictor`, which
+    is asked about the parsed :class:`~pathrev.theory.actions.Action`. ``parse`` reads an
+    action's name (default: a thesis action or a wheel move). The counter-action's transition
+    is labelled :func:`~pathrev.theory.actions.counter` of the action (for a composite
+    counter, its outcome is the composite's: collided if any of its actions did); a robot
+    without wheel counters gives the predictor zero travel.
     """
 
-    def __init__(self, name: str, params, seed: int, space=None) -> None:
+    def __init__(self, name, params, seed: int, space=None, parse=parse_move) -> None:
         from pathrev.predictors import build
 
-        self.name = name
-        # Continuous actions: the predictor matches experiences by d_act <= eps_act.
-        self.predictor = build(name, params, seed, space=space)
+        self.parse = parse
+        if isinstance(name, str):
+            self.name = name
+            self.injected = False
+            # Continuous actions: the predictor matches experiences by d_act <= eps_act.
+            self.predictor = build(name, params, seed, space=space)
+        else:
+            for method in ("predict", "observe"):
+                if not callable(getattr(name, method, None)):
+                    raise TypeError(
+                        f"predictor={name!r}: a predictor is a name or an object with "
+                        "predict(state, action) and observe(transition)"
+                    )
+            self.name = str(getattr(name, "name", type(name).__name__))
+            self.injected = True
+            self.predictor = name
 
     def predict(self, state, name: str) -> bool | None:
+        if self.injected:
+            return self.predictor.predict(tuple(state), self.parse(name))
         return self.predictor.predict(tuple(state), name)
 
     def learn(self, lesson: dict) -> None:
         """Observe one local test, as recorded in a ``run_end`` event's ``lesson``."""
         from pathrev.predictors.base import Transition
 
-        for role, before, act, after, (commanded, achieved, collided) in (
-            ("action", lesson["before"], parse_move(lesson["action"]), lesson["middle"],
-             lesson["moves"][0]),
-            (
-                "counter",
-                lesson["middle"],
-                counter(parse_move(lesson["action"])),
-                lesson["after"],
-                lesson["moves"][1],
-            ),
+        act = self.parse(lesson["action"])
+        for role, before, a, after, (commanded, achieved, collided) in (
+            ("action", lesson["before"], act, lesson["middle"], lesson["moves"][0]),
+            ("counter", lesson["middle"], counter(act), lesson["after"], lesson["moves"][1]),
         ):
             self.predictor.observe(
-                Transition(role, before, act, after, commanded, achieved, collided)
+                Transition(
+                    role,
+                    before,
+                    a,
+                    after,
+                    (0, 0) if commanded is None else commanded,
+                    (0, 0) if achieved is None else achieved,
+                    collided,
+                )
             )
 
     def replay(self, event: dict) -> None:
@@ -214,11 +179,22 @@ class Explorer:
     ``spec`` is an :class:`~pathrev.scenarios.explore.ExploreSpec`; ``record`` receives each
     event first and returns it as written (e.g. ``EventLog.append``, which numbers it);
     ``observers`` then see the written event. ``strategy`` (default ``spec.strategy``) names
-    how runs choose what to try (:mod:`pathrev.explorer.strategies`), ``predictor`` (default
-    ``spec.predictor``) the local predictor every local test teaches, and ``censor`` (default
+    how runs choose what to try (:mod:`pathrev.explorer.strategies`) or is an object
+    implementing :class:`~pathrev.explorer.strategies.Strategy`; ``predictor`` (default
+    ``spec.predictor``) names the local predictor every local test teaches, or is an object
+    implementing :class:`~pathrev.predictors.base.Predictor`; ``censor`` (default
     ``spec.censor``) whether novel actions it predicts irreversible are refused. ``events``
     are the recorded events of a resumed session: the tree, the predictor and the refusals
     are rebuilt from their ``run_end`` events.
+
+    The environment's declarations (docs/design.md, "Environments"): its action space
+    (``env.actions``; ``None``: the scenario's actions, for a Khepera-like robot) gives the
+    actions and each one's counter-action, which may be composite (thesis §3.4: its actions
+    are executed in turn, and the local test compares after the last); its motion model
+    (``env.motion``) is the directed strategy's, which otherwise learns each action's mean
+    odometry change (:mod:`pathrev.explorer.motion`). Its observations are state vectors of
+    one length: a read that is not one, or whose length changes, is an
+    :class:`ObservationError` naming the run and the step.
     """
 
     def __init__(
@@ -231,23 +207,28 @@ class Explorer:
         tree: SequenceTree | None = None,
         record: Callable[[Event], Event] | None = None,
         observers: Iterable[Observer] = (),
-        strategy: str | None = None,
-        predictor: str | None = None,
+        strategy=None,
+        predictor=None,
         censor: bool | None = None,
         events: Iterable[Event] = (),
     ) -> None:
         from dataclasses import replace
 
         from pathrev.explorer import strategies
+        from pathrev.explorer.motion import Learned, Nominal
 
         self.env = env
         self.seed = int(seed)
         self.territorial = spec.territorial if territorial is None else bool(territorial)
+        declared = getattr(env, "actions", None)
+        motion = getattr(env, "motion", None)
+        if declared is not None:
+            spec = spec.declared_by(declared, motion)
         spec = replace(
             spec,
             territorial=self.territorial,
-            strategy=spec.strategy if strategy is None else strategy,
-            predictor=spec.predictor if predictor is None else predictor,
+            strategy=spec.strategy if not isinstance(strategy, str) else strategy,
+            predictor=spec.predictor if not isinstance(predictor, str) else predictor,
             censor=spec.censor if censor is None else bool(censor),
         )
         self.spec = spec
@@ -255,15 +236,36 @@ class Explorer:
         self.record = record or (lambda e: e)
         self.observers = list(observers)
         self.metric: Distance = spec.metric()
-        self.actions: tuple[Action, ...] = tuple(parse_move(n) for n in spec.actions)
-        self.strategy = strategies.build(spec)
+        if declared is None:  # a Khepera-like robot: thesis actions and wheel moves
+            self.parse, self.undo = parse_move, lambda a: (counter(a),)
+        else:
+            space = spec.space()
+            self.parse, self.undo = space.parse, space.undo
+        self.actions: tuple[Action, ...] = tuple(self.parse(n) for n in spec.actions)
+        if strategy is None or isinstance(strategy, str):
+            model = None
+            if declared is not None and not spec.continuous:
+                model = Nominal(motion, self.parse) if motion is not None else Learned(
+                    spec.actions
+                )
+            self.strategy = strategies.build(spec, motion=model)
+        else:
+            for method in ("choose", "changed", "hazard", "passed"):
+                if not callable(getattr(strategy, method, None)):
+                    raise TypeError(
+                        f"strategy={strategy!r}: a strategy is a name or an object with "
+                        "choose, changed, hazard and passed (pathrev.explorer.strategies.Strategy)"
+                    )
+            self.strategy = strategy
         self.censor = spec.censor
         self.learner = Learner(
-            spec.predictor,
+            spec.predictor if predictor is None or isinstance(predictor, str) else predictor,
             spec.predictor_params(),
             self.seed,
             space=spec.space() if spec.continuous else None,
+            parse=self.parse,
         )
+        self._width: int | None = None
         self.refused: dict[int, set[str]] = {}
         self.hazards: list[int] = []
         for e in events:
@@ -284,6 +286,27 @@ class Explorer:
         for obs in self.observers:
             obs(written)
         return written
+
+    def _read(self, r: int, where: str, k: int | None = None):
+        """The state the environment reads now, checked: a state vector of the length of the
+        first one (``where`` and ``k`` name the step in an error)."""
+        obs = self.env.read()
+        state = getattr(obs, "state", None)
+        step = f"run {r}, the read {where}" + ("" if k is None else f" {k}")
+        if state is None:
+            raise ObservationError(
+                f"{step}: read() must return an Observation (a state vector), "
+                f"got {type(obs).__name__}"
+            )
+        n = len(state)
+        if self._width is None:
+            self._width = n
+        elif n != self._width:
+            raise ObservationError(
+                f"{step}: the state has {n} components, the environment's earlier states "
+                f"had {self._width}"
+            )
+        return state
 
     # -- one run --------------------------------------------------------------------------------
     def run(self, r: int, planned: Planned | None = None) -> Event:
@@ -307,7 +330,7 @@ class Explorer:
         else:
             choice = self.strategy.choose(tree, self.refused, rng)
         parent = choice.node
-        prefix = [parse_move(n) for n in tree.sequence(parent)]
+        prefix = [self.parse(n) for n in tree.sequence(parent)]
         self.emit(
             {
                 "type": "run",
@@ -321,7 +344,7 @@ class Explorer:
                 "home_true_pose": _pose(getattr(env, "true_pose", None)),
             }
         )
-        s_home = env.read().state
+        s_home = self._read(r, "at HOME")
         forward_collisions = 0
         s_prev = s_before = s_home
         last = None
@@ -330,7 +353,7 @@ class Explorer:
         self.strategy.passed(path[1:])
         for k, act in enumerate(prefix):
             if k == len(prefix) - 1:
-                s_prev = env.read().state if k > 0 else s_home
+                s_prev = self._read(r, "before forward action", k) if k > 0 else s_home
             last = env.act(act)
             forward_collisions += bool(last.collided)
             self._action(r, "forward", k, act, last)
@@ -339,7 +362,7 @@ class Explorer:
                 self.hazards.append(path[k + 1])
                 self.strategy.hazard(path[k + 1])
         if prefix and choice.actions:
-            s_before = env.read().state
+            s_before = self._read(r, "after the sequence, before the action tried")
 
         # Ask the predictor; a censor refuses what it predicts irreversible.
         predictions: list[dict] = []
@@ -375,7 +398,7 @@ class Explorer:
 
         if chosen is not None:
             node = tree.child(parent, chosen)
-            tested = parse_move(chosen)
+            tested = self.parse(chosen)
             k = len(prefix)
             out = env.act(tested)
             forward_collisions += bool(out.collided)
@@ -405,24 +428,33 @@ class Explorer:
         sequence = [a.name for a in forward]
         out_tested = out
         end_pose, end_true = out.pose, out.true_pose
-        s_middle = env.read().state
+        s_middle = self._read(r, "after the action tested")
         first_move = out
 
         collisions = forward_collisions
-        reverse = [counter(a) for a in reversed(forward)]
+        # The trivial reverse path (§3.4): each action's counter-action, in inverse order; a
+        # composite counter's actions are executed in turn.
+        reverse = [self.undo(a) for a in reversed(forward)]
         d_local = d_back = math.nan
         back_move = None
         s_after = s_middle
-        for k, act in enumerate(reverse):
-            out = env.act(act)
-            collisions += bool(out.collided)
-            self._action(r, "reverse", k, act, out)
-            if k == 0:
-                back_move = out
-                s_after = env.read().state
+        k = 0
+        for j, composite in enumerate(reverse):
+            hit = False
+            for act in composite:
+                out = env.act(act)
+                collisions += bool(out.collided)
+                hit = hit or bool(out.collided)
+                self._action(r, "reverse", k, act, out)
+                if j == 0 and back_move is None:
+                    back_move = out
+                k += 1
+            if j == 0:
+                back_collided = hit
+                s_after = self._read(r, "after the counter-action")
                 d_local = float(self.metric(s_test, s_after))
                 self._test(r, "local", d_local, self.spec.eps_local, s_test, s_after)
-        s_end = env.read().state if len(reverse) > 1 else s_after
+        s_end = self._read(r, "at the end of the reverse path") if len(reverse) > 1 else s_after
         d_back = float(self.metric(s_home, s_end))
         self._test(r, "back_path", d_back, self.spec.eps_back_path, s_home, s_end)
 
@@ -448,7 +480,7 @@ class Explorer:
             "action": tested.name,
             "middle": [float(v) for v in s_middle],
             "after": [float(v) for v in s_after],
-            "moves": [_move(first_move), _move(back_move)],
+            "moves": [_move(first_move), _move(back_move, back_collided)],
         }
         self.learner.learn(lesson)
         if chosen is not None and predictions and predictions[-1]["action"] == chosen:
@@ -481,8 +513,8 @@ class Explorer:
             "phase": phase,
             "k": k,
             "action": act.name,
-            "commanded": list(out.commanded),
-            "achieved": list(out.achieved),
+            "commanded": _wheels(out.commanded),
+            "achieved": _wheels(out.achieved),
             "collided": bool(out.collided),
             "pose": _pose(out.pose),
             "true_pose": _pose(out.true_pose),

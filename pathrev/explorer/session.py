@@ -159,8 +159,9 @@ def open_session(
     return EventLog.create(path, header), header, []
 
 
-def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
-    """``summary.json`` of an exploration: runs, tree counts, collisions, the tests' outcomes."""
+def summarize(header: dict, events: Sequence[dict], tree: SequenceTree, timing=None) -> dict:
+    """``summary.json`` of an exploration: runs, tree counts, collisions, the tests' outcomes;
+    ``timing`` is the robot's time model (:func:`times`)."""
     ends = {}
     for e in events:
         if e.get("type") == "run_end":
@@ -186,14 +187,17 @@ def summarize(header: dict, events: Sequence[dict], tree: SequenceTree) -> dict:
         "max_depth": max((len(e["sequence"]) for e in done), default=0),
         "line_faults": line_faults(events),
         "predictor": predictor_summary(header, done),
-        **times(events),
+        **times(events, timing),
     }
 
 
-def times(events: Iterable[dict]) -> dict:
-    """``robot_time_s``: a Khepera II's time for the runs' commanded moves and sensor reads
-    (:func:`~pathrev.environments.khepera.timing.robot_seconds`, the default ``J`` profile);
-    and ``wall_time_s``: the time the runs really took on a robot's port (``None`` elsewhere).
+def times(events: Iterable[dict], timing=None) -> dict:
+    """``robot_time_s``: the robot's time for the runs' commanded moves and sensor reads, by
+    the ``timing`` model the environment supplies
+    (:class:`~pathrev.environments.base.Timing`; the simulator's and the Khepera's is a
+    Khepera II's at its default ``J`` profile; ``None``: no robot time, ``robot_time_s`` is
+    ``None``); and ``wall_time_s``: the time the runs really took on a robot's port
+    (``None`` elsewhere).
 
     Each run counts as its last attempt did (a run cut by a kill and run again on resume
     counts once, as in an uninterrupted session). Its moves are its ``action`` events'
@@ -201,18 +205,22 @@ def times(events: Iterable[dict]) -> dict:
     reads were counted: :func:`reads_of`); its wall time the ``wall_s`` of its ``run_end``.
     HOME's placement is not robot time.
 
+    >>> class Steady:
+    ...     read_seconds = 0.05
+    ...     def move_seconds(self, left, right): return max(abs(left), abs(right)) / 400
     >>> times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
-    ...        {"type": "run_end", "run": 0, "reads": 2}])
-    {'robot_time_s': 0.65, 'wall_time_s': None}
+    ...        {"type": "run_end", "run": 0, "reads": 2}], Steady())
+    {'robot_time_s': 0.6, 'wall_time_s': None}
     """
-    seconds = run_times(events)
+    events = list(events)
+    seconds = run_times(events, timing) if timing is not None else None
     walls = [
         float(e["wall_s"])
         for e in _last_ends(events).values()
         if e.get("wall_s") is not None
     ]
     return {
-        "robot_time_s": round(sum(seconds.values()), 2),
+        "robot_time_s": round(sum(seconds.values()), 2) if seconds is not None else None,
         "wall_time_s": round(sum(walls), 2) if walls else None,
     }
 
@@ -225,16 +233,18 @@ def _last_ends(events: Iterable[dict]) -> dict[int, dict]:
     return ends
 
 
-def run_times(events: Iterable[dict]) -> dict[int, float]:
-    """A Khepera II's time for each finished run (its last attempt), in seconds, by run; see
-    :func:`times`.
+def run_times(events: Iterable[dict], timing) -> dict[int, float]:
+    """The robot's time for each finished run (its last attempt), in seconds, by run, by the
+    ``timing`` model; see :func:`times`. An action without wheel counters takes no time.
 
+    >>> class Steady:
+    ...     read_seconds = 0.05
+    ...     def move_seconds(self, left, right): return max(abs(left), abs(right)) / 400
     >>> run_times([{"type": "run", "run": 0}, {"type": "action", "run": 0, "commanded": [200, 200]},
-    ...            {"type": "run_end", "run": 0, "reads": 0}])
-    {0: 0.565685424949238}
+    ...            {"type": "run_end", "run": 0, "reads": 0}], Steady())
+    {0: 0.5}
     """
-    from pathrev.environments.khepera.timing import READ_SECONDS, move_seconds
-
+    move_seconds, read_seconds = timing.move_seconds, float(timing.read_seconds)
     events = list(events)
     moves: dict[int, float] = {}
     runs: dict[int, dict] = {}
@@ -244,7 +254,7 @@ def run_times(events: Iterable[dict]) -> dict[int, float]:
             r = int(e["run"])
             moves[r] = 0.0
             runs[r] = e
-        elif kind == "action":
+        elif kind == "action" and e.get("commanded") is not None:
             r = int(e["run"])
             left, right = e["commanded"]
             moves[r] = moves.get(r, 0.0) + move_seconds(left, right)
@@ -253,7 +263,7 @@ def run_times(events: Iterable[dict]) -> dict[int, float]:
         reads = end.get("reads")
         if reads is None:
             reads = reads_of(runs.get(r, {}), end)
-        out[r] = moves.get(r, 0.0) + int(reads) * READ_SECONDS
+        out[r] = moves.get(r, 0.0) + int(reads) * read_seconds
     return out
 
 
@@ -392,14 +402,39 @@ def choose_predictor(predictor: str | None, censor: str | None) -> tuple[str | N
     return censor or predictor, (True if censor else None)
 
 
+def environment_name(environment: Any) -> str:
+    """The name a recording gives an environment: its ``name`` (``"simbox"``, ``"khepera"``,
+    ``"gym:FrozenLake-v1"``...), else its class's.
+
+    >>> from pathrev.scenarios import load
+    >>> environment_name(load(None).simulator(0))
+    'simbox'
+    """
+    name = getattr(environment, "name", None)
+    return str(name) if isinstance(name, str) and name else type(environment).__name__
+
+
+def option_name(value: Any) -> Any:
+    """How a recording names a strategy or a predictor: its name (an object by its ``name``).
+
+    >>> class Mine:
+    ...     name = "mine"
+    >>> option_name("IRR"), option_name(Mine()), option_name(None), option_name(True)
+    ('IRR', 'mine', None, True)
+    """
+    if value is None or isinstance(value, str | bool):
+        return value
+    return str(getattr(value, "name", type(value).__name__))
+
+
 def check_resume(
     header: dict,
     *,
     scenario: Any = None,
     seed: int | None = None,
     territorial: bool | None = None,
-    strategy: str | None = None,
-    predictor: str | None = None,
+    strategy: Any = None,
+    predictor: Any = None,
     censor: bool | None = None,
 ) -> None:
     """Refuse (:class:`~pathrev.errors.UsageError`) a resume that changes what the session
@@ -422,6 +457,7 @@ def check_resume(
     if territorial is not None and bool(territorial) != was_territorial:
         changed.append(f"territorial={territorial} (recorded {was_territorial})")
     for key, given in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
+        given = option_name(given)
         if given is not None and given != recorded[key]:
             changed.append(f"{key}={given!r} (recorded {recorded[key]!r})")
     if scenario is not None and finite_json(scenario.raw) != finite_json(header["scenario"]):
@@ -465,8 +501,8 @@ class Setup:
     resuming: bool
     header: dict | None
     events: list[dict] = field(default_factory=list)
-    strategy: str | None = None
-    predictor: str | None = None
+    strategy: Any = None
+    predictor: Any = None
     censor: bool | None = None
     finished: bool = False
     created: bool = False
@@ -483,8 +519,8 @@ def prepare(
     seed: int | None = None,
     runs: int | None = None,
     territorial: bool | None = None,
-    strategy: str | None = None,
-    predictor: str | None = None,
+    strategy: Any = None,
+    predictor: Any = None,
     censor: bool | None = None,
     options: dict | None = None,
     new_folder: Callable[[], Path] | None = None,
@@ -497,14 +533,15 @@ def prepare(
     recorded one for a resume). ``resume`` continues the session recorded in ``out``; a
     session killed before its header was whole recorded nothing, and is started afresh when
     its ``scenario`` or ``seed`` is given. ``options`` go into a new header's options beside
-    ``territorial`` (default ``{"environment": "simbox"}``). Without ``out``, a new folder
+    ``territorial`` (default: the environment is the scenario's simulator, ``{"environment":
+    "simbox"}``). Without ``out``, a new folder
     is made with ``new_folder()`` (default :func:`pathrev.recording.new_folder`).
     """
     from pathrev.recording import started
     from pathrev.scenarios import from_dict, load
     from pathrev.scenarios.explore import ExploreSpec
 
-    if strategy is not None and strategy not in STRATEGIES:
+    if isinstance(strategy, str) and strategy not in STRATEGIES:
         raise UsageError(f"strategy={strategy!r}: not one of {', '.join(STRATEGIES)}")
     if resume and out is None:
         raise UsageError("resume=True needs out=DIR: the folder of the session to continue")
@@ -626,8 +663,8 @@ def run(
     seed: int | None = None,
     runs: int | None = None,
     territorial: bool | None = None,
-    strategy: str | None = None,
-    predictor: str | None = None,
+    strategy: Any = None,
+    predictor: Any = None,
     censor: bool | None = None,
     environment=None,
     header: dict | None = None,
@@ -640,8 +677,12 @@ def run(
 
     A new session (``resume`` false) writes its ``header`` to a new ``events.jsonl``
     (default: :func:`make_header` of ``seed`` (default 0), ``runs`` and the options
-    ``territorial`` and ``environment: "simbox"``; a given header must have the same seed and
-    runs). ``resume`` continues the recording in ``out``: its seed and ``territorial`` are the
+    ``territorial``, ``environment`` (the environment's ``name``), ``strategy``,
+    ``predictor`` and ``censor``; a given header must have the same seed and runs).
+    ``strategy`` and ``predictor`` are names or objects implementing their protocols
+    (:class:`~pathrev.explorer.strategies.Strategy`,
+    :class:`~pathrev.predictors.base.Predictor`), recorded by their ``name``; a resumed
+    session given objects must be given the same ones again. ``resume`` continues the recording in ``out``: its seed and ``territorial`` are the
     recorded ones (given ones must agree), so is the scenario unless one is given, and a
     ``resume`` event marks the run it continues from if runs are left. ``runs`` (default: the
     header's, or the scenario's ``[explore]`` runs) random runs follow the predefined ones
@@ -650,7 +691,8 @@ def run(
     ``summary.json`` are derived from ``events.jsonl``.
 
     ``environment`` (default: the scenario's simulator made afresh for each run,
-    :class:`~pathrev.explorer.explorer.Reseeded`, closed here) is the caller's to close.
+    :meth:`~pathrev.scenarios.Scenario.simulator`, closed here) is the caller's to close;
+    its ``timing`` model, if any, counts the summary's ``robot_time_s``.
     ``observers`` see the recorded events of a resumed session, then every event the
     explorer records; once the runs are over (finished or stopped by Ctrl-C), before the
     recording closes, the ``close()`` of each observer that has one is called (not after an
@@ -670,7 +712,7 @@ def run(
     >>> summary["runs"], summary["seed"]
     (2, 3)
     """
-    from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+    from pathrev.explorer.explorer import Explorer, plan
     from pathrev.scenarios import from_dict
     from pathrev.scenarios.explore import ExploreSpec
 
@@ -694,7 +736,10 @@ def run(
             seed = int(header["seed"])
             territorial = bool(header.get("options", {}).get("territorial", False))
             chosen = recorded_options(header)
-            strategy, predictor, censor = chosen["strategy"], chosen["predictor"], chosen["censor"]
+            # An object given again (checked above by its name) is used; else the name.
+            strategy = strategy if strategy is not None else chosen["strategy"]
+            predictor = predictor if predictor is not None else chosen["predictor"]
+            censor = chosen["censor"]
             runs = int(header["runs"]) if runs is None else int(runs)
             if scenario is None:
                 scenario = from_dict(
@@ -703,6 +748,8 @@ def run(
         else:
             if scenario is None:
                 raise UsageError("a new session needs its scenario")
+            if own:
+                environment = scenario.simulator(0 if seed is None else int(seed))
             spec0 = scenario.explore or ExploreSpec()
             seed = 0 if seed is None else int(seed)
             territorial = spec0.territorial if territorial is None else bool(territorial)
@@ -717,9 +764,9 @@ def run(
                     scenario=scenario,
                     options={
                         "territorial": territorial,
-                        "environment": "simbox",
-                        "strategy": strategy,
-                        "predictor": predictor,
+                        "environment": environment_name(environment),
+                        "strategy": option_name(strategy),
+                        "predictor": option_name(predictor),
                         "censor": censor,
                     },
                 )
@@ -731,8 +778,9 @@ def run(
             else:
                 options = header.setdefault("options", {})
                 for key, value in (
-                    ("strategy", strategy),
-                    ("predictor", predictor),
+                    ("environment", environment_name(environment)),
+                    ("strategy", option_name(strategy)),
+                    ("predictor", option_name(predictor)),
                     ("censor", censor),
                 ):
                     options.setdefault(key, value)
@@ -740,8 +788,8 @@ def run(
         spec = scenario.explore or ExploreSpec()
         planned = plan(spec, runs)
         start = completed_runs(events)
-        if own:
-            environment = Reseeded(simulator(scenario.world), seed)
+        if own and environment is None:
+            environment = scenario.simulator(seed)
         if log is None:
             log, header, events = open_session(out, header, resume=False)
         elif start < len(planned):
@@ -787,7 +835,7 @@ def run(
             environment.close()
     header, events = read_events(out)
     tree = write_tree(out, events)
-    summary = summarize(header, events, tree)
+    summary = summarize(header, events, tree, getattr(environment, "timing", None))
     atomic_write_json(out / SUMMARY, summary)
     if interrupted:
         raise Interrupted(summary, out)

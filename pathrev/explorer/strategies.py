@@ -112,6 +112,7 @@ from typing import Protocol
 
 import numpy as np
 
+from pathrev.explorer.motion import Learned, Nominal
 from pathrev.explorer.spatial import Points
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
@@ -290,13 +291,22 @@ class Directed:
 
     name = "directed"
 
-    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+    def __init__(
+        self,
+        spec,
+        territorial: bool = False,
+        params: DirectedParams | None = None,
+        motion: Nominal | Learned | None = None,
+    ):
         self.spec = spec
         self.territorial = bool(territorial)
         self.params = params or spec.directed
         self.kinematics: Kinematics = spec.kinematics
         self.names = tuple(spec.actions)
-        self.moves = np.array([motion(a, self.kinematics) for a in self.names])  # (A, 2)
+        # Where each action goes (:mod:`pathrev.explorer.motion`): by the robot's wheels, or
+        # learned from the tree's poses.
+        self.model = motion if motion is not None else Nominal(self.kinematics)
+        self.moves = self.model.table(self.names)  # (A, 2)
         # An action of weight 0 is never tried as a novel one (the thesis walk's rule too).
         self._never = np.array([w <= 0 for w in spec.action_weights()], dtype=bool)
         self._n = 0
@@ -390,11 +400,14 @@ class Directed:
             todo, self._full = set(range(self._n)), False
         index = {a: i for i, a in enumerate(self.names)}
         poses = self._pose
+        learns = self.model.learns
         for node in sorted(todo):
             attrs = tree.attrs(node)
             pose = attrs.get("pose")
             if pose is not None:
                 poses[node] = pose
+                if learns and node != tree.root:
+                    self.model.observe(node, attrs.get("action"), poses[tree.parent(node)], pose)
             for a in tree.children(node):
                 if a in index:
                     self._tried[node, index[a]] = True
@@ -429,7 +442,7 @@ class Directed:
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (nominally)."""
-        dist, turn = motion(name, self.kinematics)
+        dist, turn = self.model(name)
         x, y, h = self._pose[node]
         h1 = h + turn
         return (
@@ -447,6 +460,8 @@ class Directed:
     # -- the choice ----------------------------------------------------------------------------
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         self._refresh(tree, refused)
+        if self.model.learns:
+            self.moves = self.model.table(self.names)
         p = self.params
         n = self._n
         lo, hi = self._lo - p.margin, self._hi + p.margin
@@ -931,10 +946,16 @@ class Steered(Directed):
         return np.array(self._contacts, dtype=float).reshape(-1, 5)
 
 
-def build(spec, territorial: bool | None = None, exhaustive: bool = False) -> Strategy:
+def build(
+    spec,
+    territorial: bool | None = None,
+    exhaustive: bool = False,
+    motion: Nominal | Learned | None = None,
+) -> Strategy:
     """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``); with
     ``exhaustive`` the steered strategy scores every open node (the reference of its indexed
-    choice, which makes the same choices).
+    choice, which makes the same choices). ``motion`` is the discrete directed strategy's
+    motion model (default: by ``spec.kinematics``; :mod:`pathrev.explorer.motion`).
 
     >>> from pathrev.scenarios.explore import ExploreSpec
     >>> build(ExploreSpec(strategy="thesis")).name
@@ -946,5 +967,5 @@ def build(spec, territorial: bool | None = None, exhaustive: bool = False) -> St
     if spec.strategy == "directed":
         if spec.continuous:
             return Steered(spec, territorial, exhaustive=exhaustive)
-        return Directed(spec, territorial)
+        return Directed(spec, territorial, motion=motion)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")

@@ -52,6 +52,19 @@ class Scenario:
     source: str
     raw: dict
 
+    def simulator(self, seed: int) -> Any:
+        """The simulated robot of an exploration session seeded ``seed``: a box of the
+        scenario's ``[world]`` made afresh for each run from ``(seed, run)``
+        (:func:`pathrev.environments.simbox.session_box`), so that resuming is exact. The
+        explorer takes its simulator from here, knowing no simulator itself.
+
+        >>> load(None).simulator(0).name
+        'simbox'
+        """
+        from pathrev.environments.simbox import session_box
+
+        return session_box(self.world, seed)
+
     def with_overrides(self, overrides: dict[str, Any]) -> Scenario:
         """The scenario with dotted keys replaced (``{"local.eps_rev": 50}``), validated again."""
         data = copy.deepcopy(self.raw)
@@ -105,6 +118,25 @@ def loads(text: str, source: str = "<string>") -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
     return from_dict(data, source)
+
+
+def exploring(name: str = "explore", **explore: Any) -> Scenario:
+    """A scenario of an ``[explore]`` table alone, for an environment of your own (a robot of
+    yours, a :class:`pathrev.gym.GymEnvironment`): ``explore`` holds the table's keys. Its
+    ``[world]`` is the embedded box's, which such an environment does not use.
+
+    >>> s = exploring("grid", eps_local=0, eps_back_path=0, strategy="thesis", runs=50)
+    >>> s.name, s.explore.eps_local, s.explore.strategy, s.explore.runs
+    ('grid', 0.0, 'thesis', 50)
+    >>> exploring(runs=0)
+    Traceback (most recent call last):
+    pathrev.errors.ScenarioError: explore.toml: key 'explore.runs': must be >= 1 when there are no predefined runs
+    """
+    data = copy.deepcopy(load(None).raw)
+    data["name"] = name
+    data["description"] = f"{name}: an exploration of an environment of its own"
+    data["explore"] = dict(explore)
+    return from_dict(data, f"{name}.toml")
 
 
 def shipped() -> list[str]:

@@ -67,6 +67,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 from pathrev.environments.robot import kinematics as _robot
 from pathrev.scenarios._table import Table
@@ -184,13 +185,60 @@ class ExploreSpec:
     max_move_mm: float = DEFAULT_MAX_MOVE_MM
     eps_act: float = DEFAULT_EPS_ACT
     kinematics: Kinematics = field(default_factory=_robot)
+    #: The action space an environment declares (not a scenario key; :meth:`declared_by`).
+    declared: Any = field(default=None, compare=False)
 
-    def space(self) -> Discrete | WheelMoves:
-        """The session's action space: wheel moves within the robot's limit (continuous), or
-        the thesis' discrete ``actions`` with their counters."""
+    def space(self) -> Any:
+        """The session's action space: the one the environment declares; else wheel moves
+        within the robot's limit (continuous), or the thesis' discrete ``actions`` with their
+        counters."""
+        if self.declared is not None:
+            return self.declared
         if self.continuous:
             return WheelMoves(limit=self.kinematics.limit, eps=self.eps_act)
         return Discrete.thesis(self.actions)
+
+    def declared_by(self, space: Any, motion: Kinematics | None = None) -> ExploreSpec:
+        """The settings for an environment that declares its action ``space`` (and, maybe, its
+        ``motion`` model): a discrete space's named actions replace ``actions`` (drawn
+        uniformly: the scenario's ``weights`` are for its own actions); a continuous space
+        needs the motion model, which replaces ``kinematics``.
+
+        A space pathrev cannot use is a ``TypeError`` naming it.
+
+        >>> from pathrev.theory.actions import Action
+        >>> space = Discrete((Action("up"), Action("down")), {"up": "down", "down": "up"})
+        >>> spec = ExploreSpec().declared_by(space)
+        >>> spec.actions, spec.continuous, spec.space() is space
+        (('up', 'down'), False, True)
+        >>> ExploreSpec().declared_by(WheelMoves(100))
+        Traceback (most recent call last):
+        TypeError: actions: the continuous space WheelMoves(limit=100, eps=0.0) needs the environment's motion model (motion = Kinematics(...))
+        """
+        from dataclasses import replace
+
+        for key in ("continuous", "parse", "undo", "near"):
+            if not hasattr(space, key):
+                raise TypeError(
+                    f"actions: {space!r} is not an action space (it has no {key!r}; "
+                    "use pathrev.theory.actions.Discrete or WheelMoves)"
+                )
+        if space.continuous:
+            if not isinstance(motion, Kinematics):
+                raise TypeError(
+                    f"actions: the continuous space {space!r} needs the environment's motion "
+                    "model (motion = Kinematics(...))"
+                )
+            return replace(self, continuous=True, kinematics=motion, declared=space)
+        names = tuple(getattr(space, "names", ()) or ())
+        if not names or not all(isinstance(n, str) for n in names):
+            raise TypeError(
+                f"actions: the discrete space {space!r} must name its actions (names)"
+            )
+        out = replace(self, actions=names, weights=None, continuous=False, declared=space)
+        if motion is not None:
+            out = replace(out, kinematics=motion)
+        return out
 
     def action_weights(self) -> tuple[float, ...]:
         """The relative weight of each action when a novel one is drawn (uniform by default)."""

@@ -44,11 +44,16 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Action:
-    """An atomic action: a relative move of the two wheels, in pulses."""
+    """An atomic action, by its name; for a wheeled robot a relative move of the two wheels,
+    in pulses (an action of any other robot moves no wheels: ``left = right = 0``).
+
+    >>> Action("turn_left")
+    Action(name='turn_left', left=0, right=0)
+    """
 
     name: str
-    left: int
-    right: int
+    left: int = 0
+    right: int = 0
 
     @property
     def wheels(self) -> tuple[int, int]:

@@ -295,7 +295,9 @@ class MapSink:
     def __call__(self, event: dict) -> None:
         kind = event.get("type")
         if kind == "action":
-            if event.get("phase") == "forward":
+            if event.get("phase") == "forward" and (
+                event.get("true_pose") is not None or event.get("pose") is not None
+            ):  # a robot without odometry draws no path
                 self._current.append(self._point(event))
         elif kind == "run":
             self._current = [self._home_point(event)]

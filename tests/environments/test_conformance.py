@@ -82,7 +82,7 @@ def test_checker_catches_a_broken_environment():
 
 def test_checker_catches_bad_readings():
     """The checker fails an environment whose readings are out of range."""
-    from pathrev.environments.base import Reading
+    from pathrev.environments.robot import Reading
 
     class Loud(SimBox):
         def read(self):

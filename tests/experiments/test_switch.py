@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.robot import Reading
 from pathrev.experiments.switch import ROLES, Switch
 from pathrev.theory.actions import action
 

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pathrev.explorer import synthetic
-from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.environments.simbox import simulator
 from pathrev.explorer.spatial import Points
 from pathrev.explorer.strategies import Steered
 from pathrev.scenarios import load

@@ -9,15 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
-from pathrev.environments.simbox import SimBox
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.robot import Reading
+from pathrev.environments.simbox import SimBox, simulator
 from pathrev.explorer.explorer import (
     Explorer,
     Planned,
     Reseeded,
     plan,
     run_seed,
-    simulator,
 )
 from pathrev.explorer.session import TreeReplay
 from pathrev.explorer.strategies import irreversible

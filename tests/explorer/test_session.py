@@ -8,7 +8,8 @@ import pytest
 
 from pathrev.errors import RecordingError
 from pathrev.explorer import session as ses
-from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.environments.simbox import simulator
 from pathrev.explorer.tree import SequenceTree
 from pathrev.recording import EventLog, read_events
 from pathrev.scenarios import load

@@ -10,7 +10,8 @@ import pytest
 
 from pathrev.errors import ScenarioError
 from pathrev.explorer import coverage, session
-from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.environments.simbox import simulator
 from pathrev.environments.robot import kinematics
 from pathrev.explorer.strategies import Directed, Steered, build, irreversible, motion
 from pathrev.explorer.tree import SequenceTree

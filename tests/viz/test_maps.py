@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from pathrev.explorer import queries
 from pathrev.explorer import session as ses
-from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
+from pathrev.explorer.explorer import Explorer, Reseeded, plan
+from pathrev.environments.simbox import simulator
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios import load
 from pathrev.viz import maps, treeview

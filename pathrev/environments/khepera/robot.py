@@ -39,7 +39,9 @@ import sys
 import time
 from collections.abc import Callable
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.khepera.timing import KHEPERA_TIMING
+from pathrev.environments.robot import Reading, kinematics
 from pathrev.environments.khepera import protocol
 from pathrev.environments.khepera.driver import Driver, FaultEvent
 from pathrev.environments.khepera.protocol import VIRTUAL_HOME, VIRTUAL_WORLD
@@ -108,6 +110,10 @@ class Khepera(Environment):
     ...     out.achieved, out.collided, round(out.pose.heading, 3), out.info["status"]
     ((-200, 200), False, 0.604, 'reached')
     """
+
+    name = "khepera"
+    motion = kinematics()
+    timing = KHEPERA_TIMING
 
     def __init__(
         self,

@@ -114,3 +114,29 @@ def robot_seconds(
     1.259
     """
     return sum(move_seconds(left, right, profile) for left, right in moves) + reads * READ_SECONDS
+
+
+class JProfile:
+    """A Khepera II's time (:class:`~pathrev.environments.base.Timing`) at a ``J`` speed
+    profile (default :data:`DEFAULT_PROFILE`): moves by :func:`move_seconds`, reads
+    :data:`READ_SECONDS` each. The simulator and the Khepera supply it to a session, which
+    adds it up as ``robot_time_s``.
+
+    >>> t = JProfile()
+    >>> round(t.move_seconds(200, 200), 2), t.read_seconds == READ_SECONDS
+    (0.57, True)
+    """
+
+    def __init__(self, profile: tuple[int, int, int, int] = DEFAULT_PROFILE) -> None:
+        self.profile = tuple(profile)
+        self.read_seconds = READ_SECONDS
+
+    def move_seconds(self, left: int, right: int) -> float:
+        return move_seconds(left, right, self.profile)
+
+    def __repr__(self) -> str:
+        return f"JProfile({self.profile!r})"
+
+
+#: The K-Team default profile's timing, the one sessions' robot time is counted in.
+KHEPERA_TIMING = JProfile()

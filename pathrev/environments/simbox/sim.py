@@ -58,7 +58,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from pathrev.environments.base import Environment, Outcome, Pose, Reading
+from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.khepera.timing import KHEPERA_TIMING
+from pathrev.environments.robot import Reading, kinematics
 from pathrev.environments.robot import MM_PER_PULSE, PROXIMITY_MAX, WHEEL_BASE_MM
 from pathrev.environments.simbox import geometry
 from pathrev.environments.simbox.sensors import Response, SensorArray, cone
@@ -126,6 +128,11 @@ class SimBox(Environment):
     ``steps`` counts :meth:`act` calls over the simulator's life (HOME does not reset it):
     the jams and reboots of the world are scheduled on it.
     """
+
+    name = "simbox"
+    #: A simulated Khepera II: the Khepera's motion model and robot time.
+    motion = kinematics()
+    timing = KHEPERA_TIMING
 
     def __init__(self, world: WorldSpec, seed: int = 0) -> None:
         if not isinstance(world, WorldSpec):

@@ -1,0 +1,109 @@
+"""Motion models of the directed strategy: where an action nominally takes the robot.
+
+The directed strategy (:class:`~pathrev.explorer.strategies.Directed`) scores a candidate by
+the pose the action would reach from its node. An action's motion is ``(distance, turn)``:
+the signed distance its centre travels along the heading (mm, or the odometry's unit) and the
+heading's change (rad). Two models:
+
+- :class:`Nominal` — by a differential-drive robot's wheel kinematics
+  (:class:`~pathrev.theory.actions.Kinematics`, which the environment declares as its
+  ``motion``);
+- :class:`Learned` — for an environment whose odometry is known but whose motion model is
+  not: each action's mean odometry change over the tree's parent → child poses so far (an
+  action never tried yet does not move). Decided here: the distance is the displacement's
+  length, signed by whether it points ahead of the parent's heading, and the turn the
+  heading's change wrapped to ``(-pi, pi]``; a node's step is read from the two poses as the
+  tree last recorded them.
+
+Without any poses every node stands at HOME for the directed strategy, which then tries the
+shallowest open nodes first; the thesis' walk (``strategy="thesis"``) needs no poses at all.
+
+>>> m = Learned(("fwd", "left"))
+>>> m.observe(1, "fwd", (0.0, 0.0, 0.0), (10.0, 0.0, 0.0))
+>>> m.observe(2, "fwd", (0.0, 0.0, 0.0), (12.0, 0.0, 0.0))
+>>> m.observe(2, "fwd", (0.0, 0.0, 0.0), (14.0, 0.0, 0.0))  # node 2 again: its last poses count
+>>> m("fwd"), m("left")
+((12.0, 0.0), (0.0, 0.0))
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from pathrev.theory.actions import Action, Kinematics, parse_move
+
+
+class Nominal:
+    """The motion of a wheel move by the robot's ``kinematics``; ``parse`` reads an action's
+    name (default: a thesis action or a wheel move ``"(left,right)"``).
+
+    >>> from pathrev.theory.actions import Kinematics
+    >>> [round(v, 3) for v in Nominal(Kinematics(0.08, 53.0, 9999))("a6")]
+    [0.0, 0.604]
+    """
+
+    learns = False
+
+    def __init__(
+        self, kinematics: Kinematics, parse: Callable[[str], Action] = parse_move
+    ) -> None:
+        self.kinematics = kinematics
+        self.parse = parse
+
+    def __call__(self, name: str) -> tuple[float, float]:
+        return self.kinematics.motion(self.parse(name))
+
+    def table(self, names: Sequence[str]) -> np.ndarray:
+        """``(distance, turn)`` of each of ``names``, an array of shape ``(len(names), 2)``."""
+        return np.array([self(n) for n in names], dtype=float).reshape(-1, 2)
+
+
+class Learned:
+    """Each action's mean odometry change over the nodes it made (see the module docstring)."""
+
+    learns = True
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.names = tuple(names)
+        self.index = {a: i for i, a in enumerate(self.names)}
+        self._steps: dict[int, tuple[int, float, float]] = {}
+
+    def observe(
+        self, node: int, name: str, before: Sequence[float], after: Sequence[float]
+    ) -> None:
+        """Take ``node``'s step: action ``name`` from the pose ``before`` to ``after``
+        (``[x, y, heading]``); a node observed again replaces its step."""
+        i = self.index.get(name)
+        if i is None:
+            return
+        dx, dy = float(after[0]) - float(before[0]), float(after[1]) - float(before[1])
+        h = float(before[2])
+        ahead = dx * math.cos(h) + dy * math.sin(h)
+        dist = math.copysign(math.hypot(dx, dy), ahead) if ahead else math.hypot(dx, dy)
+        turn = float(after[2]) - h
+        turn = math.atan2(math.sin(turn), math.cos(turn))
+        self._steps[int(node)] = (i, dist, turn)
+
+    def table(self, names: Sequence[str] | None = None) -> np.ndarray:
+        """The mean ``(distance, turn)`` of each action (``(0, 0)`` for one not seen yet), in
+        the order of ``names`` (default: the model's); summed in node order, so the same
+        steps give the same table however they came."""
+        out = np.zeros((len(self.names), 2))
+        if self._steps:
+            nodes = sorted(self._steps)
+            steps = np.array([self._steps[n] for n in nodes], dtype=float)
+            idx = steps[:, 0].astype(int)
+            count = np.bincount(idx, minlength=len(self.names)).astype(float)
+            for col in (0, 1):
+                total = np.bincount(idx, weights=steps[:, col + 1], minlength=len(self.names))
+                out[:, col] = np.divide(total, count, out=np.zeros_like(total), where=count > 0)
+        if names is None or tuple(names) == self.names:
+            return out
+        return np.array([out[self.index[n]] for n in names]).reshape(-1, 2)
+
+    def __call__(self, name: str) -> tuple[float, float]:
+        d, t = self.table()[self.index[name]]
+        return float(d), float(t)
