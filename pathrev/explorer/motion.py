@@ -3,17 +3,19 @@
 The directed strategy (:class:`~pathrev.explorer.strategies.Directed`) scores a candidate by
 the pose the action would reach from its node. An action's motion is ``(distance, turn)``:
 the signed distance its centre travels along the heading (mm, or the odometry's unit) and the
-heading's change (rad). Two models:
+heading's change (rad), and the bearing it travels at from the heading (rad; an arc's
+is half its turn, a sideways step's ``pi/2``). Two models:
 
 - :class:`Nominal` — by a differential-drive robot's wheel kinematics
   (:class:`~pathrev.theory.actions.Kinematics`, which the environment declares as its
   ``motion``);
 - :class:`Learned` — for an environment whose odometry is known but whose motion model is
   not: each action's mean odometry change over the tree's parent → child poses so far (an
-  action never tried yet does not move). Decided here: the distance is the displacement's
-  length, signed by whether it points ahead of the parent's heading, and the turn the
-  heading's change wrapped to ``(-pi, pi]``; a node's step is read from the two poses as the
-  tree last recorded them.
+  action never tried yet does not move). Decided here: a step is the displacement in the
+  parent's frame (ahead, to the left) and the heading's change wrapped to ``(-pi, pi]``; the
+  mean displacement gives the distance and the bearing, so a grid robot's sideways steps are
+  learned as well as a wheeled robot's; a node's step is read from the two poses as the tree
+  last recorded them.
 
 Without any poses every node stands at HOME for the directed strategy, which then tries the
 shallowest open nodes first; the thesis' walk (``strategy="thesis"``) needs no poses at all.
@@ -22,8 +24,9 @@ shallowest open nodes first; the thesis' walk (``strategy="thesis"``) needs no p
 >>> m.observe(1, "fwd", (0.0, 0.0, 0.0), (10.0, 0.0, 0.0))
 >>> m.observe(2, "fwd", (0.0, 0.0, 0.0), (12.0, 0.0, 0.0))
 >>> m.observe(2, "fwd", (0.0, 0.0, 0.0), (14.0, 0.0, 0.0))  # node 2 again: its last poses count
->>> m("fwd"), m("left")
-((12.0, 0.0), (0.0, 0.0))
+>>> m.observe(3, "left", (5.0, 5.0, 0.0), (5.0, 8.0, 0.0))  # a sideways step
+>>> m("fwd"), m("left"), m.table()[1].round(3).tolist()
+((12.0, 0.0), (3.0, 0.0), [3.0, 0.0, 1.571])
 """
 
 from __future__ import annotations
@@ -57,8 +60,10 @@ class Nominal:
         return self.kinematics.motion(self.parse(name))
 
     def table(self, names: Sequence[str]) -> np.ndarray:
-        """``(distance, turn)`` of each of ``names``, an array of shape ``(len(names), 2)``."""
-        return np.array([self(n) for n in names], dtype=float).reshape(-1, 2)
+        """``(distance, turn, bearing)`` of each of ``names``, shape ``(len(names), 3)``; an
+        arc's bearing is half its turn."""
+        out = np.array([self(n) for n in names], dtype=float).reshape(-1, 2)
+        return np.column_stack([out, out[:, 1] / 2])
 
 
 class Learned:
@@ -69,7 +74,7 @@ class Learned:
     def __init__(self, names: Sequence[str]) -> None:
         self.names = tuple(names)
         self.index = {a: i for i, a in enumerate(self.names)}
-        self._steps: dict[int, tuple[int, float, float]] = {}
+        self._steps: dict[int, tuple[int, float, float, float]] = {}
 
     def observe(
         self, node: int, name: str, before: Sequence[float], after: Sequence[float]
@@ -82,28 +87,31 @@ class Learned:
         dx, dy = float(after[0]) - float(before[0]), float(after[1]) - float(before[1])
         h = float(before[2])
         ahead = dx * math.cos(h) + dy * math.sin(h)
-        dist = math.copysign(math.hypot(dx, dy), ahead) if ahead else math.hypot(dx, dy)
+        left = -dx * math.sin(h) + dy * math.cos(h)
         turn = float(after[2]) - h
         turn = math.atan2(math.sin(turn), math.cos(turn))
-        self._steps[int(node)] = (i, dist, turn)
+        self._steps[int(node)] = (i, ahead, left, turn)
 
     def table(self, names: Sequence[str] | None = None) -> np.ndarray:
-        """The mean ``(distance, turn)`` of each action (``(0, 0)`` for one not seen yet), in
-        the order of ``names`` (default: the model's); summed in node order, so the same
-        steps give the same table however they came."""
-        out = np.zeros((len(self.names), 2))
+        """The mean ``(distance, turn, bearing)`` of each action (zeros for one not seen
+        yet), in the order of ``names`` (default: the model's); summed in node order, so the
+        same steps give the same table however they came."""
+        mean = np.zeros((len(self.names), 3))  # ahead, left, turn
         if self._steps:
             nodes = sorted(self._steps)
             steps = np.array([self._steps[n] for n in nodes], dtype=float)
             idx = steps[:, 0].astype(int)
             count = np.bincount(idx, minlength=len(self.names)).astype(float)
-            for col in (0, 1):
+            for col in (0, 1, 2):
                 total = np.bincount(idx, weights=steps[:, col + 1], minlength=len(self.names))
-                out[:, col] = np.divide(total, count, out=np.zeros_like(total), where=count > 0)
+                mean[:, col] = np.divide(total, count, out=np.zeros_like(total), where=count > 0)
+        out = np.column_stack(
+            [np.hypot(mean[:, 0], mean[:, 1]), mean[:, 2], np.arctan2(mean[:, 1], mean[:, 0])]
+        )
         if names is None or tuple(names) == self.names:
             return out
-        return np.array([out[self.index[n]] for n in names]).reshape(-1, 2)
+        return np.array([out[self.index[n]] for n in names]).reshape(-1, 3)
 
     def __call__(self, name: str) -> tuple[float, float]:
-        d, t = self.table()[self.index[name]]
+        d, t, _ = self.table()[self.index[name]]
         return float(d), float(t)

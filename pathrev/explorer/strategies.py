@@ -306,7 +306,7 @@ class Directed:
         # Where each action goes (:mod:`pathrev.explorer.motion`): by the robot's wheels, or
         # learned from the tree's poses.
         self.model = motion if motion is not None else Nominal(self.kinematics)
-        self.moves = self.model.table(self.names)  # (A, 2)
+        self.moves = self.model.table(self.names)  # (A, 3): distance, turn, bearing
         # An action of weight 0 is never tried as a novel one (the thesis walk's rule too).
         self._never = np.array([w <= 0 for w in spec.action_weights()], dtype=bool)
         self._n = 0
@@ -442,12 +442,12 @@ class Directed:
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (nominally)."""
-        dist, turn = self.model(name)
+        dist, turn, bearing = self.moves[self.names.index(name)]
         x, y, h = self._pose[node]
         h1 = h + turn
         return (
-            float(x + dist * math.cos(h + turn / 2)),
-            float(y + dist * math.sin(h + turn / 2)),
+            float(x + dist * math.cos(h + bearing)),
+            float(y + dist * math.sin(h + bearing)),
             float(h1),
         )
 
@@ -469,7 +469,7 @@ class Directed:
         pose = self._pose[:n]
         dist = self.moves[:, 0][None, :]
         turn = self.moves[:, 1][None, :]
-        mid = pose[:, 2:3] + turn / 2
+        mid = pose[:, 2:3] + self.moves[:, 2][None, :]
         x1 = pose[:, 0:1] + dist * np.cos(mid)
         y1 = pose[:, 1:2] + dist * np.sin(mid)
         h1 = pose[:, 2:3] + turn

@@ -8,7 +8,9 @@ Importing this package registers two environments (needs the ``gym`` extra,
 
 see :mod:`pathrev.gym.envs`. :class:`ReversibilityShield` (:mod:`pathrev.gym.shield`) wraps
 any environment with discrete actions and learns online, the thesis' way, which of them can
-be undone.
+be undone. :class:`GymEnvironment` (:mod:`pathrev.gym.environment`) puts any environment with
+discrete actions under the global explorer (HOME = ``reset(seed=...)``), e.g.
+``pathrev.explore(scenario, environment=GymEnvironment(env, counters))``.
 
 >>> import gymnasium as gym
 >>> import pathrev.gym
@@ -29,6 +31,7 @@ from pathrev.gym.envs import (
     Corridor1DEnv,
     SimBoxEnv,
 )
+from pathrev.gym.environment import GymEnvironment
 from pathrev.gym.shield import ReversibilityShield, ShieldError
 
 #: The ids this package registers, and their entry points.
@@ -49,6 +52,7 @@ register()
 
 __all__ = [
     "CORRIDOR_1D",
+    "GymEnvironment",
     "IDS",
     "MAX_EPISODE_STEPS",
     "BoxEnv",
