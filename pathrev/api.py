@@ -237,6 +237,27 @@ def _predictor(value: object) -> None:
         )
 
 
+def _same_environment(header: dict[str, Any], environment: Any, robot: Port | None) -> None:
+    """Refuse to resume a session with another environment than the one it was recorded
+    with: an environment of one's own (a Gymnasium world...) is given again, by its name;
+    the simulator and the Khepera are made again by the API."""
+    from pathrev.explorer.session import environment_name
+
+    recorded = str((header.get("options") or {}).get("environment", "simbox"))
+    if environment is not None:
+        given = environment_name(environment)
+        if given != recorded:
+            raise UsageError(
+                f"environment={given!r}: the session was recorded with {recorded!r} "
+                "(resume=True continues it with the same environment)"
+            )
+    elif robot is None and recorded not in ("simbox", "khepera"):
+        raise UsageError(
+            f"resume=True: the session was recorded with the environment {recorded!r}; "
+            "give it again (environment=...)"
+        )
+
+
 def _names(env: Any, default: Sequence[str]) -> Sequence[str]:
     """The action names of the environment's declared discrete space, else ``default``."""
     space = getattr(env, "actions", None)
@@ -380,6 +401,8 @@ def explore(
         options=options,
     )
     out_ = setup.out
+    if setup.resuming:
+        _same_environment(setup.header or {}, environment, robot)
     if setup.finished:
         summary = json.loads((out_ / SUMMARY).read_text(encoding="utf-8"))
         return ExploreResult(summary, SequenceTree.load(out_ / TREE), out_, finished=True)

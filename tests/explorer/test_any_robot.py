@@ -242,3 +242,24 @@ def test_an_environment_that_reads_no_observation_is_an_error(tmp_path):
 
     with pytest.raises(ObservationError, match="run 0, the read at HOME: read\\(\\) must return an Observation"):
         api.explore(scenario(), environment=Raw(), runs=2, seed=0, out=tmp_path / "raw")
+
+
+def test_a_session_resumes_only_with_the_environment_it_was_recorded_with(tmp_path):
+    """Resuming a toy's session without the toy, or with another environment, is refused
+    before anything is written."""
+    from pathrev.errors import UsageError
+
+    api.explore(scenario(strategy="thesis"), environment=Toy(), runs=3, seed=0,
+                out=tmp_path / "toy")
+    before = (tmp_path / "toy" / "events.jsonl").read_bytes()
+    with pytest.raises(UsageError, match="recorded with the environment 'toy'; give it again"):
+        api.resume_explore(tmp_path / "toy", runs=6)
+
+    class Other(Toy):
+        name = "other"
+
+    with pytest.raises(UsageError, match="environment='other': the session was recorded with 'toy'"):
+        api.resume_explore(tmp_path / "toy", runs=6, environment=Other())
+    assert (tmp_path / "toy" / "events.jsonl").read_bytes() == before
+    again = api.resume_explore(tmp_path / "toy", runs=6, environment=Toy())
+    assert again.summary["runs"] == 6
