@@ -37,7 +37,7 @@ import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from pathrev.environments.base import Environment
 from pathrev.environments.port import LineEvents, LineReport, Port
@@ -256,6 +256,17 @@ def _same_environment(header: dict[str, Any], environment: Any, robot: Port | No
             f"resume=True: the session was recorded with the environment {recorded!r}; "
             "give it again (environment=...)"
         )
+
+
+_Result = TypeVar("_Result")
+
+
+def _resume(session: Callable[..., _Result], out: str | Path, given: dict[str, Any]) -> _Result:
+    """The one body of the resume functions: ``session`` (:func:`explore` or :func:`local`)
+    with ``resume=True`` and the resume function's own parameters (``given``, its
+    ``locals()``), so that each option a resume may change is passed on by its name."""
+    options = {k: v for k, v in given.items() if k != "out"}
+    return session(out=out, resume=True, **options)
 
 
 def _names(env: Any, default: Sequence[str]) -> Sequence[str]:
@@ -509,24 +520,7 @@ def resume_explore(
     an uninterrupted session's. A finished session is left as it is (``finished``). A session
     recorded with an ``environment``, a ``strategy`` or a ``predictor`` object is given them
     again."""
-    return explore(
-        out=out,
-        resume=True,
-        runs=runs,
-        environment=environment,
-        strategy=strategy,
-        predictor=predictor,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        home=home,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    return _resume(explore, out, locals())
 
 
 # -- local -------------------------------------------------------------------------------
@@ -687,20 +681,7 @@ def resume_local(
     """Continue the local run recorded in ``out`` to its planned length (or to ``steps``,
     which cannot be fewer than recorded); the result equals an uninterrupted run's. On a
     port, the recorded prefix is served from the recording and the robot takes over."""
-    return local(
-        out=out,
-        resume=True,
-        steps=steps,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    return _resume(local, out, locals())
 
 
 # -- sweep -------------------------------------------------------------------------------

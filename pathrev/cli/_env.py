@@ -83,6 +83,21 @@ def add_environment_args(parser: argparse.ArgumentParser, *, home_modes: bool = 
         )  # fmt: skip
 
 
+#: The robot options, as the library's parameters name them (``--stall-time``: ``stall_time``).
+ROBOT_OPTIONS = ("port", "baud", "timeout", "retries", "stall_time", "home")
+
+
+def robot_options(args: argparse.Namespace) -> dict:
+    """The robot options the command was given, as keyword arguments of the library's
+    session functions (``--home`` only where the command has it).
+
+    >>> robot_options(argparse.Namespace(port="/dev/ttyS0", baud=9600, timeout=None,
+    ...                                  retries=None, stall_time=0.3))
+    {'port': '/dev/ttyS0', 'baud': 9600, 'timeout': None, 'retries': None, 'stall_time': 0.3}
+    """
+    return {key: getattr(args, key) for key in ROBOT_OPTIONS if hasattr(args, key)}
+
+
 def report_faults(line: LineReport | None, stream=None) -> None:
     """On a port run, print the reboots, line faults and resent commands the run survived.
 

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 from pathrev.cli._args import CONNECT_HELP, Bar, address, count, seed
-from pathrev.cli._env import add_environment_args, report_faults
+from pathrev.cli._env import add_environment_args, report_faults, robot_options
 
 DESCRIPTION = """\
 Run action sequences from HOME and learn which are reversible (thesis section 4.6.2): each
@@ -113,12 +113,7 @@ def run(args: argparse.Namespace) -> int:
             territorial=args.territorial,
             out=args.out,
             resume=args.resume,
-            port=args.port,
-            baud=args.baud,
-            timeout=args.timeout,
-            retries=args.retries,
-            stall_time=args.stall_time,
-            home=args.home,
+            **robot_options(args),
             viewer=args.viewer,
             connect=args.connect,
             progress=bar,

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from pathrev.cli._args import CONNECT_HELP, Bar, address, count, seed
-from pathrev.cli._env import add_environment_args, report_faults
+from pathrev.cli._env import add_environment_args, report_faults, robot_options
 from pathrev.errors import RecordingError
 
 DESCRIPTION = """\
@@ -141,11 +141,7 @@ def run(args: argparse.Namespace) -> int:
             censor=args.censor,
             out=args.out,
             resume=args.resume,
-            port=args.port,
-            baud=args.baud,
-            timeout=args.timeout,
-            retries=args.retries,
-            stall_time=args.stall_time,
+            **robot_options(args),
             viewer=args.viewer,
             connect=args.connect,
             progress=bar,
