@@ -33,7 +33,7 @@ OPPOSITE = {"up": "down", "down": "up", "left": "right", "right": "left"}
 MINIGRID = {"left": "right", "right": "left", "forward": ("left", "left", "forward", "left", "left")}
 GRIDS = {"CliffWalking-v1": (("up", "right", "down", "left"), 12),
          "FrozenLake-v1": (("left", "down", "right", "up"), 4)}  # fmt: skip
-CELL = 40.0
+CELL = 20.0
 
 
 def counter(counters, name):

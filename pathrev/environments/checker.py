@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from pathrev.environments.base import Environment, Outcome, Pose
+from pathrev.environments.base import Environment, Observation, Outcome, Pose
 from pathrev.environments.robot import Reading
 from pathrev.environments.robot import PROXIMITY_MAX
 from pathrev.theory.actions import Action
@@ -58,6 +58,26 @@ def check_reading(reading) -> None:
     _require(len(reading.state) == 4, "Reading.state must be the 4 logical sensors")
 
 
+def check_observation(obs, width: int | None = None) -> int:
+    """An :class:`Observation` of finite numbers (``width`` of them, when given); returns its
+    width. A Khepera's :class:`Reading` is checked as one (:func:`check_reading`)."""
+    _require(
+        isinstance(obs, Observation),
+        f"read() must return an Observation, got {type(obs).__name__}",
+    )
+    if isinstance(obs, Reading):
+        check_reading(obs)
+    _require(
+        all(isinstance(v, float) and math.isfinite(v) for v in obs.state),
+        f"an observation's state must be finite numbers, got {obs.state!r}",
+    )
+    _require(
+        width is None or len(obs.state) == width,
+        f"the state has {len(obs.state)} components, an earlier one had {width}",
+    )
+    return len(obs.state)
+
+
 def check_pose(pose, what: str) -> None:
     """A :class:`Pose` of finite floats."""
     _require(isinstance(pose, Pose), f"{what} must be a Pose, got {type(pose).__name__}")
@@ -69,28 +89,32 @@ def check_pose(pose, what: str) -> None:
     )
 
 
-def check_outcome(outcome, action: Action) -> None:
-    """An :class:`Outcome` of ``action`` with well-typed fields."""
+def check_outcome(outcome, action: Action, *, wheels: bool = True) -> None:
+    """An :class:`Outcome` of ``action`` with well-typed fields; ``wheels``: a Khepera-like
+    robot's, with wheel counters and a pose (else each may be ``None``)."""
     _require(
         isinstance(outcome, Outcome), f"act() must return an Outcome, got {type(outcome).__name__}"
     )
     _require(
         outcome.action == action, f"outcome.action {outcome.action!r} is not the action {action!r}"
     )
-    _require(
-        outcome.commanded == (action.left, action.right),
-        f"outcome.commanded {outcome.commanded!r} is not the action's wheels {action.wheels!r}",
-    )
+    if wheels or outcome.commanded is not None:
+        _require(
+            outcome.commanded == (action.left, action.right),
+            f"outcome.commanded {outcome.commanded!r} is not the action's wheels {action.wheels!r}",
+        )
     a = outcome.achieved
-    _require(
-        isinstance(a, tuple) and len(a) == 2 and all(_is_int(v) for v in a),
-        f"outcome.achieved must be 2 ints, got {a!r}",
-    )
+    if wheels or a is not None:
+        _require(
+            isinstance(a, tuple) and len(a) == 2 and all(_is_int(v) for v in a),
+            f"outcome.achieved must be 2 ints, got {a!r}",
+        )
     _require(
         isinstance(outcome.collided, bool),
         f"outcome.collided must be a bool, got {outcome.collided!r}",
     )
-    check_pose(outcome.pose, "outcome.pose")
+    if wheels or outcome.pose is not None:
+        check_pose(outcome.pose, "outcome.pose")
     if outcome.true_pose is not None:
         check_pose(outcome.true_pose, "outcome.true_pose")
     _require(isinstance(outcome.info, dict), f"outcome.info must be a dict, got {outcome.info!r}")
@@ -102,43 +126,59 @@ def _near(p: Pose, q: Pose, tol: float = 1e-6) -> bool:
     return abs(p.x - q.x) <= tol and abs(p.y - q.y) <= tol and abs(p.heading - q.heading) <= tol
 
 
-def check_environment(env: Environment, actions: Sequence[Action], *, close: bool = True) -> dict:
+def check_environment(
+    env: Environment, actions: Sequence[Action] | None = None, *, close: bool = True
+) -> dict:
     """Drive ``env`` through the interface and check every promise; return a small report.
 
-    Checks: ``read()`` gives 8 ints in 0..1023; each ``act(action)`` gives a well-typed
+    Checks: ``read()`` gives an :class:`Observation` of one width (a Khepera-like robot's, a
+    :class:`Reading`: 8 ints in 0..1023); each ``act(action)`` gives a well-typed
     :class:`Outcome` whose ``pose`` equals ``odometry()`` right after; ``home()`` zeroes the
     odometry; reading twice without acting is allowed; then (``close=True``) the context
     manager returns the environment and closes it, and ``close()`` may be called again.
-    The environment is closed afterwards unless ``close=False``.
+    The environment is closed afterwards unless ``close=False``. ``actions`` (default: those
+    of the discrete space the environment declares) are executed in turn. An environment
+    that declares its ``actions`` may have no wheel counters and no odometry (``None``).
     """
     _require(isinstance(env, Environment), f"not an Environment: {type(env).__name__}")
+    space = getattr(env, "actions", None)
+    if actions is None:
+        actions = tuple(getattr(space, "actions", ()) or ())
     _require(len(actions) > 0, "give at least one action to check")
+    wheels = space is None  # a Khepera-like robot: wheel moves, counters and odometry
+
+    def check_odometry(what: str) -> Pose | None:
+        odo = env.odometry()
+        if wheels or odo is not None:
+            check_pose(odo, what)
+        return odo
+
+    def check_home() -> None:
+        odo = check_odometry("odometry()")
+        _require(
+            odo is None or _near(odo, Pose(0.0, 0.0, 0.0)),
+            f"home() must zero odometry, got {odo!r}",
+        )
+
     env.home()
-    check_pose(env.odometry(), "odometry()")
-    _require(
-        _near(env.odometry(), Pose(0.0, 0.0, 0.0)),
-        f"home() must zero odometry, got {env.odometry()!r}",
-    )
-    check_reading(env.read())
-    check_reading(env.read())
+    check_home()
+    width = check_observation(env.read())
+    check_observation(env.read(), width)
     acts = 0
     for action in actions:
         outcome = env.act(action)
         acts += 1
-        check_outcome(outcome, action)
-        odo = env.odometry()
-        check_pose(odo, "odometry()")
-        _require(
-            _near(outcome.pose, odo),
-            f"outcome.pose {outcome.pose!r} differs from odometry() {odo!r}",
-        )
-        check_reading(env.read())
+        check_outcome(outcome, action, wheels=wheels)
+        odo = check_odometry("odometry()")
+        if outcome.pose is not None or odo is not None:
+            _require(
+                outcome.pose is not None and odo is not None and _near(outcome.pose, odo),
+                f"outcome.pose {outcome.pose!r} differs from odometry() {odo!r}",
+            )
+        check_observation(env.read(), width)
     env.home()
-    _require(
-        _near(env.odometry(), Pose(0.0, 0.0, 0.0)),
-        f"home() must zero odometry, got {env.odometry()!r}",
-    )
-    check_reading(env.read())
+    check_home()
+    check_observation(env.read(), width)
     closed = False
     if close:
         calls = []

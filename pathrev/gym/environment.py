@@ -30,8 +30,10 @@ Decisions where the thesis (and Gymnasium) are silent:
   the world's dynamics and is ignored: the explorer's runs are longer than episodes.
 - **No wheels, no collisions.** An outcome has no wheel counters and ``collided`` is false;
   its ``info`` holds the step's ``reward``, ``terminated`` and ``truncated``. Poses come from
-  ``pose(observation, env)`` when given (odometry for the maps and the directed strategy),
-  else there are none, and the thesis' walk (``strategy="thesis"``) is the strategy to use.
+  ``pose(observation, env)`` when given: the outcome's ``true_pose`` is that pose, and the
+  odometry (its ``pose``, :meth:`~GymEnvironment.odometry`) the same pose in HOME's frame, as
+  a robot's odometry is zero at HOME (the maps and the directed strategy use it). Without
+  ``pose`` there are none, and the thesis' walk (``strategy="thesis"``) is the strategy to use.
 - **States.** ``state(observation, env)`` when given; otherwise a ``Discrete`` observation is
   the 1-vector ``(index,)`` and a ``Box``, ``MultiDiscrete`` or ``MultiBinary`` one is
   flattened. Any other observation space needs ``state``: a ``TypeError`` names it.
@@ -49,6 +51,7 @@ TypeError: counters: not an involution: g0's counter is g2, whose counter is g1 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -156,6 +159,7 @@ class GymEnvironment(Environment):
         self._index = {a: self.start + self.names.index(a) for a in explored}
         self._obs: Any = None
         self._done = False
+        self._origin: Pose | None = None
 
     # -- what it is made of -------------------------------------------------------------------
     @staticmethod
@@ -191,6 +195,7 @@ class GymEnvironment(Environment):
         """HOME: ``reset(seed=seed)``; the episode starts afresh."""
         self._obs, _ = self.env.reset(seed=self.seed)
         self._done = False
+        self._origin = self.true_pose
 
     def read(self) -> Observation:
         if self._state_fn is not None:
@@ -208,6 +213,7 @@ class GymEnvironment(Environment):
             return Outcome(
                 action,
                 pose=self.odometry(),
+                true_pose=self.true_pose,
                 info={"reward": 0.0, "terminated": True, "truncated": False, "stepped": False},
             )
         obs, reward, terminated, truncated, _ = self.env.step(index)
@@ -216,6 +222,7 @@ class GymEnvironment(Environment):
         return Outcome(
             action,
             pose=self.odometry(),
+            true_pose=self.true_pose,
             info={
                 "reward": float(reward),
                 "terminated": bool(terminated),
@@ -224,11 +231,23 @@ class GymEnvironment(Environment):
             },
         )
 
-    def odometry(self) -> Pose | None:
+    @property
+    def true_pose(self) -> Pose | None:
+        """``pose(observation, env)`` now (``None`` without ``pose``)."""
         if self._pose_fn is None or self._obs is None:
             return None
         p = self._pose_fn(self._obs, self.env)
         return None if p is None else Pose(float(p[0]), float(p[1]), float(p[2]))
+
+    def odometry(self) -> Pose | None:
+        """The pose in HOME's frame: HOME is ``(0, 0, 0)``, headings are relative to HOME's."""
+        p, o = self.true_pose, self._origin
+        if p is None or o is None:
+            return None
+        dx, dy = p.x - o.x, p.y - o.y
+        c, s = math.cos(o.heading), math.sin(o.heading)
+        turn = p.heading - o.heading
+        return Pose(c * dx + s * dy, -s * dx + c * dy, math.atan2(math.sin(turn), math.cos(turn)))
 
     def close(self) -> None:
         self.env.close()

@@ -61,11 +61,13 @@ class Toy(Environment):
 
     def act(self, action: Action) -> Outcome:
         hit = self.step(action.name)
-        pose = Pose(self.x * 100.0, self.y * 100.0, 0.0) if self.has_odometry else None
-        return Outcome(action, collided=hit, pose=pose)
+        return Outcome(action, collided=hit, pose=self.odometry())
 
     def odometry(self):
-        return Pose(self.x * 100.0, self.y * 100.0, 0.0) if self.has_odometry else None
+        """10 cm a cell, from HOME."""
+        if not self.has_odometry:
+            return None
+        return Pose((self.x - self.start[0]) * 100.0, (self.y - self.start[1]) * 100.0, 0.0)
 
 
 def truth(sequence) -> tuple[bool, bool]:
@@ -263,3 +265,12 @@ def test_a_session_resumes_only_with_the_environment_it_was_recorded_with(tmp_pa
     assert (tmp_path / "toy" / "events.jsonl").read_bytes() == before
     again = api.resume_explore(tmp_path / "toy", runs=6, environment=Toy())
     assert again.summary["runs"] == 6
+
+
+def test_the_toy_passes_the_conformance_checker():
+    from pathrev.environments.checker import ConformanceError, check_environment
+
+    assert check_environment(Toy(odometry=True))["acts"] == len(MOVES)
+    assert check_environment(Toy())["acts"] == len(MOVES)
+    with pytest.raises(ConformanceError, match="the state has 2 components, an earlier one had 3"):
+        check_environment(Shrinking())

@@ -22,9 +22,9 @@ LAKE_NAMES = ("left", "down", "right", "up")
 OPPOSITE = {"up": "down", "down": "up", "left": "right", "right": "left"}
 #: MiniGrid: turn around, forward, turn around undoes a step forward (thesis §3.4).
 MINIGRID = {"left": "right", "right": "left", "forward": ("left", "left", "forward", "left", "left")}
-#: mm a grid cell stands for in the poses the directed strategy sees (its default margin and
-#: wall radius, 80 and 15 mm, then suit a grid).
-CELL = 40.0
+#: mm a grid cell stands for in the poses the directed strategy sees: about a Khepera's step
+#: (16 mm), which its defaults (margin 80 mm, wall radius 15 mm) were chosen for.
+CELL = 20.0
 SEEDS, RUNS = range(5), 300
 
 
@@ -130,8 +130,8 @@ def explore(env, tmp_path, seed, runs=RUNS, **keys):
 def test_grid_verdicts_equal_the_truth_of_the_model(env_id, tmp_path):
     """5 seeds × 300 runs of the directed strategy (its motion learned from the cells'
     poses): every node's local, back-path and recursive verdicts are those computed from
-    ``env.unwrapped.P``, and the safe territory (the cells the safe nodes end in) is exactly
-    the cells reachable from HOME without a fall."""
+    ``env.unwrapped.P``, and the safe territory (HOME and the cells the safe nodes end in) is
+    exactly the cells reachable from HOME without a fall."""
     for seed in SEEDS:
         env = grid(env_id, seed)
         model = Model(env)
@@ -145,7 +145,10 @@ def test_grid_verdicts_equal_the_truth_of_the_model(env_id, tmp_path):
         tree = explore(env, tmp_path, seed)
         assert len(tree) - 1 > 100
         assert differences(tree, verdict_of) == [], (env_id, seed)
-        safe = {model.run(model.home, False, tree.sequence(n))[0] for n in queries.safe(tree)}
+        # HOME (the root, reversible by definition) and where the safe sequences end.
+        safe = {model.home} | {
+            model.run(model.home, False, tree.sequence(n))[0] for n in queries.safe(tree)
+        }
         assert safe == model.reachable_without_a_fall(), (env_id, seed)
         falls = [n for n in range(1, len(tree)) if tree.attrs(n)["local"] is False]
         assert falls  # the walls and the holes (or the cliff) were found
@@ -304,3 +307,10 @@ def test_a_state_whose_length_changes_names_the_step(tmp_path):
         explore(env, tmp_path, 0, runs=20, strategy="thesis", p_novel=0.5)
     header, events = read_events(tmp_path / "s0")
     assert header["options"]["environment"] == "gym:FrozenLake-v1"
+
+
+def test_a_gymnasium_environment_passes_the_conformance_checker():
+    from pathrev.environments.checker import check_environment
+
+    report = check_environment(grid("CliffWalking-v1", 0))
+    assert report == {"acts": 4, "closed": True}
