@@ -116,7 +116,7 @@ class Learner:
     action's name (default: a thesis action or a wheel move). The counter-action's transition
     is labelled :func:`~pathrev.theory.actions.counter` of the action (for a composite
     counter, its outcome is the composite's: collided if any of its actions did); a robot
-    without wheel counters gives the predictor zero travel.
+    without wheel counters gives the predictor none (``None``).
     """
 
     def __init__(self, name, params, seed: int, space=None, parse=parse_move) -> None:
@@ -154,15 +154,7 @@ class Learner:
             ("counter", lesson["middle"], counter(act), lesson["after"], lesson["moves"][1]),
         ):
             self.predictor.observe(
-                Transition(
-                    role,
-                    before,
-                    a,
-                    after,
-                    (0, 0) if commanded is None else commanded,
-                    (0, 0) if achieved is None else achieved,
-                    collided,
-                )
+                Transition(role, before, a, after, commanded, achieved, collided)
             )
 
     def replay(self, event: dict) -> None:

@@ -47,7 +47,9 @@ SCORED: frozenset[str] = frozenset({"action", "counter"})
 State = tuple[float, ...]
 
 
-def _wheels(value, name: str) -> tuple[int, int]:
+def _wheels(value, name: str) -> tuple[int, int] | None:
+    if value is None:
+        return None
     try:
         left, right = value
         return (int(left), int(right))
@@ -62,7 +64,8 @@ class Transition:
     ``role`` is ``"action"`` (the Actor's random, scored action), ``"counter"`` (its scored
     counter-action) or ``"explore"`` (the exploration move, observed but not scored).
     ``before`` and ``after`` are the states (logical sensors ``(front, rear, left, right)``);
-    ``commanded`` and ``achieved`` the wheel travel ``(left, right)`` in pulses; ``collided`` the
+    ``commanded`` and ``achieved`` the wheel travel ``(left, right)`` in pulses (``None`` for a
+    robot without wheel counters: no position error, no wheel test); ``collided`` the
     real result. ``action`` may be given by name (a thesis action ``a1``…``a8`` or a wheel move
     ``"(left,right)"``, :func:`~pathrev.theory.actions.parse_move`); it is stored as an
     :class:`Action`.
@@ -76,8 +79,8 @@ class Transition:
     before: State
     action: Action
     after: State
-    commanded: tuple[int, int]
-    achieved: tuple[int, int]
+    commanded: tuple[int, int] | None
+    achieved: tuple[int, int] | None
     collided: bool
 
     def __post_init__(self) -> None:
@@ -94,7 +97,10 @@ class Transition:
 
     @property
     def error(self) -> tuple[int, int]:
-        """The position error ``(e_L, e_R) = (|c_l - a_l|, |c_r - a_r|)``, pulses."""
+        """The position error ``(e_L, e_R) = (|c_l - a_l|, |c_r - a_r|)``, pulses (``(0, 0)``
+        without wheel counters)."""
+        if self.commanded is None or self.achieved is None:
+            return (0, 0)
         return (
             abs(self.commanded[0] - self.achieved[0]),
             abs(self.commanded[1] - self.achieved[1]),

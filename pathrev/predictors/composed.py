@@ -137,14 +137,20 @@ def reward(transition: Transition) -> float:
     A success earns ``(|w_L| + |w_R| - e_L - e_R) / 100`` — more for a longer move, less for
     a sloppier one; a collision costs ``(e_L + e_R) / 100``, so ``Q > 0`` predicts success.
     ``w`` are the commanded pulses, ``e`` the position errors. A collision with no position
-    error earns 0: it carries no information for this signal.
+    error earns 0: it carries no information for this signal. Decided for a robot without
+    wheel counters (``commanded`` is ``None``): a success earns 1 and a collision -1.
 
     >>> t = Transition("action", (0, 0), "a1", (0, 0), (300, 300), (280, 300), False)
     >>> reward(t)
     5.8
     >>> reward(Transition("action", (0, 0), "a1", (0, 0), (300, 300), (100, 120), True))
     -3.8
+    >>> from pathrev.theory.actions import Action
+    >>> reward(Transition("action", (0,), Action("up"), (1,), None, None, False))
+    1.0
     """
+    if transition.commanded is None:
+        return -1.0 if transition.collided else 1.0
     e_l, e_r = transition.error
     if transition.collided:
         return -(e_l + e_r) / 100
@@ -187,6 +193,8 @@ class Reversibility:
     def wheels(self, r: Experienced) -> bool:
         """Whether either action's wheels made ``move_fraction`` of their command."""
         f = self.move_fraction
+        if r.forward.commanded is None or r.reverse.commanded is None:
+            return False  # no wheel counters: the wheel test says no, as when it is off
         return theory.wheels_moved(
             r.forward.commanded, r.forward.achieved, f
         ) or theory.wheels_moved(r.reverse.commanded, r.reverse.achieved, f)

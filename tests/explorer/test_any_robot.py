@@ -274,3 +274,16 @@ def test_the_toy_passes_the_conformance_checker():
     assert check_environment(Toy())["acts"] == len(MOVES)
     with pytest.raises(ConformanceError, match="the state has 2 components, an earlier one had 3"):
         check_environment(Shrinking())
+
+
+@pytest.mark.parametrize("name", ["IRR", "REW", "REW2", "RL", "RL2", "RND", "IRR-strong", "MAJ"])
+def test_every_predictor_learns_from_a_robot_without_wheels(name):
+    """Each of pathrev's predictors, as the explorer's, learns from the toy's local tests (no
+    wheel counters, three sensors) and answers about its actions."""
+    explorer = Explorer(Toy(), scenario(strategy="thesis", p_novel=0.5).explore, seed=0,
+                        predictor=name)
+    for r in range(30):
+        explorer.run(r)
+    verdicts = {explorer.learner.predict((1.0, 1.0, 0.0), a) for a in MOVES}
+    assert verdicts <= {True, False, None}
+    assert explorer.learner.name == name
