@@ -114,7 +114,7 @@ class Switch:
     answers :meth:`query`; if it is also an observer it must be among ``observers`` to learn.
     ``steps`` counts the actions executed so far; ``state`` is the last logical sensor state,
     made of the proximity reading by ``logical`` (8 values → the state; by default the
-    reading's own :attr:`~pathrev.environments.base.Reading.state`).
+    reading's own :attr:`~pathrev.environments.robot.Reading.state`).
     """
 
     def __init__(

@@ -53,7 +53,7 @@ from pathrev.environments.reseeded import Reseeded, run_seed
 from pathrev.errors import ObservationError
 from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
-from pathrev.theory.actions import Action, counter, parse_move
+from pathrev.theory.actions import Action, Kinematics, counter, parse_move
 from pathrev.theory.metrics import Distance, within
 
 __all__ = ["Explorer", "Learner", "ObservationError", "Planned", "Reseeded", "plan", "run_seed"]
@@ -183,8 +183,9 @@ class Explorer:
     (``env.actions``; ``None``: the scenario's actions, for a Khepera-like robot) gives the
     actions and each one's counter-action, which may be composite (thesis §3.4: its actions
     are executed in turn, and the local test compares after the last); its motion model
-    (``env.motion``) is the directed strategy's, which otherwise learns each action's mean
-    odometry change (:mod:`pathrev.explorer.motion`). Its observations are state vectors of
+    (``env.motion``, a :class:`~pathrev.theory.actions.Kinematics`) is the directed
+    strategy's (for a Khepera-like robot, in place of the scenario's), which otherwise learns
+    each action's mean odometry change (:mod:`pathrev.explorer.motion`). Its observations are state vectors of
     one length: a read that is not one, or whose length changes, is an
     :class:`ObservationError` naming the run and the step.
     """
@@ -216,6 +217,9 @@ class Explorer:
         motion = getattr(env, "motion", None)
         if declared is not None:
             spec = spec.declared_by(declared, motion)
+        elif isinstance(motion, Kinematics) and motion != spec.kinematics:
+            # A wheeled robot of its own: its wheels, not the Khepera's, steer the strategy.
+            spec = replace(spec, kinematics=motion)
         spec = replace(
             spec,
             territorial=self.territorial,

@@ -287,3 +287,19 @@ def test_every_predictor_learns_from_a_robot_without_wheels(name):
     verdicts = {explorer.learner.predict((1.0, 1.0, 0.0), a) for a in MOVES}
     assert verdicts <= {True, False, None}
     assert explorer.learner.name == name
+
+
+def test_a_wheeled_robot_of_its_own_steers_by_its_own_kinematics():
+    """A Khepera-like robot (no declared actions) with a motion model of its own: the
+    steered strategy's moves are computed with its wheels, not the Khepera's."""
+    from pathrev.environments.simbox import SimBox
+    from pathrev.scenarios import load
+    from pathrev.theory.actions import Kinematics
+
+    class Big(SimBox):
+        motion = Kinematics(mm_per_pulse=0.5, wheel_base_mm=300.0, limit=100_000, radius_mm=35.0)
+
+    box = load(None)
+    explorer = Explorer(Big(box.world, seed=0), box.explore, seed=0)
+    assert explorer.spec.kinematics == Big.motion
+    assert explorer.strategy.kinematics == Big.motion
