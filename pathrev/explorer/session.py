@@ -414,6 +414,20 @@ def environment_name(environment: Any) -> str:
     return str(name) if isinstance(name, str) and name else type(environment).__name__
 
 
+def declared_actions(environment: Any) -> list[str] | None:
+    """The names of the discrete actions an environment declares (``None``: it declares
+    none, or a continuous family); a header keeps them as ``options.actions``.
+
+    >>> from pathrev.theory.actions import Action, Discrete
+    >>> class Two:
+    ...     actions = Discrete((Action("up"), Action("down")), {"up": "down", "down": "up"})
+    >>> declared_actions(Two()), declared_actions(object())
+    (['up', 'down'], None)
+    """
+    names = getattr(getattr(environment, "actions", None), "names", None)
+    return [str(n) for n in names] if names else None
+
+
 def option_name(value: Any) -> Any:
     """How a recording names a strategy or a predictor: its name (an object by its ``name``).
 
@@ -770,6 +784,8 @@ def run(
                         "censor": censor,
                     },
                 )
+                if declared_actions(environment):
+                    header["options"]["actions"] = declared_actions(environment)
             elif (int(header["seed"]), int(header["runs"])) != (seed, runs):
                 raise UsageError(
                     f"header of seed {header['seed']} and {header['runs']} runs, "
@@ -777,6 +793,8 @@ def run(
                 )
             else:
                 options = header.setdefault("options", {})
+                if declared_actions(environment):
+                    options.setdefault("actions", declared_actions(environment))
                 for key, value in (
                     ("environment", environment_name(environment)),
                     ("strategy", option_name(strategy)),

@@ -564,7 +564,11 @@ def arena_of(header: dict) -> Arena:
 
 
 def actions_of(header: dict) -> tuple[str, ...]:
-    """The action set of a recorded exploration (its scenario's ``[explore]`` actions)."""
+    """The action set of a recorded exploration: the one its environment declared (the
+    header's ``options.actions``), else its scenario's ``[explore]`` actions."""
+    declared = (header.get("options") or {}).get("actions")
+    if declared:
+        return tuple(str(a) for a in declared)
     spec = _scenario(header).explore
     return tuple(spec.actions) if spec is not None else ACTIONS_2D
 

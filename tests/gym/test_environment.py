@@ -251,10 +251,15 @@ def test_the_api_queries_and_map_work_on_a_gymnasium_environment(tmp_path, capsy
     assert header["options"]["environment"] == "gym:FrozenLake-v1"
     assert (result.out / "session.rrd").stat().st_size > 0
     assert result.summary["safe"] == len(queries.safe(result.tree)) > 0
+    assert header["options"]["actions"] == list(LAKE_NAMES)
     capsys.readouterr()
     assert main(["tree", str(result.out), "--safe", "--json"]) in (0, None)
     printed = capsys.readouterr().out
     assert all(word in printed for word in ("sequence", "recursive"))
+    live = (result.out / "session.rrd").stat().st_size
+    (result.out / "session.rrd").unlink()
+    assert main(["render", str(result.out)]) in (0, None)
+    assert abs((result.out / "session.rrd").stat().st_size - live) < 0.2 * live
 
 
 # -- bad input -------------------------------------------------------------------------------
