@@ -419,6 +419,8 @@ def explore(
         return ExploreResult(summary, SequenceTree.load(out_ / TREE), out_, finished=True)
     scenario_ = setup.scenario
     spec = scenario_.explore or ExploreSpec()
+    if environment is not None:
+        ses.check_environment(environment, spec)  # a space it cannot use: nothing recorded
     planned = plan(spec, setup.runs)
     done = ses.completed_runs(setup.events)
     arena = maps.Arena.from_world(scenario_.world)

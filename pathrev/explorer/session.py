@@ -414,6 +414,22 @@ def environment_name(environment: Any) -> str:
     return str(name) if isinstance(name, str) and name else type(environment).__name__
 
 
+def check_environment(environment: Any, spec: Any) -> None:
+    """Refuse, with a ``TypeError`` naming it, an environment whose declared action space the
+    explorer cannot use (:meth:`~pathrev.scenarios.explore.ExploreSpec.declared_by`).
+
+    >>> from pathrev.scenarios.explore import ExploreSpec
+    >>> class Odd:
+    ...     actions = ["up", "down"]
+    >>> check_environment(Odd(), ExploreSpec())
+    Traceback (most recent call last):
+    TypeError: actions: ['up', 'down'] is not an action space (it has no 'continuous'; use pathrev.theory.actions.Discrete or WheelMoves)
+    """
+    declared = getattr(environment, "actions", None)
+    if declared is not None:
+        spec.declared_by(declared, getattr(environment, "motion", None))
+
+
 def declared_actions(environment: Any) -> list[str] | None:
     """The names of the discrete actions an environment declares (``None``: it declares
     none, or a continuous family); a header keeps them as ``options.actions``.
@@ -804,6 +820,7 @@ def run(
                     options.setdefault(key, value)
             events = []
         spec = scenario.explore or ExploreSpec()
+        check_environment(environment, spec)  # before anything is recorded
         planned = plan(spec, runs)
         start = completed_runs(events)
         if own and environment is None:

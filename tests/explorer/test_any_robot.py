@@ -303,3 +303,17 @@ def test_a_wheeled_robot_of_its_own_steers_by_its_own_kinematics():
     explorer = Explorer(Big(box.world, seed=0), box.explore, seed=0)
     assert explorer.spec.kinematics == Big.motion
     assert explorer.strategy.kinematics == Big.motion
+
+
+def test_an_action_space_the_explorer_cannot_use_is_refused_before_recording(tmp_path):
+    class Odd(Toy):
+        actions = ("east", "west")
+
+    with pytest.raises(TypeError, match=r"actions: \('east', 'west'\) is not an action space"):
+        api.explore(scenario(), environment=Odd(), runs=2, out=tmp_path / "odd")
+    assert not (tmp_path / "odd").exists()
+    from pathrev.explorer import session
+
+    with pytest.raises(TypeError, match="is not an action space"):
+        session.run(scenario(), out=tmp_path / "odd2", environment=Odd(), runs=2)
+    assert not (tmp_path / "odd2" / "events.jsonl").exists()
