@@ -317,3 +317,29 @@ def test_an_action_space_the_explorer_cannot_use_is_refused_before_recording(tmp
     with pytest.raises(TypeError, match="is not an action space"):
         session.run(scenario(), out=tmp_path / "odd2", environment=Odd(), runs=2)
     assert not (tmp_path / "odd2" / "events.jsonl").exists()
+
+
+def test_a_declared_family_of_wheel_moves_is_steered_with_the_robot_motion_model():
+    """An environment that declares the continuous family (WheelMoves) and its motion model
+    is explored by the steered strategy with that model; without a motion model the space is
+    refused (it cannot be steered)."""
+    from pathrev.environments.simbox import SimBox
+    from pathrev.explorer.strategies import Steered
+    from pathrev.scenarios import load
+    from pathrev.theory.actions import WheelMoves
+
+    box = load(None)
+
+    class Declaring(SimBox):
+        actions = WheelMoves(limit=20_000, eps=20)
+
+    explorer = Explorer(Declaring(box.world, seed=0), box.explore, seed=0)
+    assert isinstance(explorer.strategy, Steered) and explorer.spec.space() is Declaring.actions
+    end = explorer.run(0)
+    assert end["sequence"] and end["sequence"][0].startswith("(")
+
+    class Unsteerable(Declaring):
+        motion = None
+
+    with pytest.raises(TypeError, match="needs the environment's motion model"):
+        Explorer(Unsteerable(box.world, seed=0), box.explore, seed=0)
