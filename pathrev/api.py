@@ -37,14 +37,17 @@ import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
+from pathrev.environments.base import Environment
 from pathrev.environments.port import LineEvents, LineReport, Port
 from pathrev.errors import ParameterTypeError, PathrevError, UsageError
 from pathrev.scenarios import Scenario
 
 if TYPE_CHECKING:
+    from pathrev.explorer.strategies import Strategy
     from pathrev.explorer.tree import SequenceTree
+    from pathrev.predictors.base import Predictor
 
 #: An observer: called with each event the session records (a dict, as in ``events.jsonl``).
 Observer = Callable[[dict[str, Any]], object]
@@ -212,6 +215,66 @@ def _callables(name: str, values: Iterable[object]) -> list[Any]:
     return out
 
 
+def _strategy(value: object) -> None:
+    if value is None or isinstance(value, str):
+        return
+    missing = [m for m in ("choose", "changed", "hazard", "passed") if not callable(getattr(value, m, None))]
+    if missing or not isinstance(getattr(value, "name", None), str):
+        raise ParameterTypeError(
+            f"strategy={value!r}: expected a name or a Strategy (name, choose, changed, "
+            "hazard, passed)"
+        )
+
+
+def _predictor(value: object) -> None:
+    if value is None or isinstance(value, str):
+        return
+    missing = [m for m in ("predict", "observe") if not callable(getattr(value, m, None))]
+    if missing or not isinstance(getattr(value, "name", None), str):
+        raise ParameterTypeError(
+            f"predictor={value!r}: expected a name or a Predictor (name, predict, observe)"
+        )
+
+
+def _same_environment(header: dict[str, Any], environment: Any, robot: Port | None) -> None:
+    """Refuse to resume a session with another environment than the one it was recorded
+    with: an environment of one's own (a Gymnasium world...) is given again, by its name;
+    the simulator and the Khepera are made again by the API."""
+    from pathrev.explorer.session import environment_name
+
+    recorded = str((header.get("options") or {}).get("environment", "simbox"))
+    if environment is not None:
+        given = environment_name(environment)
+        if given != recorded:
+            raise UsageError(
+                f"environment={given!r}: the session was recorded with {recorded!r} "
+                "(resume=True continues it with the same environment)"
+            )
+    elif robot is None and recorded not in ("simbox", "khepera"):
+        raise UsageError(
+            f"resume=True: the session was recorded with the environment {recorded!r}; "
+            "give it again (environment=...)"
+        )
+
+
+_Result = TypeVar("_Result")
+
+
+def _resume(session: Callable[..., _Result], out: str | Path, given: dict[str, Any]) -> _Result:
+    """The one body of the resume functions: ``session`` (:func:`explore` or :func:`local`)
+    with ``resume=True`` and the resume function's own parameters (``given``, its
+    ``locals()``), so that each option a resume may change is passed on by its name."""
+    options = {k: v for k, v in given.items() if k != "out"}
+    return session(out=out, resume=True, **options)
+
+
+def _names(env: Any, default: Sequence[str]) -> Sequence[str]:
+    """The action names of the environment's declared discrete space, else ``default``."""
+    space = getattr(env, "actions", None)
+    names = getattr(space, "names", None)
+    return tuple(names) if names else default
+
+
 class _Live:
     """The maps' sink and its stream as one observer of an exploration; at its close the
     stream publishes ``session.rrd`` (``failed``: the live stream broke, the file is
@@ -244,10 +307,11 @@ def explore(
     *,
     runs: int | None = None,
     seed: int | None = None,
-    strategy: str | None = None,
-    predictor: str | None = None,
+    strategy: str | Strategy | None = None,
+    predictor: str | Predictor | None = None,
     censor: str | None = None,
     territorial: bool | None = None,
+    environment: Environment | None = None,
     out: str | Path | None = None,
     resume: bool = False,
     port: str | Port | None = None,
@@ -268,6 +332,13 @@ def explore(
     ``predictor`` (default: the scenario's); ``censor=NAME`` refuses novel actions that
     predictor NAME expects to be irreversible (NAME becomes the predictor);
     ``territorial`` True or False overrides the scenario's ``[explore] territorial``.
+    ``strategy`` and ``predictor`` may be objects implementing
+    :class:`~pathrev.explorer.strategies.Strategy` and
+    :class:`~pathrev.predictors.base.Predictor` (recorded by their ``name``; a resume is
+    given them again). ``environment`` is the robot to explore with (any
+    :class:`~pathrev.environments.base.Environment`, e.g. a
+    :class:`pathrev.gym.GymEnvironment`; the caller's to close; a resume is given it again);
+    by default the scenario's simulator, or the Khepera on ``port``.
     ``resume=True`` continues the session recorded in ``out`` (the same call with
     ``resume=True``: what is given must be what was recorded; see :func:`resume_explore`).
     ``port`` drives a Khepera II on that serial port (``baud``, ``timeout``, ``retries``,
@@ -283,7 +354,7 @@ def explore(
     (3, False, True)
     """
     from pathrev.explorer import session as ses
-    from pathrev.explorer.explorer import Reseeded, plan, simulator
+    from pathrev.explorer.explorer import plan
     from pathrev.explorer.tree import SequenceTree
     from pathrev.recording import RRD, SUMMARY, TREE, read_events
     from pathrev.scenarios.explore import ExploreSpec
@@ -295,15 +366,36 @@ def explore(
     _maybe_flag("territorial", territorial)
     _whole("runs", runs, 1)
     _whole("seed", seed, 0)
-    for key, value in (("strategy", strategy), ("predictor", predictor), ("censor", censor)):
-        _name(key, value)
+    _name("censor", censor)
+    _strategy(strategy)
+    _predictor(predictor)
+    if environment is not None and not isinstance(environment, Environment):
+        raise ParameterTypeError(
+            f"environment={environment!r}: expected a pathrev.environments.Environment"
+        )
     folder = _output(out)
     robot = _port(port, baud, timeout, retries, stall_time, home)
+    if robot is not None and environment is not None:
+        raise UsageError("environment= and port=: the session explores with one robot")
     watchers = _callables("observers", observers)
-    chosen, censoring = ses.choose_predictor(predictor, censor)
+    chosen: str | Predictor | None
+    censoring: bool | None
+    if isinstance(predictor, str) or predictor is None:
+        chosen, censoring = ses.choose_predictor(predictor, censor)
+    else:
+        chosen, censoring = predictor, (True if censor else None)
+        if censor is not None and censor != ses.option_name(predictor):
+            raise UsageError(
+                f"censor={censor!r}: the explorer has one predictor, and censor names it "
+                f"(predictor is {ses.option_name(predictor)!r})"
+            )
     address = _connect(connect, viewer)
     given = _scenario(scenario)
-    options: dict[str, Any] = {"environment": "khepera" if robot else "simbox"}
+    if environment is not None:
+        env_name = ses.environment_name(environment)
+    else:
+        env_name = "khepera" if robot else "simbox"
+    options: dict[str, Any] = {"environment": env_name}
     if robot is not None:
         options.update(port=robot.device, baud=robot.baud, home=robot.home or "prompt")
     setup = ses.prepare(
@@ -319,11 +411,15 @@ def explore(
         options=options,
     )
     out_ = setup.out
+    if setup.resuming:
+        _same_environment(setup.header or {}, environment, robot)
     if setup.finished:
         summary = json.loads((out_ / SUMMARY).read_text(encoding="utf-8"))
         return ExploreResult(summary, SequenceTree.load(out_ / TREE), out_, finished=True)
     scenario_ = setup.scenario
     spec = scenario_.explore or ExploreSpec()
+    if environment is not None:
+        ses.check_environment(environment, spec)  # a space it cannot use: nothing recorded
     planned = plan(spec, setup.runs)
     done = ses.completed_runs(setup.events)
     arena = maps.Arena.from_world(scenario_.world)
@@ -335,12 +431,14 @@ def explore(
     try:
         if viewer:
             address = spawn_viewer(maps.viewer_binary())  # type: ignore[attr-defined]
-        if robot is not None:
+        if environment is not None:
+            env = environment
+        elif robot is not None:
             from pathrev.environments.port import open_environment
 
             env = open_environment(scenario_, setup.seed, robot, on_event=line)
         else:  # the simulator is made afresh for each run from (seed, run): resuming is exact
-            env = Reseeded(simulator(scenario_.world), setup.seed)
+            env = scenario_.simulator(setup.seed)
         header = setup.header or {}
         stream = open_stream(
             out_ / RRD,
@@ -349,7 +447,10 @@ def explore(
             connect=address,
         )
         sink = maps.MapSink(
-            stream.rec, arena, every=maps.snapshot_every(len(planned)), actions=spec.actions
+            stream.rec,
+            arena,
+            every=maps.snapshot_every(len(planned)),
+            actions=_names(env, spec.actions),
         )
         live = _Live(sink, stream)
         count = [done]
@@ -368,9 +469,9 @@ def explore(
                 seed=setup.seed,
                 runs=setup.runs,
                 territorial=setup.territorial,
-                strategy=setup.strategy,
-                predictor=setup.predictor,
-                censor=setup.censor,
+                strategy=strategy,
+                predictor=chosen,
+                censor=censoring,
                 environment=env,
                 header=None if setup.resuming else setup.header,
                 resume=setup.resuming,
@@ -382,7 +483,7 @@ def explore(
             stop.out = out_
             interrupted = stop
     finally:
-        if env is not None:
+        if env is not None and env is not environment:
             env.close()
         if stream is not None and not (live is not None and live.published):
             stream.abandon()
@@ -401,6 +502,9 @@ def resume_explore(
     out: str | Path,
     *,
     runs: int | None = None,
+    environment: Environment | None = None,
+    strategy: Strategy | None = None,
+    predictor: Predictor | None = None,
     port: str | Port | None = None,
     baud: int = 9600,
     timeout: float | None = None,
@@ -414,22 +518,10 @@ def resume_explore(
 ) -> ExploreResult:
     """Continue the exploration recorded in ``out`` (after a kill, a Ctrl-C, or for more
     ``runs``): its scenario, seed and options are the recorded ones, and the result equals
-    an uninterrupted session's. A finished session is left as it is (``finished``)."""
-    return explore(
-        out=out,
-        resume=True,
-        runs=runs,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        home=home,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    an uninterrupted session's. A finished session is left as it is (``finished``). A session
+    recorded with an ``environment``, a ``strategy`` or a ``predictor`` object is given them
+    again."""
+    return _resume(explore, out, locals())
 
 
 # -- local -------------------------------------------------------------------------------
@@ -590,20 +682,7 @@ def resume_local(
     """Continue the local run recorded in ``out`` to its planned length (or to ``steps``,
     which cannot be fewer than recorded); the result equals an uninterrupted run's. On a
     port, the recorded prefix is served from the recording and the robot takes over."""
-    return local(
-        out=out,
-        resume=True,
-        steps=steps,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    return _resume(local, out, locals())
 
 
 # -- sweep -------------------------------------------------------------------------------

@@ -40,7 +40,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any, Protocol, runtime_checkable
 
-from pathrev.environments.base import Environment, Outcome, Reading
+from pathrev.environments.base import Environment, Outcome
+from pathrev.environments.robot import Reading
 from pathrev.theory.actions import Action
 
 #: The roles whose predictions are scored (thesis §4.6.1 steps 3–6); ``explore`` is not.
@@ -113,7 +114,7 @@ class Switch:
     answers :meth:`query`; if it is also an observer it must be among ``observers`` to learn.
     ``steps`` counts the actions executed so far; ``state`` is the last logical sensor state,
     made of the proximity reading by ``logical`` (8 values → the state; by default the
-    reading's own :attr:`~pathrev.environments.base.Reading.state`).
+    reading's own :attr:`~pathrev.environments.robot.Reading.state`).
     """
 
     def __init__(

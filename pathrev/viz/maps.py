@@ -295,7 +295,9 @@ class MapSink:
     def __call__(self, event: dict) -> None:
         kind = event.get("type")
         if kind == "action":
-            if event.get("phase") == "forward":
+            if event.get("phase") == "forward" and (
+                event.get("true_pose") is not None or event.get("pose") is not None
+            ):  # a robot without odometry draws no path
                 self._current.append(self._point(event))
         elif kind == "run":
             self._current = [self._home_point(event)]
@@ -562,7 +564,11 @@ def arena_of(header: dict) -> Arena:
 
 
 def actions_of(header: dict) -> tuple[str, ...]:
-    """The action set of a recorded exploration (its scenario's ``[explore]`` actions)."""
+    """The action set of a recorded exploration: the one its environment declared (the
+    header's ``options.actions``), else its scenario's ``[explore]`` actions."""
+    declared = (header.get("options") or {}).get("actions")
+    if declared:
+        return tuple(str(a) for a in declared)
     spec = _scenario(header).explore
     return tuple(spec.actions) if spec is not None else ACTIONS_2D
 
