@@ -37,7 +37,7 @@ import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from pathrev.environments.base import Environment
 from pathrev.environments.port import LineEvents, LineReport, Port
@@ -237,6 +237,38 @@ def _predictor(value: object) -> None:
         )
 
 
+def _same_environment(header: dict[str, Any], environment: Any, robot: Port | None) -> None:
+    """Refuse to resume a session with another environment than the one it was recorded
+    with: an environment of one's own (a Gymnasium world...) is given again, by its name;
+    the simulator and the Khepera are made again by the API."""
+    from pathrev.explorer.session import environment_name
+
+    recorded = str((header.get("options") or {}).get("environment", "simbox"))
+    if environment is not None:
+        given = environment_name(environment)
+        if given != recorded:
+            raise UsageError(
+                f"environment={given!r}: the session was recorded with {recorded!r} "
+                "(resume=True continues it with the same environment)"
+            )
+    elif robot is None and recorded not in ("simbox", "khepera"):
+        raise UsageError(
+            f"resume=True: the session was recorded with the environment {recorded!r}; "
+            "give it again (environment=...)"
+        )
+
+
+_Result = TypeVar("_Result")
+
+
+def _resume(session: Callable[..., _Result], out: str | Path, given: dict[str, Any]) -> _Result:
+    """The one body of the resume functions: ``session`` (:func:`explore` or :func:`local`)
+    with ``resume=True`` and the resume function's own parameters (``given``, its
+    ``locals()``), so that each option a resume may change is passed on by its name."""
+    options = {k: v for k, v in given.items() if k != "out"}
+    return session(out=out, resume=True, **options)
+
+
 def _names(env: Any, default: Sequence[str]) -> Sequence[str]:
     """The action names of the environment's declared discrete space, else ``default``."""
     space = getattr(env, "actions", None)
@@ -380,11 +412,15 @@ def explore(
         options=options,
     )
     out_ = setup.out
+    if setup.resuming:
+        _same_environment(setup.header or {}, environment, robot)
     if setup.finished:
         summary = json.loads((out_ / SUMMARY).read_text(encoding="utf-8"))
         return ExploreResult(summary, SequenceTree.load(out_ / TREE), out_, finished=True)
     scenario_ = setup.scenario
     spec = scenario_.explore or ExploreSpec()
+    if environment is not None:
+        ses.check_environment(environment, spec)  # a space it cannot use: nothing recorded
     planned = plan(spec, setup.runs)
     done = ses.completed_runs(setup.events)
     arena = maps.Arena.from_world(scenario_.world)
@@ -486,24 +522,7 @@ def resume_explore(
     an uninterrupted session's. A finished session is left as it is (``finished``). A session
     recorded with an ``environment``, a ``strategy`` or a ``predictor`` object is given them
     again."""
-    return explore(
-        out=out,
-        resume=True,
-        runs=runs,
-        environment=environment,
-        strategy=strategy,
-        predictor=predictor,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        home=home,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    return _resume(explore, out, locals())
 
 
 # -- local -------------------------------------------------------------------------------
@@ -664,20 +683,7 @@ def resume_local(
     """Continue the local run recorded in ``out`` to its planned length (or to ``steps``,
     which cannot be fewer than recorded); the result equals an uninterrupted run's. On a
     port, the recorded prefix is served from the recording and the robot takes over."""
-    return local(
-        out=out,
-        resume=True,
-        steps=steps,
-        port=port,
-        baud=baud,
-        timeout=timeout,
-        retries=retries,
-        stall_time=stall_time,
-        viewer=viewer,
-        connect=connect,
-        observers=observers,
-        progress=progress,
-    )
+    return _resume(local, out, locals())
 
 
 # -- sweep -------------------------------------------------------------------------------

@@ -53,7 +53,7 @@ from pathrev.environments.reseeded import Reseeded, run_seed
 from pathrev.errors import ObservationError
 from pathrev.explorer.strategies import Choice
 from pathrev.explorer.tree import SequenceTree
-from pathrev.theory.actions import Action, counter, parse_move
+from pathrev.theory.actions import Action, Kinematics, counter, parse_move
 from pathrev.theory.metrics import Distance, within
 
 __all__ = ["Explorer", "Learner", "ObservationError", "Planned", "Reseeded", "plan", "run_seed"]
@@ -116,7 +116,7 @@ class Learner:
     action's name (default: a thesis action or a wheel move). The counter-action's transition
     is labelled :func:`~pathrev.theory.actions.counter` of the action (for a composite
     counter, its outcome is the composite's: collided if any of its actions did); a robot
-    without wheel counters gives the predictor zero travel.
+    without wheel counters gives the predictor none (``None``).
     """
 
     def __init__(self, name, params, seed: int, space=None, parse=parse_move) -> None:
@@ -154,15 +154,7 @@ class Learner:
             ("counter", lesson["middle"], counter(act), lesson["after"], lesson["moves"][1]),
         ):
             self.predictor.observe(
-                Transition(
-                    role,
-                    before,
-                    a,
-                    after,
-                    (0, 0) if commanded is None else commanded,
-                    (0, 0) if achieved is None else achieved,
-                    collided,
-                )
+                Transition(role, before, a, after, commanded, achieved, collided)
             )
 
     def replay(self, event: dict) -> None:
@@ -191,8 +183,9 @@ class Explorer:
     (``env.actions``; ``None``: the scenario's actions, for a Khepera-like robot) gives the
     actions and each one's counter-action, which may be composite (thesis §3.4: its actions
     are executed in turn, and the local test compares after the last); its motion model
-    (``env.motion``) is the directed strategy's, which otherwise learns each action's mean
-    odometry change (:mod:`pathrev.explorer.motion`). Its observations are state vectors of
+    (``env.motion``, a :class:`~pathrev.theory.actions.Kinematics`) is the directed
+    strategy's (for a Khepera-like robot, in place of the scenario's), which otherwise learns
+    each action's mean odometry change (:mod:`pathrev.explorer.motion`). Its observations are state vectors of
     one length: a read that is not one, or whose length changes, is an
     :class:`ObservationError` naming the run and the step.
     """
@@ -224,6 +217,9 @@ class Explorer:
         motion = getattr(env, "motion", None)
         if declared is not None:
             spec = spec.declared_by(declared, motion)
+        elif isinstance(motion, Kinematics) and motion != spec.kinematics:
+            # A wheeled robot of its own: its wheels, not the Khepera's, steer the strategy.
+            spec = replace(spec, kinematics=motion)
         spec = replace(
             spec,
             territorial=self.territorial,

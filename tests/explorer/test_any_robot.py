@@ -61,11 +61,13 @@ class Toy(Environment):
 
     def act(self, action: Action) -> Outcome:
         hit = self.step(action.name)
-        pose = Pose(self.x * 100.0, self.y * 100.0, 0.0) if self.has_odometry else None
-        return Outcome(action, collided=hit, pose=pose)
+        return Outcome(action, collided=hit, pose=self.odometry())
 
     def odometry(self):
-        return Pose(self.x * 100.0, self.y * 100.0, 0.0) if self.has_odometry else None
+        """10 cm a cell, from HOME."""
+        if not self.has_odometry:
+            return None
+        return Pose((self.x - self.start[0]) * 100.0, (self.y - self.start[1]) * 100.0, 0.0)
 
 
 def truth(sequence) -> tuple[bool, bool]:
@@ -242,3 +244,76 @@ def test_an_environment_that_reads_no_observation_is_an_error(tmp_path):
 
     with pytest.raises(ObservationError, match="run 0, the read at HOME: read\\(\\) must return an Observation"):
         api.explore(scenario(), environment=Raw(), runs=2, seed=0, out=tmp_path / "raw")
+
+
+def test_a_session_resumes_only_with_the_environment_it_was_recorded_with(tmp_path):
+    """Resuming a toy's session without the toy, or with another environment, is refused
+    before anything is written."""
+    from pathrev.errors import UsageError
+
+    api.explore(scenario(strategy="thesis"), environment=Toy(), runs=3, seed=0,
+                out=tmp_path / "toy")
+    before = (tmp_path / "toy" / "events.jsonl").read_bytes()
+    with pytest.raises(UsageError, match="recorded with the environment 'toy'; give it again"):
+        api.resume_explore(tmp_path / "toy", runs=6)
+
+    class Other(Toy):
+        name = "other"
+
+    with pytest.raises(UsageError, match="environment='other': the session was recorded with 'toy'"):
+        api.resume_explore(tmp_path / "toy", runs=6, environment=Other())
+    assert (tmp_path / "toy" / "events.jsonl").read_bytes() == before
+    again = api.resume_explore(tmp_path / "toy", runs=6, environment=Toy())
+    assert again.summary["runs"] == 6
+
+
+def test_the_toy_passes_the_conformance_checker():
+    from pathrev.environments.checker import ConformanceError, check_environment
+
+    assert check_environment(Toy(odometry=True))["acts"] == len(MOVES)
+    assert check_environment(Toy())["acts"] == len(MOVES)
+    with pytest.raises(ConformanceError, match="the state has 2 components, an earlier one had 3"):
+        check_environment(Shrinking())
+
+
+@pytest.mark.parametrize("name", ["IRR", "REW", "REW2", "RL", "RL2", "RND", "IRR-strong", "MAJ"])
+def test_every_predictor_learns_from_a_robot_without_wheels(name):
+    """Each of pathrev's predictors, as the explorer's, learns from the toy's local tests (no
+    wheel counters, three sensors) and answers about its actions."""
+    explorer = Explorer(Toy(), scenario(strategy="thesis", p_novel=0.5).explore, seed=0,
+                        predictor=name)
+    for r in range(30):
+        explorer.run(r)
+    verdicts = {explorer.learner.predict((1.0, 1.0, 0.0), a) for a in MOVES}
+    assert verdicts <= {True, False, None}
+    assert explorer.learner.name == name
+
+
+def test_a_wheeled_robot_of_its_own_steers_by_its_own_kinematics():
+    """A Khepera-like robot (no declared actions) with a motion model of its own: the
+    steered strategy's moves are computed with its wheels, not the Khepera's."""
+    from pathrev.environments.simbox import SimBox
+    from pathrev.scenarios import load
+    from pathrev.theory.actions import Kinematics
+
+    class Big(SimBox):
+        motion = Kinematics(mm_per_pulse=0.5, wheel_base_mm=300.0, limit=100_000, radius_mm=35.0)
+
+    box = load(None)
+    explorer = Explorer(Big(box.world, seed=0), box.explore, seed=0)
+    assert explorer.spec.kinematics == Big.motion
+    assert explorer.strategy.kinematics == Big.motion
+
+
+def test_an_action_space_the_explorer_cannot_use_is_refused_before_recording(tmp_path):
+    class Odd(Toy):
+        actions = ("east", "west")
+
+    with pytest.raises(TypeError, match=r"actions: \('east', 'west'\) is not an action space"):
+        api.explore(scenario(), environment=Odd(), runs=2, out=tmp_path / "odd")
+    assert not (tmp_path / "odd").exists()
+    from pathrev.explorer import session
+
+    with pytest.raises(TypeError, match="is not an action space"):
+        session.run(scenario(), out=tmp_path / "odd2", environment=Odd(), runs=2)
+    assert not (tmp_path / "odd2" / "events.jsonl").exists()
