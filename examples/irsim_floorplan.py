@@ -37,8 +37,8 @@ geometry (one shapely ``MultiLineString`` of ~13 000 segments) at every step; th
 changes no result.
 
 The map's scale (:data:`MM_PER_PIXEL`): at 8 mm a pixel, ``hm3d_2.png`` (775 × 770 pixels) is a
-house of 6.2 × 6.2 m for a robot 70 mm across, and its narrowest doorways (about 18 pixels
-of navigable floor) are ~140 mm wide: twice the robot's width. Coverage (:func:`coverage`)
+house of 6.2 × 6.2 m for a robot 70 mm across, and its narrowest doorways (about 19 pixels
+of navigable floor) are ~150 mm wide: twice the robot's width. Coverage (:func:`coverage`)
 follows :mod:`pathrev.explorer.coverage`: the free area is where the robot's centre fits and
 that is connected to HOME, the wall band is where the centre of a robot touching a wall stands;
 *visited* is the share of the free area within 25 mm of a true end point, *walls found* the
@@ -453,8 +453,9 @@ def grid(robot: IrSimRobot, resolution: float = 5.0):
 
     from pathrev.explorer.coverage import Grid
 
-    occupied = np.asarray(robot.sim._world.grid_map) > 50  # ir-sim's wall cells, [x, y]
     cell = robot.mm_per_pixel
+    # ir-sim's wall cells (occupancy above 50 of 100, as its collision test reads them), [x, y]
+    occupied = np.asarray(robot.sim.get_map(cell / 1000).grid) > 50
     nx, ny = occupied.shape
     xs = np.arange(resolution / 2, nx * cell, resolution)
     ys = np.arange(resolution / 2, ny * cell, resolution)
@@ -492,9 +493,10 @@ def coverage(robot: IrSimRobot, nodes, grid_=None) -> dict:
 
 
 def rooms(robot: IrSimRobot, nodes, grid_=None) -> dict:
-    """The rooms the exploration reached: the free area cut at its doorways (where it narrows
-    below twice the robot's width), and for each part of at least 0.1 m² whether a true end
-    point lies in it."""
+    """The rooms the exploration reached. Decided here: the rooms are the parts of at least
+    0.1 m² left of the free area once it is cut at its doorways (eroded by a disc of twice the
+    robot's radius, which closes every passage narrower than twice the robot's width); a room
+    is reached when a true end point lies within twice the robot's radius of it."""
     from scipy import ndimage
 
     g = grid_ if grid_ is not None else grid(robot)
@@ -555,7 +557,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--report", default="",
-                    help="also report the figures after these many runs, e.g. 1000 (comma-separated)")
+                    help="also report the figures after these many runs (comma-separated)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="the recording's folder")
     ap.add_argument("--screenshot", type=Path, default=None,

@@ -20,9 +20,10 @@ def test_the_list_of_shipped_scenarios_is_complete():
 
 
 def test_every_picture_and_script_the_readme_names_is_there():
-    """Each image, ``benchmarks/NAME.py`` and ``tests/...py`` the README names exists."""
+    """Each image, ``benchmarks/NAME.py``, ``examples/...py`` and ``tests/...py`` the README
+    names exists."""
     pictures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", README)
-    named = re.findall(r"\b((?:benchmarks|tests)/[\w/]+\.py)\b", README)
+    named = re.findall(r"\b((?:benchmarks|examples|tests)/[\w/]+\.py)\b", README)
     scripts = [s for s in named if s != "benchmarks/NAME.py"]
     assert pictures and scripts
     for path in [*pictures, *scripts]:
@@ -113,7 +114,7 @@ OTHER_FLAGS = {"--bind", "--serve-web", "--web-viewer", "--web-viewer-port", "--
 
 def test_every_flag_the_readme_names_exists():
     """Each ``--flag`` of the README is an option of some ``pathrev`` subcommand, of a
-    benchmark script, or one of the few it gives to other programs."""
+    benchmark script or an example, or one of the few it gives to other programs."""
     from pathrev.cli import build_parser
 
     parser = build_parser()
@@ -121,7 +122,7 @@ def test_every_flag_the_readme_names_exists():
     for sub in parser._subparsers._group_actions[0].choices.values():
         for action in sub._actions:
             known.update(action.option_strings)
-    for script in (ROOT / "benchmarks").glob("*.py"):
+    for script in [*(ROOT / "benchmarks").glob("*.py"), *(ROOT / "examples").glob("*.py")]:
         known.update(re.findall(r"add_argument\(\s*\"(--[a-z0-9-]+)\"", script.read_text()))
     assert "--runslow" in (ROOT / "tests" / "conftest.py").read_text()
     flags = set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", README))
