@@ -46,10 +46,11 @@ share of the wall band within 25 mm of a locally irreversible one. The grid is c
 ir-sim's own occupancy (a distance transform of its wall cells, 5 mm cells) rather than from
 the plan's polygons, which is the same definition, and a thousand times faster on a house.
 
-Run it (the last line printed is the JSON of the figures)::
+Run it (the last line printed is the JSON of the figures; ``--report 1000`` adds those of the
+session's first 1000 runs, which are a 1000-run session's: run ``r`` depends only on the seed
+and the runs before it)::
 
-    python examples/irsim_floorplan.py --runs 1000 --out recordings/irsim-1000
-    python examples/irsim_floorplan.py --runs 3000 --out recordings/irsim-3000 \\
+    python examples/irsim_floorplan.py --runs 3000 --report 1000 --out recordings/irsim \\
         --screenshot docs/irsim-floorplan.png
 """
 
