@@ -86,8 +86,19 @@ Continuous actions (:class:`Steered`, the default when a scenario names no ``act
 
     Targets: with probability ``frontier``, a point a move away from an open node drawn in
     inverse proportion to the square of its crowd (end points within ``spread``), outward
-    from that crowd (a corridor's far end, a doorway's other side); otherwise uniform in the
-    box around the end points, widened by ``margin``.
+    from that crowd (a corridor's far end, a doorway's other side); else, with probability
+    ``resolve`` while there is a contact no failed local test has confirmed (no known wall
+    point's centre within ``reach`` of its centre), that contact's wall point, so that the wall
+    is approached (cut short by it) and then tested from near; otherwise a *novel* point of
+    the box around the end points, widened by ``margin``: up to ``novel_tries`` are drawn
+    uniformly and the first kept that lies further than ``reach`` from every end point (in the
+    margin: further than ``margin`` plus a body plus ``clearance`` from every known wall point,
+    since beyond a found wall nothing is left to find). When none is novel the run refines
+    where it costs least, at the draw nearest HOME. Why: the robot comes back to HOME with
+    the error its wheels made on the whole way, which grows with how far it went (a heading
+    error made at ``p`` moves its arrival by that error times ``|p - HOME|``), and HOME stands
+    near walls; uniform targets keep sending most runs far long after the far part is mapped
+    (``docs/design.md``, D17).
 
 >>> from pathrev.explorer.tree import SequenceTree
 >>> from pathrev.scenarios.explore import ExploreSpec
@@ -644,8 +655,55 @@ class Steered(Directed):
             angle = out + (u[2] - 0.5) * (2 * math.pi / 3)
             reach = p.spread + u[3] * max(self.max_move - p.spread, 0.0)
             return np.array([x + reach * math.cos(angle), y + reach * math.sin(angle)])
+        if p.resolve and len(self._contacts) and rng.random() < p.resolve:
+            open_ = self._unresolved()
+            if len(open_):
+                c = open_[int(rng.integers(len(open_)))]
+                return np.array([c[0], c[1]])
         lo, hi = self._lo - p.margin, self._hi + p.margin
-        return lo + u[1:3] * (hi - lo)
+        first = lo + u[1:3] * (hi - lo)
+        if not p.novel_tries:
+            return first
+        draws = [first, *(lo + rng.random((p.novel_tries - 1, 2)) * (hi - lo))]
+        for t in draws:
+            if self._novel_target(t):
+                return t
+        # Nothing novel among the draws: the map is complete at that resolution here; refine
+        # where it costs least, the draw nearest HOME.
+        home = self._pose[0, :2]
+        return min(draws, key=lambda t: float(np.hypot(*(t - home))))
+
+    def _unresolved(self) -> np.ndarray:
+        """The contacts no failed local test has confirmed yet: no known wall point's centre
+        within ``reach`` of theirs."""
+        contacts = self.contacts()
+        walls = self._touch_array()
+        if not len(walls):
+            return contacts
+        d = np.hypot(contacts[:, None, 3] - walls[None, :, 3], contacts[:, None, 4] - walls[None, :, 4])
+        return contacts[~(d <= self.params.reach).any(axis=1)]
+
+    def _novel_target(self, t: np.ndarray) -> bool:
+        """Whether a target lies where nothing is known yet: inside the end points' box, further
+        than ``reach`` from every end point; in the margin around it, further than the margin
+        and a body from every known wall point's centre (beyond a found wall nothing is left to
+        find)."""
+        p, n = self.params, self._n
+        inside = bool(np.all(t >= self._lo) and np.all(t <= self._hi))
+        if inside:
+            r = p.reach
+            if self.exhaustive:
+                d = np.hypot(*(self._pose[:n, :2] - t).T)
+            else:
+                ids = self._every.ball(t, r)
+                ids = ids[ids < n]
+                d = np.hypot(*(self._pose[ids, :2] - t).T)
+            return not bool((d <= r).any())
+        walls = self._touch_array()
+        if not len(walls):
+            return True
+        r = p.margin + self.kinematics.radius_mm + p.clearance
+        return not bool((np.hypot(walls[:, 3] - t[0], walls[:, 4] - t[1]) <= r).any())
 
     def _travel_of(self, tree: SequenceTree) -> np.ndarray:
         """Each node's sequence's travel from HOME: the centre's path, mm (turns in place count

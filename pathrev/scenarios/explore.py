@@ -110,7 +110,10 @@ class DirectedParams:
     a contact), ``arc_deg`` (the largest bearing one arc steers to; beyond it the robot turns
     in place), ``travel_cost`` (mm per mm of the sequence's travel from HOME), ``frontier``
     (the share of targets drawn beyond the sparse edge of the known end points) and
-    ``spread`` (mm: the radius within which end points count as a node's crowd).
+    ``spread`` (mm: the radius within which end points count as a node's crowd),
+    ``novel_tries`` (how many targets are drawn in the box for a novel one), ``reach`` (mm:
+    the radius within which an end point makes a target known, and a wall point confirms a
+    contact) and ``resolve`` (the share of targets put on an unconfirmed contact).
 
     >>> DirectedParams(candidates=0)
     Traceback (most recent call last):
@@ -132,15 +135,18 @@ class DirectedParams:
     frontier: float = 0.2
     spread: float = 40.0
     ahead: float = 20.0
+    novel_tries: int = 8
+    reach: float = 25.0
+    resolve: float = 0.3
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("candidates", "hazard_limit"):
+            if f.name in ("candidates", "hazard_limit", "novel_tries"):
                 low = 1 if f.name == "candidates" else 0
                 if isinstance(v, bool) or not isinstance(v, int) or v < low:
                     raise ValueError(f"{f.name} must be an integer >= {low}, got {v!r}")
-            elif f.name in ("hazard_rate", "frontier") and not (isinstance(v, int | float) and 0 <= v <= 1):
+            elif f.name in ("hazard_rate", "frontier", "resolve") and not (isinstance(v, int | float) and 0 <= v <= 1):
                 raise ValueError(f"{f.name} must be a number from 0 to 1, got {v!r}")
             elif isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
                 raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
@@ -327,13 +333,13 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
         values = {}
         for f in fields(DirectedParams):
             default = getattr(directed, f.name)
-            if f.name in ("candidates", "hazard_limit"):
+            if f.name in ("candidates", "hazard_limit", "novel_tries"):
                 values[f.name] = t.integer(
                     f.name, default, minimum=1 if f.name == "candidates" else 0
                 )
             else:
                 values[f.name] = t.number(
-                    f.name, default, minimum=0, maximum=1 if f.name in ("hazard_rate", "frontier") else None
+                    f.name, default, minimum=0, maximum=1 if f.name in ("hazard_rate", "frontier", "resolve") else None
                 )
                 t.check(f.name, values[f.name] < math.inf, "must be finite")
         t.done()

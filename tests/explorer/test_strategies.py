@@ -324,3 +324,83 @@ def test_steered_moves_stay_within_max_move_and_the_wheels_limit(box):
         act = parse_move(ex.tree.attrs(n)["action"])
         assert abs(k.motion(act)[0]) <= 120.0 + k.mm_per_pulse
         assert ex.spec.space().contains(act)
+
+
+def _known_square(spec, hole=None):
+    """A steered strategy (the exhaustive reference) over end points on a 20 mm grid of the
+    square 0..200 mm, without those in ``hole`` ((x0, x1, y0, y1)), all reached from HOME."""
+    tree = SequenceTree()
+    for i, (x, y) in enumerate((x, y) for x in range(0, 201, 20) for y in range(0, 201, 20)):
+        if hole and hole[0] <= x <= hole[1] and hole[2] <= y <= hole[3]:
+            continue
+        n = tree.extend([f"({1000 + i},{1000 + i})"])
+        tree.observe(n, {"local": True, "back_path": True, "pose": [float(x), float(y), 0.0]})
+    s = Steered(spec, exhaustive=True)
+    s._refresh(tree, {})
+    return s, tree
+
+
+def _novel(s, t):
+    """Brute force: the definition of a novel target (see Steered._target)."""
+    p, n = s.params, s._n
+    if np.all(t >= s._lo) and np.all(t <= s._hi):
+        return bool(np.hypot(*(s._pose[:n, :2] - t).T).min() > p.reach)
+    walls = s._touch_array()
+    r = p.margin + s.kinematics.radius_mm + p.clearance
+    return not len(walls) or bool(np.hypot(walls[:, 3] - t[0], walls[:, 4] - t[1]).min() > r)
+
+
+@pytest.mark.parametrize("margin", [0.0, 80.0])
+def test_steered_targets_are_novel_while_a_draw_is(margin):
+    """With a hole in what is known, every target drawn in the box is novel: in the hole, or
+    in the margin beyond the end points (no wall known there); without novelty many are not."""
+    base = ExploreSpec()
+    params = dataclasses.replace(base.directed, frontier=0.0, resolve=0.0, margin=margin)
+    s, _ = _known_square(dataclasses.replace(base, directed=params), hole=(60, 200, 60, 200))
+    targets = [s._target(np.random.default_rng(r)) for r in range(40)]
+    assert all(_novel(s, t) for t in targets)
+    plain = dataclasses.replace(params, novel_tries=0)
+    s0, _ = _known_square(dataclasses.replace(base, directed=plain), hole=(60, 200, 60, 200))
+    assert sum(not _novel(s0, s0._target(np.random.default_rng(r))) for r in range(40)) >= 3
+
+
+def test_steered_target_refines_nearest_home_when_nothing_is_novel():
+    """Everything within the end points' box known, no margin: the target is a draw no further
+    from HOME than the first (the draw without novelty, from the same generator)."""
+    base = ExploreSpec()
+    params = dataclasses.replace(base.directed, frontier=0.0, resolve=0.0, margin=0.0)
+    s, _ = _known_square(dataclasses.replace(base, directed=params))
+    s0, _ = _known_square(dataclasses.replace(base, directed=dataclasses.replace(params, novel_tries=0)))
+    nearer = 0
+    for r in range(30):
+        t = s._target(np.random.default_rng(r))
+        t0 = s0._target(np.random.default_rng(r))
+        assert not _novel(s, t)
+        assert np.hypot(*t) <= np.hypot(*t0) + 1e-9
+        nearer += bool(np.hypot(*t) < np.hypot(*t0))
+    assert nearer >= 20
+
+
+def test_an_unconfirmed_contact_draws_targets_until_a_failed_test_confirms_it():
+    """With `resolve` = 1 the target is the wall point of a contact no failed local test has
+    confirmed; once one near it has failed, targets are drawn in the box again."""
+    base = ExploreSpec()
+    params = dataclasses.replace(base.directed, frontier=0.0, resolve=1.0)
+    spec = dataclasses.replace(base, directed=params)
+    tree = SequenceTree()
+    a = tree.extend(["(1500,1500)"])
+    tree.observe(a, {"local": True, "back_path": True, "pose": [100.0, 0.0, 0.0], "contact": True,
+                     "end_state": [900.0, 60.0, 60.0, 60.0]})
+    s = Steered(spec, exhaustive=True)
+    s._refresh(tree, {})
+    (wall,) = s.contacts()
+    assert wall[0] > 100.0  # ahead of the centre: the front touched it
+    for r in range(10):
+        assert s._target(np.random.default_rng(r)).tolist() == [wall[0], wall[1]]
+    b = tree.extend(["(1400,1400)"])
+    tree.observe(b, {"local": False, "back_path": False, "pose": [105.0, 0.0, 0.0],
+                     "end_state": [900.0, 60.0, 60.0, 60.0]})
+    s.changed([b])
+    s._refresh(tree, {})
+    assert len(s._unresolved()) == 0
+    assert all(s._target(np.random.default_rng(r)).tolist() != [wall[0], wall[1]] for r in range(10))
