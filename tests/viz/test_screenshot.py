@@ -110,16 +110,23 @@ def test_explore_streams_live_to_a_running_viewer(tmp_path):
             )
             == 0
         )
+        views = {"/map/reversible", "/map/irreversible", "/tree"}
         states = []
 
-        def every_run_arrived() -> bool:
+        def everything_arrived() -> bool:
+            # The blueprint (the views) and the data travel apart: wait for both.
             states[:] = [client.get_state()]
             timelines = [t for r in states[-1].recordings for t in r.timelines if t.name == "run"]
-            return bool(timelines) and timelines[0].end == 19
+            return (
+                bool(timelines)
+                and timelines[0].end == 19
+                and {v.origin for v in states[-1].views} >= views
+            )
 
-        wait_until(every_run_arrived, 300, "not every run arrived at the viewer", every=0.1)
+        wait_until(everything_arrived, 300, "not every run and view arrived at the viewer",
+                   every=0.1)  # fmt: skip
         state = states[-1]
-        assert {v.origin for v in state.views} >= {"/map/reversible", "/map/irreversible", "/tree"}
+        assert {v.origin for v in state.views} >= views
         assert (out / "session.rrd").stat().st_size > 0  # and the file was written as well
     finally:
         viewer.terminate()
