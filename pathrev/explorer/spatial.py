@@ -30,9 +30,10 @@ from scipy.spatial import cKDTree
 class Points:
     """Live points ``key -> (x, y)``; see the module docstring."""
 
-    def __init__(self, buffer: int = 64, dim: int = 2) -> None:
+    def __init__(self, buffer: int = 64, dim: int = 2, p: float = 2.0) -> None:
         self._buffer_min = int(buffer)
         self.dim = int(dim)
+        self.p = float(p)  # the metric of :meth:`near`: 2 Euclidean, ``inf`` the largest coordinate
         self._live: dict[int, tuple[float, ...]] = {}
         self._tree: cKDTree | None = None
         self._keys = np.zeros(0, dtype=np.int64)
@@ -107,7 +108,8 @@ class Points:
 
     def near(self, q, k: int) -> tuple[np.ndarray, float]:
         """Keys of at least every live point nearer to ``q`` than the returned radius ``r``
-        (``inf``: every live point), from the ``k`` nearest of the tree and the buffer.
+        (``inf``: every live point), from the ``k`` nearest of the tree and the buffer, by
+        the metric ``p`` (``inf``: the largest coordinate difference).
         The keys come without duplicates, in no particular order."""
         q = np.array(q, dtype=float)
         r = math.inf
@@ -116,7 +118,7 @@ class Points:
         if tree is not None:
             m = tree.n
             kk = min(int(k), m)
-            d, s = tree.query(q, kk)
+            d, s = tree.query(q, kk, p=self.p)
             d, s = np.atleast_1d(d), np.atleast_1d(s)
             if kk < m:
                 r = float(d[-1])
@@ -125,7 +127,9 @@ class Points:
         keys, xy = self._buffered()
         if len(keys):
             if r < math.inf:
-                keys = keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) < r]
+                gap = np.abs(xy - q)
+                far = gap.max(axis=1) if self.p == math.inf else np.sqrt((gap**2).sum(axis=1))
+                keys = keys[far < r]
             out.append(keys)
         ids = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
         return ids, r

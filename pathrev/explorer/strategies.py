@@ -547,8 +547,8 @@ class Steered(Directed):
         # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
         self.exhaustive = bool(exhaustive)
         self._every = Points()  # every node's end point
-        # The open nodes as (x, y, base cost): see :meth:`choose`.
-        self._opened = Points(dim=3)
+        # The open nodes as (x, y, base cost), by the largest coordinate: see :meth:`_ordered`.
+        self._opened = Points(dim=3, p=math.inf)
         self._wall_index = Points()  # the known wall points, by their number in ``_touch``
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
@@ -664,33 +664,75 @@ class Steered(Directed):
         eps = self.space.eps
         return all(math.hypot(wheels[0] - l, wheels[1] - r) > eps for l, r in self._kids.get(node, ()))
 
-    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
-        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
-        known walls it approaches (and of the contacts whose centre lies further than
-        ``probe`` from its start): its travel in mm."""
+    def _path(self, node: int, dist: float, turn: float):
+        """The arc ``(dist, turn)`` from ``node`` sampled every 2 mm: ``(t, px, py)``."""
         x, y, h = self._pose[node]
         t = np.arange(2.0, dist + 1e-9, 2.0)
-        if not len(t):
-            return dist
         if abs(turn) < 1e-12:
             px, py = x + t * math.cos(h), y + t * math.sin(h)
         else:
             rad = dist / turn
             hh = h + turn * t / dist
             px, py = x + rad * (np.sin(hh) - math.sin(h)), y - rad * (np.cos(hh) - math.cos(h))
+        return t, px, py
+
+    def _first_bad(self, node: int, px, py, points, exempt: float, upto: int) -> int:
+        """The first of the samples ``px[:upto], py[:upto]`` that comes within its radius of
+        one of ``points`` it approaches (nearer than from the start), ignoring the points
+        whose centre lies within ``exempt`` of the start; ``upto`` if none does."""
+        if not len(points) or upto <= 0:
+            return upto
+        x, y = self._pose[node, 0], self._pose[node, 1]
+        keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
+        if not keep.any():
+            return upto
+        pts = points[keep]
+        d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
+        d = np.hypot(px[:upto, None] - pts[None, :, 0], py[:upto, None] - pts[None, :, 1])
+        bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
+        return int(np.argmax(bad)) if bad.any() else upto
+
+    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
+        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
+        known walls it approaches (and of the contacts whose centre lies further than
+        ``probe`` from its start): its travel in mm."""
+        t, px, py = self._path(node, dist, turn)
+        if not len(t):
+            return dist
         stop = len(t)
         for points, exempt in ((walls, -1.0), (contacts, self.params.probe)):
-            if not len(points):
-                continue
-            keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
-            if not keep.any():
-                continue
-            pts = points[keep]
-            d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
-            d = np.hypot(px[:, None] - pts[None, :, 0], py[:, None] - pts[None, :, 1])
-            bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
-            if bad.any():
-                stop = min(stop, int(np.argmax(bad)))
+            stop = min(stop, self._first_bad(node, px, py, points, exempt, len(t)))
+        return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+
+    def _clip_near(self, node: int, dist: float, turn: float, walls, contacts) -> float:
+        """:meth:`_clip` through the wall index: the same travel.
+
+        The walls are asked for in growing discs around the start: a wall ``rho`` or more
+        from the start lies further than its radius from every sample less than
+        ``rho - reach`` along the arc (``reach``: the largest wall radius), so the first
+        sample that such a disc's walls cut is the first that any wall cuts, if it lies
+        within that length; otherwise the disc doubles. A move into a crowd of walls is
+        decided by the few nearest, a clear one by those within its reach, as before.
+        """
+        t, px, py = self._path(node, dist, turn)
+        if not len(t):
+            return dist
+        x, y = float(self._pose[node, 0]), float(self._pose[node, 1])
+        stop = self._first_bad(node, px, py, contacts, self.params.probe, len(t))
+        if len(walls):
+            reach = self._reach
+            full = dist + reach + 1.0
+            length = dist if len(walls) <= 256 else 32.0
+            while True:
+                rho = min(full, length + reach + 1.0)
+                ids = self._wall_index.ball((x, y), rho)
+                # Samples decided by these walls: those less than rho - reach along the arc.
+                upto = stop if rho >= full else min(stop, int(np.searchsorted(t, rho - reach - 1e-6 * (1.0 + rho))))
+                bad = self._first_bad(node, px, py, walls[ids], -1.0, upto)
+                if bad < upto or upto >= stop:
+                    stop = min(stop, bad)
+                    break
+                length *= 2
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
@@ -755,12 +797,18 @@ class Steered(Directed):
         """The open nodes as the reference orders them, by ``(cost, node)``, lazily:
         yields ``(cost, node, dist, turn)``.
 
-        The index holds each open node as ``(x, y, base)``; its distance to ``(target, 0)``
-        is at most ``far + base``, and a node's cost is at least ``far + base - max_move_mm``.
-        So a node the index did not return, further than ``r``, costs at least
-        ``r - max_move_mm``: every node cheaper than that has been scored.
+        A move's end lies within ``max_move_mm`` (``M``) of its node, and every term of the
+        cost but the distance to the target is ``>= 0``, so a node ``far`` from the target
+        costs at least ``max(0, far - M) + base``. The index holds each open node as
+        ``(x, y, base)`` and is asked for the nearest to ``(target, -M)`` by the largest
+        coordinate difference: a node it did not return, at ``r`` or beyond, lies ``r`` or
+        more from the target along ``x`` or ``y`` (so ``far >= r``), or has ``base + M >= r``;
+        either way it costs at least ``r - M``, and every node cheaper than that has been
+        scored. (Within a move of the target, where many nodes reach it exactly, this metric
+        returns them by their base cost, cheapest first; a Euclidean ball would return all of
+        them.)
         """
-        q = (float(target[0]), float(target[1]), 0.0)
+        q = (float(target[0]), float(target[1]), -self.max_move)
         k = self.first_k
         self._stamp = getattr(self, "_stamp", 0) + 1
         marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
@@ -795,13 +843,6 @@ class Steered(Directed):
             rows = rows.reshape(-1, 5)
             self._touch_rows = rows if have is None else np.concatenate([have, rows])
         return self._touch_rows
-
-    def _walls_near(self, node: int, d: float, walls: np.ndarray) -> np.ndarray:
-        """The known wall points a move of ``d`` mm from ``node`` may approach."""
-        if not len(walls):
-            return walls
-        ids = self._wall_index.ball(self._pose[node, :2], d + self._reach + 1.0)
-        return walls[np.sort(ids)]
 
     def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         import heapq
@@ -841,8 +882,7 @@ class Steered(Directed):
                 fallback = (node, act.name)
             if d > 0 and node not in clipped:
                 clipped.add(node)
-                near = self._walls_near(node, d, walls)
-                short = self._clip(node, d, turn, near, contacts)
+                short = self._clip_near(node, d, turn, walls, contacts)
                 if short < d:
                     if short < p.clearance:
                         continue
