@@ -148,3 +148,37 @@ class Points:
         if len(keys):
             out.append(keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) <= r * (1 + 1e-9) + 1e-9])
         return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+
+    def balls(self, qs, rs) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`ball` for many centres ``qs`` (one row each) and radii ``rs`` at once:
+        ``(owner, keys)``, the keys found and the row of the centre that found each, by row.
+
+        >>> ix = Points()
+        >>> for i, (x, y) in enumerate([(0, 0), (10, 0), (0, 30)]):
+        ...     ix.put(i, x, y)
+        >>> owner, keys = ix.balls([(0.0, 0.0), (0.0, 29.0)], [11.0, 2.0])
+        >>> owner.tolist(), keys.tolist()
+        ([0, 0, 1], [0, 1, 2])
+        """
+        qs = np.asarray(qs, dtype=float).reshape(-1, self.dim)
+        rs = np.broadcast_to(np.asarray(rs, dtype=float), (len(qs),))
+        wide = rs * (1 + 1e-9) + 1e-9
+        owners, found = [], []
+        if self._tree is not None and len(qs):
+            for row, s in enumerate(self._tree.query_ball_point(qs, wide)):
+                if s:
+                    s = np.asarray(s, dtype=np.int64)
+                    s = s[self._alive[s]]
+                    owners.append(np.full(len(s), row, dtype=np.int64))
+                    found.append(self._keys[s])
+        keys, xy = self._buffered()
+        if len(keys) and len(qs):
+            d = np.sqrt(((xy[None, :, :] - qs[:, None, :]) ** 2).sum(axis=2))
+            row, col = np.nonzero(d <= wide[:, None])
+            owners.append(row.astype(np.int64))
+            found.append(keys[col])
+        if not owners:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        owner, keys = np.concatenate(owners), np.concatenate(found)
+        order = np.argsort(owner, kind="stable")
+        return owner[order], keys[order]

@@ -704,36 +704,86 @@ class Steered(Directed):
             stop = min(stop, self._first_bad(node, px, py, points, exempt, len(t)))
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
 
-    def _clip_near(self, node: int, dist: float, turn: float, walls, contacts) -> float:
-        """:meth:`_clip` through the wall index: the same travel.
+    def _clip_many(self, nodes, dists, turns, walls, contacts) -> list[float]:
+        """:meth:`_clip` of several moves at once, through the wall index: the same travels.
 
-        The walls are asked for in growing discs around the start: a wall ``rho`` or more
+        The walls are asked for in growing discs around each start: a wall ``rho`` or more
         from the start lies further than its radius from every sample less than
         ``rho - reach`` along the arc (``reach``: the largest wall radius), so the first
         sample that such a disc's walls cut is the first that any wall cuts, if it lies
-        within that length; otherwise the disc doubles. A move into a crowd of walls is
-        decided by the few nearest, a clear one by those within its reach, as before.
+        within that length; otherwise that move's disc doubles. A move into a crowd of walls
+        is decided by the few nearest, a clear one by those within its reach, as before; the
+        samples and distances are those :meth:`_clip` computes, element by element.
         """
-        t, px, py = self._path(node, dist, turn)
-        if not len(t):
-            return dist
-        x, y = float(self._pose[node, 0]), float(self._pose[node, 1])
-        stop = self._first_bad(node, px, py, contacts, self.params.probe, len(t))
+        m = len(nodes)
+        if not m:
+            return []
+        nodes = np.asarray(nodes, dtype=np.int64)
+        dist = np.asarray(dists, dtype=float)
+        turn = np.asarray(turns, dtype=float)
+        count = np.array([max(0, math.ceil((d + 1e-9 - 2.0) / 2.0)) for d in dists], dtype=np.int64)
+        start = np.concatenate([[0], np.cumsum(count)[:-1]])
+        owner = np.repeat(np.arange(m), count)
+        t = 2.0 + 2.0 * (np.arange(int(count.sum())) - start[owner])  # arange(2, d, 2) per move
+        pose = self._pose[nodes]
+        x, y, h = pose[:, 0], pose[:, 1], pose[:, 2]
+        cos_h = np.array([math.cos(v) for v in h.tolist()])
+        sin_h = np.array([math.sin(v) for v in h.tolist()])
+        straight = np.array([abs(v) < 1e-12 for v in turns])
+        px, py = np.empty_like(t), np.empty_like(t)
+        line = straight[owner]
+        o = owner[line]
+        px[line], py[line] = x[o] + t[line] * cos_h[o], y[o] + t[line] * sin_h[o]
+        arc = ~line
+        if arc.any():
+            o = owner[arc]
+            rad = np.array([d / v if abs(v) >= 1e-12 else 0.0 for d, v in zip(dists, turns)])[o]
+            hh = h[o] + turn[o] * t[arc] / dist[o]
+            px[arc] = x[o] + rad * (np.sin(hh) - sin_h[o])
+            py[arc] = y[o] - rad * (np.cos(hh) - cos_h[o])
+        stop = count.copy()
+        if len(contacts):
+            for j in range(m):
+                a, b = start[j], start[j] + count[j]
+                stop[j] = self._first_bad(int(nodes[j]), px[a:b], py[a:b], contacts, self.params.probe, int(count[j]))
         if len(walls):
             reach = self._reach
-            full = dist + reach + 1.0
-            length = dist if len(walls) <= 256 else 32.0
-            while True:
-                rho = min(full, length + reach + 1.0)
-                ids = self._wall_index.ball((x, y), rho)
-                # Samples decided by these walls: those less than rho - reach along the arc.
-                upto = stop if rho >= full else min(stop, int(np.searchsorted(t, rho - reach - 1e-6 * (1.0 + rho))))
-                bad = self._first_bad(node, px, py, walls[ids], -1.0, upto)
-                if bad < upto or upto >= stop:
-                    stop = min(stop, bad)
-                    break
-                length *= 2
-        return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+            lo = np.zeros(m, dtype=np.int64)  # each move's samples decided so far
+            size = 8
+            active = np.flatnonzero(lo < stop)
+            while len(active):
+                a = lo[active]
+                b = np.minimum(stop[active], a + size)
+                mid = (a + b - 1) // 2
+                span = 2.0 * np.maximum(mid - a, b - 1 - mid)  # arc length from mid to either end
+                c = start[active] + mid
+                who, keys = self._wall_index.balls(np.stack([px[c], py[c]], axis=1), span + reach + 1.0)
+                nwall = np.bincount(who, minlength=len(active))
+                wstart = np.concatenate([[0], np.cumsum(nwall)[:-1]])
+                n = b - a
+                pairs = n * nwall
+                item = np.repeat(np.arange(len(active)), pairs)
+                local = np.arange(int(pairs.sum())) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+                per = np.maximum(nwall[item], 1)
+                i = a[item] + local // per
+                w = walls[keys[wstart[item] + local % per]]
+                j = active[item]
+                sf = start[j] + i
+                d = np.hypot(px[sf] - w[:, 0], py[sf] - w[:, 1])
+                d0 = np.hypot(w[:, 0] - x[j], w[:, 1] - y[j])
+                bad = (d < w[:, 2]) & (d < d0)
+                first = b.copy()
+                np.minimum.at(first, item[bad], i[bad])
+                stop[active] = np.where(first < b, first, stop[active])
+                lo[active] = b
+                active = active[lo[active] < stop[active]]
+                size *= 2
+        out = []
+        for j in range(m):
+            k = int(stop[j])
+            d = float(dists[j])
+            out.append(d if k == count[j] else (float(t[start[j] + k - 1]) if k > 0 else 0.0))
+        return out
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         """The run's choice: the best open node's steered move (see the module docstring).
@@ -828,8 +878,7 @@ class Steered(Directed):
                 pend = tuple(a[o] for a in pend)
             bound = r - self.max_move - 1e-6 * (1.0 + r) if r < math.inf else math.inf
             m = int(np.searchsorted(pend[0], bound, side="left"))
-            for j in range(m):
-                yield float(pend[0][j]), int(pend[1][j]), float(pend[2][j]), float(pend[3][j])
+            yield from zip(pend[0][:m].tolist(), pend[1][:m].tolist(), pend[2][:m].tolist(), pend[3][:m].tolist())
             pend = tuple(a[m:] for a in pend)
             if r == math.inf:
                 return
@@ -846,6 +895,8 @@ class Steered(Directed):
 
     def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         import heapq
+        from collections import deque
+        from itertools import islice
 
         todo = self._refresh(tree, refused)
         travel = self._travel_of(tree)
@@ -856,46 +907,83 @@ class Steered(Directed):
         contacts = self.contacts()
         stream = self._ordered(target, travel)
         heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
-        taken = 0
+        # The nodes the stream yields, in its order, each with what the loop below asks of it
+        # (its move, whether that is novel, its clipped travel and cost), worked out for a
+        # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
+        ahead: deque = deque()
+        pulled, batch = 0, 1
         head = None
         clipped: set[int] = set()
         fallback = None
         while True:
-            if head is None and taken < 256:
-                head = next(stream, None)
-                if head is None:
-                    taken = 256
-                else:
-                    taken += 1
-            if head is not None and (not heap or (head[0], head[0], head[1]) < heap[0][:3]):
-                c, node, d, turn = head
-                first = c
+            if head is None and not ahead and pulled < 256:
+                items = list(islice(stream, min(batch, 256 - pulled)))
+                pulled = pulled + len(items) if items else 256
+                batch = min(batch * 4, 32)
+                ahead.extend(zip(items, self._prepare(items, walls, contacts, target, travel)))
+            if head is None and ahead:
+                head = ahead.popleft()
+            if head is not None and (not heap or (head[0][0], head[0][0], head[0][1]) < heap[0][:3]):
+                (c, node, d, turn), (name, ok, short, cost, t) = head
                 head = None
-            elif heap:
-                c, first, node, d, turn = heapq.heappop(heap)
-            else:
+                if not ok:
+                    continue
+                if fallback is None:
+                    fallback = (node, name)
+                if d > 0:
+                    clipped.add(node)
+                    if short < d:
+                        if short >= p.clearance:
+                            heapq.heappush(heap, (cost, c, node, short, t))
+                        continue
+                return Choice(node, (name,))
+            if not heap:
                 break
+            c, first, node, d, turn = heapq.heappop(heap)
             act = kin.wheels(d, turn)
             if act.left == act.right == 0 or not self._novel(node, act.wheels):
                 continue
             if fallback is None:
                 fallback = (node, act.name)
-            if d > 0 and node not in clipped:
-                clipped.add(node)
-                short = self._clip_near(node, d, turn, walls, contacts)
-                if short < d:
-                    if short < p.clearance:
-                        continue
-                    t = turn * short / d
-                    gap = float(self._gap(self._pose[node : node + 1], np.array([short]), np.array([t]), target)[0])
-                    base = float(self._score(np.array([node]), target, travel)[6][0])
-                    heapq.heappush(heap, (gap + base, first, node, short, t))
-                    continue
             return Choice(node, (act.name,))
         if fallback is None:
             return Choice(tree.root)
         # Every way on keeps too close to a known wall: the best of them all the same.
         return Choice(fallback[0], (fallback[1],))
+
+    def _prepare(self, items, walls, contacts, target, travel) -> list[tuple]:
+        """For stream items ``(cost, node, dist, turn)``: ``(name, ok, short, cost, turn)``,
+        the move's name, whether it moves and is novel, the travel :meth:`_clip` leaves it
+        and, where that cuts it, its cost and turn cut to that travel."""
+        kin = self.kinematics
+        out, clip = [], []
+        for j, (_, node, d, turn) in enumerate(items):
+            act = kin.wheels(d, turn)
+            ok = not (act.left == act.right == 0) and self._novel(node, act.wheels)
+            out.append([act.name, ok, d, None, None])
+            if ok and d > 0:
+                clip.append(j)
+        if not clip:
+            return out
+        nodes = [items[j][1] for j in clip]
+        if len(walls) <= 256:  # few walls: each move against them all, as the reference
+            shorts = [self._clip(n, items[j][2], items[j][3], walls, contacts) for j, n in zip(clip, nodes)]
+        else:
+            shorts = self._clip_many(nodes, [items[j][2] for j in clip], [items[j][3] for j in clip], walls, contacts)
+        cut = [(j, n, s) for j, n, s in zip(clip, nodes, shorts) if s < items[j][2]]
+        for j, s in zip(clip, shorts):
+            out[j][2] = s
+        keep = [(j, n, s) for j, n, s in cut if s >= self.params.clearance]
+        if keep:
+            idx = np.array([n for _, n, _ in keep], dtype=np.int64)
+            short = np.array([s for _, _, s in keep])
+            turn = np.array([items[j][3] * s / items[j][2] for j, _, s in keep])
+            gap = self._gap(self._pose[idx], short, turn, target)
+            p = self.params
+            base = p.depth_cost * self._depth[idx] + self._penalty[idx] + p.travel_cost * travel[idx]
+            for (j, _, _), g, b, tt in zip(keep, (gap + base).tolist(), base.tolist(), turn.tolist()):
+                out[j][3], out[j][4] = g, tt
+        return out
 
     def _choose_reference(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         """The exhaustive choice: every open node scored (the reference of the indexed one)."""

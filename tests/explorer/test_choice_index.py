@@ -149,3 +149,38 @@ def test_points_find_every_live_point_they_promise(ops, q, k, r):
             assert key in got
     inside = {key for key, (x, y) in live.items() if np.hypot(x - q[0], y - q[1]) <= r}
     assert inside <= set(ix.ball(q, r).tolist()) <= set(live)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**16),
+    walls=st.integers(257, 900),
+    moves=st.integers(1, 40),
+    spread=st.sampled_from([60.0, 300.0]),
+)
+def test_clipping_many_moves_through_the_wall_index_equals_clipping_each_against_every_wall(
+    seed, walls, moves, spread
+):
+    """Beyond 256 known walls the indexed choice clips its moves in batches through the wall
+    index (growing stretches of each path, the walls near each): every travel is the one the
+    reference's clip against every wall gives."""
+    spec = ExploreSpec()
+    rng = np.random.default_rng(seed)
+    tree = posed(moves + 1, seed, spread)
+    s = Steered(spec)
+    s.choose(tree, {}, np.random.default_rng(0))
+    for i in range(walls):
+        x, y = rng.uniform(-spread, spread, size=2)
+        r = float(rng.choice([12.0, 32.0]))
+        s._touch.append((float(x), float(y), r, float(x), float(y)))
+    for x, y in rng.uniform(-spread, spread, size=(3, 2)):  # contacts, checked beside
+        s._contacts.append((float(x), float(y), 32.0, float(x) + 5.0, float(y)))
+    s._sync(set(), s._travel_of(tree))
+    w = s._touch_array()
+    nodes = rng.integers(0, moves + 1, size=moves).tolist()
+    dists = rng.uniform(0.0, spec.max_move_mm, size=moves).tolist()
+    turns = rng.choice([0.0, 0.4, -1.9, 2.0], size=moves).tolist()
+    got = s._clip_many(nodes, dists, turns, w, s.contacts())
+    want = [s._clip(n, d, t, w, s.contacts()) for n, d, t in zip(nodes, dists, turns)]
+    assert got == want
+    assert any(g < d for g, d in zip(got, dists)) or spread > 100  # some moves were cut
