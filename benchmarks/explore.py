@@ -12,7 +12,8 @@ first timing (``pathrev explore`` pays it once at start-up).
 The choice: synthetic trees of 10^3, 10^4 and 10^5 nodes (:func:`pathrev.explorer.synthetic.
 random_tree`'s shape and planted verdicts, each node given an odometry pose drawn uniformly in
 a 1000 x 700 mm box, or with ``--choice-box scaled`` in a box of that shape that grows with
-the tree, 1000 nodes per 1000 x 700 mm: a large tree maps a large arena) are handed to the default scenario's strategy, built and asked through
+the tree, 1000 nodes per 1000 x 700 mm: a large tree maps a large arena) are handed to the default scenario's strategy
+(with ``--choice-actions discrete``, the directed strategy over the thesis' actions a5–a8), built and asked through
 its public interface only (``strategies.build``, ``choose``, ``changed``), so that the same
 harness measures any strategy behind it. After one choice that reads the whole tree, each of
 ``--choice-runs`` runs asks for a choice (timed, CPU), grows the chosen node by the first
@@ -34,12 +35,14 @@ the recording folder holds a run, file by file (``events.jsonl``, the record; ``
 
     python benchmarks/explore.py [--runs 1000,10000] [--long 30000] [--seed S]
         [--choice-nodes 1000,10000,100000] [--choice-runs 200] [--choice-box fixed|scaled]
+        [--choice-actions continuous|discrete]
         [--parts sessions,choice]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import resource
 import tempfile
@@ -88,7 +91,9 @@ def posed_tree(nodes: int, seed: int, box: str = "fixed"):
     return tree
 
 
-def choice_cost(nodes: int, runs: int, seed: int, box: str = "fixed") -> tuple[float, float, bool]:
+def choice_cost(
+    nodes: int, runs: int, seed: int, box: str = "fixed", actions: str = "continuous"
+) -> tuple[float, float, bool]:
     """Mean CPU seconds of one choice of the default scenario's strategy on a tree of
     ``nodes`` nodes that grows by one node a run (see the module docstring), the same of its
     exhaustive reference asked in lock-step, and whether every choice was the reference's."""
@@ -99,6 +104,8 @@ def choice_cost(nodes: int, runs: int, seed: int, box: str = "fixed") -> tuple[f
     from pathrev.scenarios.explore import ExploreSpec
 
     spec = load(None).explore or ExploreSpec()
+    if actions == "discrete":  # the thesis' actions (a scenario's ``actions = [...]``)
+        spec = dataclasses.replace(spec, continuous=False, actions=ExploreSpec(continuous=False).actions)
     tree = posed_tree(nodes, seed, box)
     strategy = strategies.build(spec)
     reference = strategies.build(spec, exhaustive=True)
@@ -141,6 +148,12 @@ def main() -> int:
     p.add_argument("--choice-runs", type=int, default=200, help="choices timed per tree size")
     p.add_argument("--parts", default="sessions,choice", help="sessions, choice or both")
     p.add_argument(
+        "--choice-actions",
+        default="continuous",
+        choices=("continuous", "discrete"),
+        help="the strategy whose choice is timed: steered moves (the default), or the thesis' actions",
+    )
+    p.add_argument(
         "--choice-box",
         default="fixed",
         choices=("fixed", "scaled"),
@@ -152,8 +165,12 @@ def main() -> int:
     figures: dict[str, object] = {"seed": args.seed}
     if "choice" in parts:
         trees = sorted(int(v) for v in args.choice_nodes.split(","))
-        measured = {n: choice_cost(n, args.choice_runs, args.seed, args.choice_box) for n in trees}
+        measured = {
+            n: choice_cost(n, args.choice_runs, args.seed, args.choice_box, args.choice_actions)
+            for n in trees
+        }
         figures["choice_box"] = args.choice_box
+        figures["choice_actions"] = args.choice_actions
         per_run = {n: m[0] for n, m in measured.items()}
         figures["choice_s_per_run"] = {str(n): float(f"{v:.3g}") for n, v in per_run.items()}
         figures["choice_growth"] = round(per_run[trees[-1]] / per_run[trees[0]], 2)

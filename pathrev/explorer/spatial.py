@@ -22,6 +22,7 @@ caller concludes from it does not depend on when it was rebuilt.
 from __future__ import annotations
 
 import math
+from itertools import chain
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -165,12 +166,13 @@ class Points:
         wide = rs * (1 + 1e-9) + 1e-9
         owners, found = [], []
         if self._tree is not None and len(qs):
-            for row, s in enumerate(self._tree.query_ball_point(qs, wide)):
-                if s:
-                    s = np.asarray(s, dtype=np.int64)
-                    s = s[self._alive[s]]
-                    owners.append(np.full(len(s), row, dtype=np.int64))
-                    found.append(self._keys[s])
+            lists = self._tree.query_ball_point(qs, wide)
+            sizes = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
+            s = np.fromiter(chain.from_iterable(lists), dtype=np.int64, count=int(sizes.sum()))
+            row = np.repeat(np.arange(len(qs), dtype=np.int64), sizes)
+            live = self._alive[s]
+            owners.append(row[live])
+            found.append(self._keys[s[live]])
         keys, xy = self._buffered()
         if len(keys) and len(qs):
             d = np.sqrt(((xy[None, :, :] - qs[:, None, :]) ** 2).sum(axis=2))

@@ -290,8 +290,22 @@ class Directed:
 
     name = "directed"
 
-    def __init__(self, spec, territorial: bool = False, params: DirectedParams | None = None):
+    first_k = 64  # the nearest open nodes the indexed choice scores first
+    grow_k = 4  # and the factor by which it asks for more while the bound allows
+
+    def __init__(
+        self,
+        spec,
+        territorial: bool = False,
+        params: DirectedParams | None = None,
+        exhaustive: bool = False,
+    ):
         self.spec = spec
+        # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
+        self.exhaustive = bool(exhaustive)
+        self._nodes_index = Points(dim=3, p=math.inf)  # open nodes as (x, y, base cost)
+        self._walls_index = Points()  # the known walls, by their number in ``_walls``
+        self._walls_put = 0
         self.territorial = bool(territorial)
         self.params = params or spec.directed
         self.kinematics: Kinematics = spec.kinematics
@@ -446,6 +460,21 @@ class Directed:
 
     # -- the choice ----------------------------------------------------------------------------
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        """The run's choice (see the module docstring): the (node, action) pairs by
+        ``(cost, node, action)``, the first whose end point keeps ``wall_radius`` from every
+        known wall decides the node; its other pairs so kept follow, up to ``candidates``,
+        among the first 64 pairs (or 8 times as many, until one keeps clear).
+
+        Every term of the cost but the distance to the target is ``>= 0``, and an action
+        ends within ``D`` (the longest of the actions' moves) of its node, so a node ``far``
+        from the target costs at least ``max(0, far - D)`` plus its depth and back-path terms
+        (``base``). The pairs are therefore scored nearest first through a spatial index of
+        the open nodes as ``(x, y, base)`` (as in :class:`Steered`), the first pairs in
+        order only as far as needed. The choice is exactly that of the exhaustive scan
+        (``exhaustive=True``, kept as the reference), which scores every pair.
+        """
+        if not self.exhaustive:
+            return self._choose_indexed(tree, refused, rng)
         self._refresh(tree, refused)
         p = self.params
         n = self._n
@@ -478,8 +507,15 @@ class Directed:
         width = len(self.names)
         top = min(finite, 64)
         while True:
-            head = np.argpartition(flat, top - 1)[:top] if top < flat.size else np.arange(flat.size)
-            order = head[np.argsort(flat[head], kind="stable")]
+            # The first ``top`` pairs by (cost, index): those below the top-th cost, and the
+            # lowest indexes of those equal to it.
+            if top < flat.size:
+                kth = np.partition(flat, top - 1)[top - 1]
+                below = np.flatnonzero(flat < kth)
+                head = np.concatenate([below, np.flatnonzero(flat == kth)[: top - len(below)]])
+            else:
+                head = np.arange(flat.size)
+            order = head[np.lexsort((head, flat[head]))]
             order = order[np.isfinite(flat[order])]
             chosen = self._clear(order, x1, y1, walls, cost)
             if chosen is not None or top >= finite:
@@ -490,6 +526,132 @@ class Directed:
             node, a = divmod(int(order[0]), width)
             return Choice(node, (self.names[a],))
         return chosen
+
+    def _pair_costs(self, ids: np.ndarray, target) -> np.ndarray:
+        """The cost of every action at each of ``ids``, as :meth:`choose` scores them (rows of
+        its matrix, element by element), ``inf`` where the action may not be taken."""
+        p = self.params
+        pose = self._pose[ids]
+        dist = self.moves[:, 0][None, :]
+        turn = self.moves[:, 1][None, :]
+        mid = pose[:, 2:3] + turn / 2
+        x1 = pose[:, 0:1] + dist * np.cos(mid)
+        y1 = pose[:, 1:2] + dist * np.sin(mid)
+        h1 = pose[:, 2:3] + turn
+        dx, dy = target[0] - x1, target[1] - y1
+        gap = np.hypot(dx, dy)
+        facing = np.abs(_wrap(np.arctan2(dy, dx) - h1))
+        cost = (
+            gap
+            + p.turn_cost * facing * (gap > abs(self.moves[:, 0]).max())
+            + p.depth_cost * self._depth[ids, None]
+            + self._penalty[ids, None]
+        )
+        cost[~self._open[ids]] = np.inf
+        cost[self._tried[ids]] = np.inf
+        cost[:, self._never] = np.inf
+        return cost, x1, y1
+
+    def _pairs(self, target):
+        """The (node, action) pairs in the reference's order, ``(cost, node * A + action)``,
+        lazily: yields ``(cost, index, x1, y1)`` (see :meth:`choose` for the bound)."""
+        reach = float(abs(self.moves[:, 0]).max())
+        q = (float(target[0]), float(target[1]), -reach)
+        k = self.first_k
+        width = len(self.names)
+        self._stamp = getattr(self, "_stamp", 0) + 1
+        marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
+        pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+        while True:
+            ids, r = self._nodes_index.near(q, k)
+            ids = ids[self._open[ids] & (marks[ids] != self._stamp)]
+            if len(ids):
+                marks[ids] = self._stamp
+                cost, x1, y1 = self._pair_costs(ids, target)
+                flat = (ids[:, None] * width + np.arange(width)[None, :]).ravel()
+                cost, x1, y1 = cost.ravel(), x1.ravel(), y1.ravel()
+                keep = np.isfinite(cost)
+                parts = zip(pend, (cost[keep], flat[keep], x1[keep], y1[keep]))
+                pend = tuple(np.concatenate(pair) for pair in parts)
+                o = np.lexsort((pend[1], pend[0]))
+                pend = tuple(a[o] for a in pend)
+            bound = r - reach - 1e-6 * (1.0 + r) if r < math.inf else math.inf
+            m = int(np.searchsorted(pend[0], bound, side="left"))
+            yield from zip(pend[0][:m].tolist(), pend[1][:m].tolist(), pend[2][:m].tolist(), pend[3][:m].tolist())
+            pend = tuple(a[m:] for a in pend)
+            if r == math.inf:
+                return
+            k *= self.grow_k
+
+    def _sync_index(self, todo) -> None:
+        """Bring the node and wall indexes up to date with the nodes just read."""
+        p = self.params
+        allowed = ~self._never
+        ix = self._nodes_index
+        ix.defer = True
+        for node in sorted(todo):
+            if self._open[node] and (allowed & ~self._tried[node]).any():
+                base = p.depth_cost * self._depth[node] + self._penalty[node]
+                ix.put(node, float(self._pose[node, 0]), float(self._pose[node, 1]), float(base))
+            else:
+                ix.drop(node)
+        ix.settle()
+        for i in range(self._walls_put, len(self._walls)):
+            self._walls_index.put(i, *self._walls[i])
+        self._walls_put = len(self._walls)
+
+    def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        todo = self._refresh(tree, refused)
+        self._sync_index(todo)
+        p = self.params
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        target = lo + rng.random(2) * (hi - lo)
+        walls = self.walls()
+        radius = self.params.wall_radius
+        width = len(self.names)
+        stream = self._pairs(target)
+        order: list[tuple[float, int, float, float]] = []
+        clear: dict[int, bool] = {}
+
+        def free(j: int) -> bool:  # whether order[j]'s end point keeps clear of every wall
+            if j not in clear:
+                _, _, x1, y1 = order[j]
+                if len(walls) > 256:
+                    near = walls[self._walls_index.ball((x1, y1), radius)]
+                else:
+                    near = walls
+                clear[j] = not len(near) or not np.hypot(near[:, 0] - x1, near[:, 1] - y1).min() < radius
+            return clear[j]
+
+        top, done = 64, False
+        while True:
+            while len(order) < top and not done:
+                item = next(stream, None)
+                if item is None:
+                    done = True
+                else:
+                    order.append(item)
+            if not order:
+                return Choice(tree.root)  # nothing at all is left to try
+            best: int | None = None
+            chosen: list[str] = []
+            for j in range(min(top, len(order))):
+                node, a = divmod(order[j][1], width)
+                if best is not None and node != best:
+                    continue
+                if not free(j):
+                    continue
+                best = node
+                chosen.append(self.names[a])
+                if len(chosen) >= self.params.candidates:
+                    break
+            if best is not None:
+                return Choice(best, tuple(chosen))
+            if done:
+                # Everything left is next to a known wall: take the best of it all the same.
+                node, a = divmod(order[0][1], width)
+                return Choice(node, (self.names[a],))
+            top *= 8
 
     def _clear(self, order, x1, y1, walls, cost) -> Choice | None:
         """The best node of ``order`` with its candidates clear of the known walls, if any."""
@@ -534,7 +696,7 @@ class Steered(Directed):
         params: DirectedParams | None = None,
         exhaustive: bool = False,
     ):
-        super().__init__(spec, territorial, params)
+        super().__init__(spec, territorial, params, exhaustive)
         self.space = spec.space()
         self.max_move = float(spec.max_move_mm)
         self._kids: dict[int, list[tuple[int, int]]] = {}
@@ -1061,7 +1223,7 @@ class Steered(Directed):
 
 def build(spec, territorial: bool | None = None, exhaustive: bool = False) -> Strategy:
     """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``); with
-    ``exhaustive`` the steered strategy scores every open node (the reference of its indexed
+    ``exhaustive`` the directed strategy scores every open node (the reference of its indexed
     choice, which makes the same choices).
 
     >>> from pathrev.scenarios.explore import ExploreSpec
@@ -1074,5 +1236,5 @@ def build(spec, territorial: bool | None = None, exhaustive: bool = False) -> St
     if spec.strategy == "directed":
         if spec.continuous:
             return Steered(spec, territorial, exhaustive=exhaustive)
-        return Directed(spec, territorial)
+        return Directed(spec, territorial, exhaustive=exhaustive)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from pathrev.explorer import synthetic
 from pathrev.explorer.explorer import Explorer, Reseeded, plan, simulator
 from pathrev.explorer.spatial import Points
-from pathrev.explorer.strategies import Steered
+from pathrev.explorer.strategies import Directed, Steered
 from pathrev.scenarios import load
 from pathrev.scenarios.explore import ExploreSpec
 
@@ -184,3 +184,69 @@ def test_clipping_many_moves_through_the_wall_index_equals_clipping_each_against
     want = [s._clip(n, d, t, w, s.contacts()) for n, d, t in zip(nodes, dists, turns)]
     assert got == want
     assert any(g < d for g, d in zip(got, dists)) or spread > 100  # some moves were cut
+
+
+def discrete_pair(spec, territorial=False, first_k=1):
+    """The indexed discrete directed strategy and its exhaustive reference."""
+    fast = Directed(spec, territorial)
+    fast.first_k, fast.grow_k = first_k, 2
+    return fast, Directed(spec, territorial, exhaustive=True)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    nodes=st.integers(2, 400),
+    seed=st.integers(0, 2**16),
+    spread=st.sampled_from([30.0, 200.0, 800.0]),
+    territorial=st.booleans(),
+    first_k=st.sampled_from([1, 3, 64]),
+    candidates=st.sampled_from([1, 4]),
+)
+def test_indexed_discrete_choice_equals_the_exhaustive_one_on_random_trees(
+    nodes, seed, spread, territorial, first_k, candidates
+):
+    """The thesis' actions (``actions = [...]``): random trees with walls, refusals, closed
+    subtrees and equal end points; the indexed choice is the reference's at every run."""
+    spec = ExploreSpec(strategy="directed", continuous=False)
+    spec = dataclasses.replace(spec, directed=dataclasses.replace(spec.directed, candidates=candidates))
+    tree = posed(nodes, seed, spread)
+    fast, ref = discrete_pair(spec, territorial, first_k)
+    rng = np.random.default_rng(seed)
+    refused = {int(n): {"a6"} for n in rng.integers(0, nodes, size=3)}
+    hazards = [int(n) for n in rng.integers(0, nodes, size=4)]
+    rng_pose = np.random.default_rng([seed, 2])
+    for r in range(30):
+        if hazards and r % 5 == 0:
+            h = hazards.pop()
+            for s in (fast, ref):
+                for _ in range(spec.directed.hazard_limit or 1):
+                    s.hazard(h)
+        a = fast.choose(tree, refused, np.random.default_rng([seed, r]))
+        b = ref.choose(tree, refused, np.random.default_rng([seed, r]))
+        assert a == b, f"run {r}"
+        changed = [a.node]
+        if a.actions:
+            if r % 7 == 3:
+                refused.setdefault(a.node, set()).add(a.actions[0])
+            else:
+                child = tree.extend([a.actions[0]], a.node)
+                x, y, h = fast.predicted(a.node, a.actions[0])
+                dx, dy, dh = rng_pose.normal(0.0, (3.0, 3.0, 0.05))
+                obs = {"local": bool(rng_pose.random() > 0.15), "back_path": True, "pose": [x + dx, y + dy, h + dh]}
+                tree.observe(child, obs)
+                changed.append(child)
+        for s in (fast, ref):
+            s.changed(changed)
+
+
+def test_indexed_discrete_choice_equals_the_exhaustive_one_with_many_walls():
+    """Beyond 256 known walls the indexed discrete choice asks the wall index; unposed nodes
+    (all at HOME's pose) make every cost tie, so the order's tie rule (the pair's index)
+    decides."""
+    spec = ExploreSpec(strategy="directed", continuous=False)
+    for tree in (posed(3000, 5, 300.0), synthetic.random_tree(500, seed=3)):
+        fast, ref = discrete_pair(spec, first_k=3)
+        for r in range(40):
+            a = fast.choose(tree, {}, np.random.default_rng([9, r]))
+            assert a == ref.choose(tree, {}, np.random.default_rng([9, r])), f"run {r}"
+    assert len(fast.walls()) > 0
