@@ -292,6 +292,9 @@ class Directed:
 
     first_k = 64  # the nearest open nodes the indexed choice scores first
     grow_k = 4  # and the factor by which it asks for more while the bound allows
+    #: Nodes below which the discrete choice scans every pair (a few vectorised passes cost
+    #: less than the index's queries there; the choice is the same either way).
+    scan_below = 2048
 
     def __init__(
         self,
@@ -474,8 +477,12 @@ class Directed:
         (``exhaustive=True``, kept as the reference), which scores every pair.
         """
         if not self.exhaustive:
-            return self._choose_indexed(tree, refused, rng)
-        self._refresh(tree, refused)
+            todo = self._refresh(tree, refused)
+            self._sync_index(todo)
+            if self._n >= self.scan_below:
+                return self._choose_indexed(tree, refused, rng)
+        else:
+            self._refresh(tree, refused)
         p = self.params
         n = self._n
         lo, hi = self._lo - p.margin, self._hi + p.margin
@@ -601,8 +608,6 @@ class Directed:
         self._walls_put = len(self._walls)
 
     def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
-        todo = self._refresh(tree, refused)
-        self._sync_index(todo)
         p = self.params
         lo, hi = self._lo - p.margin, self._hi + p.margin
         target = lo + rng.random(2) * (hi - lo)
@@ -688,6 +693,9 @@ class Steered(Directed):
 
     first_k = 64  # the nearest open nodes the indexed choice scores first
     grow_k = 4  # and the factor by which it asks for more while the bound allows
+    #: Nodes below which the discrete choice scans every pair (a few vectorised passes cost
+    #: less than the index's queries there; the choice is the same either way).
+    scan_below = 2048
 
     def __init__(
         self,

@@ -294,7 +294,7 @@ class IndexedMemory(_Base[V]):
         self._members: list[list[int]] = []  # insertion indices of each distinct point
         self._counts = np.empty(0, dtype=np.intp)  # len(_members[u])
         self._where = np.empty(0, dtype=np.intp)  # distinct point of each insertion index
-        self._big = None  # (tree, first number, end)
+        self._big = None  # (tree, first number, end, number of each tree point)
         self._small = None
         self._indexed = 0  # distinct points covered by the trees: [0, _indexed)
 
@@ -333,11 +333,18 @@ class IndexedMemory(_Base[V]):
     def _tree(self, start: int, end: int):
         from scipy.spatial import cKDTree
 
+        options = dict(leafsize=64, balanced_tree=False, compact_nodes=False, copy_data=False)
         points = np.ascontiguousarray(self._upts[:, start:end].T)
-        tree = cKDTree(
-            points, leafsize=64, balanced_tree=False, compact_nodes=False, copy_data=False
-        )
-        return (tree, start, end)
+        tree = cKDTree(points, **options)
+        if end - start < self._scan_below * 16:
+            return (tree, start, end, np.arange(start, end))
+        # A large tree is built again over its points laid out in its own order, so that
+        # each leaf's points lie together in memory: a query then reads a few contiguous
+        # blocks instead of points scattered over the whole memory (at 10^6 points, a
+        # quarter of a query's time). ``numbers`` maps the tree's points back.
+        numbers = tree.indices + start
+        tree = cKDTree(np.ascontiguousarray(points[tree.indices]), **options)
+        return (tree, start, end, numbers)
 
     def _refresh(self) -> None:
         """Index the buffer if it is full (done at query time, so bulk additions build once),
@@ -391,10 +398,10 @@ class IndexedMemory(_Base[V]):
         """Distinct points that may lie within ``radius`` (a superset), as numbers."""
         parts: list[np.ndarray | list[int]] = []
         r = _slack(radius)
-        for tree, start, _ in self._trees():
+        for tree, _, _, numbers in self._trees():
             found = tree.query_ball_point(qa[:, 0], r, p=self._p)
             if found:
-                parts.append([i + start for i in found] if start else found)
+                parts.append(numbers[found])
         nu = len(self._members)
         if self._indexed < nu:
             parts.append(np.arange(self._indexed, nu))
@@ -460,13 +467,13 @@ class IndexedMemory(_Base[V]):
         pairs: list[tuple[float, int]] = []
         last = None  # the large tree's first distance not measured, when it may hide more
         if start:
-            tree, _, size = self._big
+            tree, _, size, numbers = self._big
             kq = min(2 * k, size)
             dd, ii = tree.query(qa[:, 0], k=kq, p=p, distance_upper_bound=_slack(radius))
-            if kq == 1:
-                dd, ii = [float(dd)], [int(ii)]
-            else:
-                dd, ii = dd.tolist(), ii.tolist()
+            ii = np.atleast_1d(ii)
+            # The tree's points as numbers; ``size`` where it found no more within the radius.
+            ii = np.where(ii < size, numbers[np.minimum(ii, size - 1)], size).tolist()
+            dd = [float(dd)] if kq == 1 else dd.tolist()
             keys, members = self._ukeys, self._members
             best: list[float] = []  # the k smallest distances of experiences so far, sorted
             for j, u in enumerate(ii):
@@ -503,10 +510,10 @@ class IndexedMemory(_Base[V]):
                 pairs.sort()
                 bound = self._bound(pairs, k, radius)
         if start and self._small is not None:  # its points within the bound, which may lower it
-            tree, first, _ = self._small
+            tree, _, _, numbers = self._small
             found = tree.query_ball_point(qa[:, 0], _slack(bound), p=p)
             if found:
-                dl, ul = self._measure(q, qa, [i + first for i in found])
+                dl, ul = self._measure(q, qa, numbers[found].tolist())
                 pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
                 pairs.sort()
                 bound = self._bound(pairs, k, radius)
@@ -514,7 +521,8 @@ class IndexedMemory(_Base[V]):
             pairs = [pu for pu in pairs if pu[0] <= bound]
         # The large tree's (k + 1)-th point not clearly beyond the bound may hide ties: ask.
         if last is not None and last <= _slack(bound):
-            found = self._big[0].query_ball_point(qa[:, 0], _slack(bound), p=p)
+            found = self._big[3][self._big[0].query_ball_point(qa[:, 0], _slack(bound), p=p)]
+            found = found.tolist()
             seen = {u for _, u in pairs}
             dl, ul = self._measure(q, qa, [u for u in found if u not in seen])
             pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)

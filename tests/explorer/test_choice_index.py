@@ -189,7 +189,7 @@ def test_clipping_many_moves_through_the_wall_index_equals_clipping_each_against
 def discrete_pair(spec, territorial=False, first_k=1):
     """The indexed discrete directed strategy and its exhaustive reference."""
     fast = Directed(spec, territorial)
-    fast.first_k, fast.grow_k = first_k, 2
+    fast.first_k, fast.grow_k, fast.scan_below = first_k, 2, 0
     return fast, Directed(spec, territorial, exhaustive=True)
 
 
