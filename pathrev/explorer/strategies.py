@@ -720,6 +720,8 @@ class Steered(Directed):
         # The open nodes as (x, y, base cost), by the largest coordinate: see :meth:`_ordered`.
         self._opened = Points(dim=3, p=math.inf)
         self._wall_index = Points()  # the known wall points, by their number in ``_touch``
+        self._contact_index = Points()  # the contacts, by their number in ``_contacts``
+        self._contacts_indexed = 0
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
 
@@ -874,6 +876,48 @@ class Steered(Directed):
             stop = min(stop, self._first_bad(node, px, py, points, exempt, len(t)))
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
 
+    def _stage(self, geometry, stop, points, index, exempt: float):
+        """The first sample of each move (before ``stop``) that one of ``points`` (held in
+        ``index`` by row) cuts, ignoring those whose centre lies within ``exempt`` of the
+        start: stretches of 8, 16, 32... samples, each against the points near it."""
+        if not len(points):
+            return stop
+        start, x, y, px, py = geometry
+        reach = self._reach
+        stop = stop.copy()
+        lo = np.zeros(len(stop), dtype=np.int64)  # each move's samples decided so far
+        size = 8
+        active = np.flatnonzero(lo < stop)
+        while len(active):
+            a = lo[active]
+            b = np.minimum(stop[active], a + size)
+            mid = (a + b - 1) // 2
+            span = 2.0 * np.maximum(mid - a, b - 1 - mid)  # arc length from mid to either end
+            c = start[active] + mid
+            who, keys = index.balls(np.stack([px[c], py[c]], axis=1), span + reach + 1.0)
+            nwall = np.bincount(who, minlength=len(active))
+            wstart = np.cumsum(nwall) - nwall
+            pairs = (b - a) * nwall
+            item = np.repeat(np.arange(len(active)), pairs)
+            local = np.arange(int(pairs.sum())) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+            per = np.maximum(nwall[item], 1)
+            i = a[item] + local // per
+            w = points[keys[wstart[item] + local % per]]
+            j = active[item]
+            sf = start[j] + i
+            d = np.hypot(px[sf] - w[:, 0], py[sf] - w[:, 1])
+            d0 = np.hypot(w[:, 0] - x[j], w[:, 1] - y[j])
+            bad = (d < w[:, 2]) & (d < d0)
+            if exempt >= 0:
+                bad &= np.hypot(w[:, 3] - x[j], w[:, 4] - y[j]) > exempt
+            first = b.copy()
+            np.minimum.at(first, item[bad], i[bad])
+            stop[active] = np.where(first < b, first, stop[active])
+            lo[active] = b
+            active = active[lo[active] < stop[active]]
+            size *= 2
+        return stop
+
     def _clip_many(self, nodes, dists, turns, walls, contacts) -> list[float]:
         """:meth:`_clip` of several moves at once, through the wall index: the same travels.
 
@@ -912,42 +956,9 @@ class Steered(Directed):
             px[arc] = x[o] + rad * (np.sin(hh) - sin_h[o])
             py[arc] = y[o] - rad * (np.cos(hh) - cos_h[o])
         stop = count.copy()
-        if len(contacts):
-            for j in range(m):
-                a, b = start[j], start[j] + count[j]
-                stop[j] = self._first_bad(int(nodes[j]), px[a:b], py[a:b], contacts, self.params.probe, int(count[j]))
-        if len(walls):
-            reach = self._reach
-            lo = np.zeros(m, dtype=np.int64)  # each move's samples decided so far
-            size = 8
-            active = np.flatnonzero(lo < stop)
-            while len(active):
-                a = lo[active]
-                b = np.minimum(stop[active], a + size)
-                mid = (a + b - 1) // 2
-                span = 2.0 * np.maximum(mid - a, b - 1 - mid)  # arc length from mid to either end
-                c = start[active] + mid
-                who, keys = self._wall_index.balls(np.stack([px[c], py[c]], axis=1), span + reach + 1.0)
-                nwall = np.bincount(who, minlength=len(active))
-                wstart = np.concatenate([[0], np.cumsum(nwall)[:-1]])
-                n = b - a
-                pairs = n * nwall
-                item = np.repeat(np.arange(len(active)), pairs)
-                local = np.arange(int(pairs.sum())) - np.repeat(np.cumsum(pairs) - pairs, pairs)
-                per = np.maximum(nwall[item], 1)
-                i = a[item] + local // per
-                w = walls[keys[wstart[item] + local % per]]
-                j = active[item]
-                sf = start[j] + i
-                d = np.hypot(px[sf] - w[:, 0], py[sf] - w[:, 1])
-                d0 = np.hypot(w[:, 0] - x[j], w[:, 1] - y[j])
-                bad = (d < w[:, 2]) & (d < d0)
-                first = b.copy()
-                np.minimum.at(first, item[bad], i[bad])
-                stop[active] = np.where(first < b, first, stop[active])
-                lo[active] = b
-                active = active[lo[active] < stop[active]]
-                size *= 2
+        geometry = (start, x, y, px, py)
+        stop = self._stage(geometry, stop, contacts, self._contact_index, self.params.probe)
+        stop = self._stage(geometry, stop, walls, self._wall_index, -1.0)
         out = []
         for j in range(m):
             k = int(stop[j])
@@ -1010,8 +1021,11 @@ class Steered(Directed):
             self._wall_index.put(i, w[0], w[1])
             self._reach = max(self._reach, float(w[2]))
         self._walls_indexed = len(self._touch)
-        for c in self._contacts:
+        for i in range(self._contacts_indexed, len(self._contacts)):
+            c = self._contacts[i]
+            self._contact_index.put(i, c[0], c[1])
             self._reach = max(self._reach, float(c[2]))
+        self._contacts_indexed = len(self._contacts)
 
     def _ordered(self, target, travel):
         """The open nodes as the reference orders them, by ``(cost, node)``, lazily:
@@ -1136,7 +1150,7 @@ class Steered(Directed):
         if not clip:
             return out
         nodes = [items[j][1] for j in clip]
-        if len(walls) <= 256:  # few walls: each move against them all, as the reference
+        if len(clip) == 1 and len(walls) + len(contacts) <= 256:  # one move, few walls: as the reference
             shorts = [self._clip(n, items[j][2], items[j][3], walls, contacts) for j, n in zip(clip, nodes)]
         else:
             shorts = self._clip_many(nodes, [items[j][2] for j in clip], [items[j][3] for j in clip], walls, contacts)
