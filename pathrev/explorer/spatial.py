@@ -22,6 +22,7 @@ caller concludes from it does not depend on when it was rebuilt.
 from __future__ import annotations
 
 import math
+from itertools import chain
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -30,9 +31,10 @@ from scipy.spatial import cKDTree
 class Points:
     """Live points ``key -> (x, y)``; see the module docstring."""
 
-    def __init__(self, buffer: int = 64, dim: int = 2) -> None:
+    def __init__(self, buffer: int = 64, dim: int = 2, p: float = 2.0) -> None:
         self._buffer_min = int(buffer)
         self.dim = int(dim)
+        self.p = float(p)  # the metric of :meth:`near`: 2 Euclidean, ``inf`` the largest coordinate
         self._live: dict[int, tuple[float, ...]] = {}
         self._tree: cKDTree | None = None
         self._keys = np.zeros(0, dtype=np.int64)
@@ -107,7 +109,8 @@ class Points:
 
     def near(self, q, k: int) -> tuple[np.ndarray, float]:
         """Keys of at least every live point nearer to ``q`` than the returned radius ``r``
-        (``inf``: every live point), from the ``k`` nearest of the tree and the buffer.
+        (``inf``: every live point), from the ``k`` nearest of the tree and the buffer, by
+        the metric ``p`` (``inf``: the largest coordinate difference).
         The keys come without duplicates, in no particular order."""
         q = np.array(q, dtype=float)
         r = math.inf
@@ -116,7 +119,7 @@ class Points:
         if tree is not None:
             m = tree.n
             kk = min(int(k), m)
-            d, s = tree.query(q, kk)
+            d, s = tree.query(q, kk, p=self.p)
             d, s = np.atleast_1d(d), np.atleast_1d(s)
             if kk < m:
                 r = float(d[-1])
@@ -125,7 +128,9 @@ class Points:
         keys, xy = self._buffered()
         if len(keys):
             if r < math.inf:
-                keys = keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) < r]
+                gap = np.abs(xy - q)
+                far = gap.max(axis=1) if self.p == math.inf else np.sqrt((gap**2).sum(axis=1))
+                keys = keys[far < r]
             out.append(keys)
         ids = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
         return ids, r
@@ -144,3 +149,38 @@ class Points:
         if len(keys):
             out.append(keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) <= r * (1 + 1e-9) + 1e-9])
         return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+
+    def balls(self, qs, rs) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`ball` for many centres ``qs`` (one row each) and radii ``rs`` at once:
+        ``(owner, keys)``, the keys found and the row of the centre that found each, by row.
+
+        >>> ix = Points()
+        >>> for i, (x, y) in enumerate([(0, 0), (10, 0), (0, 30)]):
+        ...     ix.put(i, x, y)
+        >>> owner, keys = ix.balls([(0.0, 0.0), (0.0, 29.0)], [11.0, 2.0])
+        >>> owner.tolist(), keys.tolist()
+        ([0, 0, 1], [0, 1, 2])
+        """
+        qs = np.asarray(qs, dtype=float).reshape(-1, self.dim)
+        rs = np.broadcast_to(np.asarray(rs, dtype=float), (len(qs),))
+        wide = rs * (1 + 1e-9) + 1e-9
+        owners, found = [], []
+        if self._tree is not None and len(qs):
+            lists = self._tree.query_ball_point(qs, wide)
+            sizes = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
+            s = np.fromiter(chain.from_iterable(lists), dtype=np.int64, count=int(sizes.sum()))
+            row = np.repeat(np.arange(len(qs), dtype=np.int64), sizes)
+            live = self._alive[s]
+            owners.append(row[live])
+            found.append(self._keys[s[live]])
+        keys, xy = self._buffered()
+        if len(keys) and len(qs):
+            d = np.sqrt(((xy[None, :, :] - qs[:, None, :]) ** 2).sum(axis=2))
+            row, col = np.nonzero(d <= wide[:, None])
+            owners.append(row.astype(np.int64))
+            found.append(keys[col])
+        if not owners:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        owner, keys = np.concatenate(owners), np.concatenate(found)
+        order = np.argsort(owner, kind="stable")
+        return owner[order], keys[order]

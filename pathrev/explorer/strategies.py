@@ -302,14 +302,26 @@ class Directed:
 
     name = "directed"
 
+    first_k = 64  # the nearest open nodes the indexed choice scores first
+    grow_k = 4  # and the factor by which it asks for more while the bound allows
+    #: Nodes below which the discrete choice scans every pair (a few vectorised passes cost
+    #: less than the index's queries there; the choice is the same either way).
+    scan_below = 2048
+
     def __init__(
         self,
         spec,
         territorial: bool = False,
         params: DirectedParams | None = None,
+        exhaustive: bool = False,
         motion: Nominal | Learned | None = None,
     ):
         self.spec = spec
+        # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
+        self.exhaustive = bool(exhaustive)
+        self._nodes_index = Points(dim=3, p=math.inf)  # open nodes as (x, y, base cost)
+        self._walls_index = Points()  # the known walls, by their number in ``_walls``
+        self._walls_put = 0
         self.territorial = bool(territorial)
         self.params = params or spec.directed
         self.kinematics: Kinematics = spec.kinematics
@@ -470,9 +482,28 @@ class Directed:
 
     # -- the choice ----------------------------------------------------------------------------
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
-        self._refresh(tree, refused)
-        if self.model.learns:
+        """The run's choice (see the module docstring): the (node, action) pairs by
+        ``(cost, node, action)``, the first whose end point keeps ``wall_radius`` from every
+        known wall decides the node; its other pairs so kept follow, up to ``candidates``,
+        among the first 64 pairs (or 8 times as many, until one keeps clear).
+
+        Every term of the cost but the distance to the target is ``>= 0``, and an action
+        ends within ``D`` (the longest of the actions' moves) of its node, so a node ``far``
+        from the target costs at least ``max(0, far - D)`` plus its depth and back-path terms
+        (``base``). The pairs are therefore scored nearest first through a spatial index of
+        the open nodes as ``(x, y, base)`` (as in :class:`Steered`), the first pairs in
+        order only as far as needed. The choice is exactly that of the exhaustive scan
+        (``exhaustive=True``, kept as the reference), which scores every pair.
+        """
+        if not self.exhaustive:
+            todo = self._refresh(tree, refused)
+            self._sync_index(todo)
+        else:
+            self._refresh(tree, refused)
+        if self.model.learns:  # the moves learned so far (the index holds nodes, not ends)
             self.moves = self.model.table(self.names)
+        if not self.exhaustive and self._n >= self.scan_below:
+            return self._choose_indexed(tree, refused, rng)
         p = self.params
         n = self._n
         lo, hi = self._lo - p.margin, self._hi + p.margin
@@ -504,8 +535,15 @@ class Directed:
         width = len(self.names)
         top = min(finite, 64)
         while True:
-            head = np.argpartition(flat, top - 1)[:top] if top < flat.size else np.arange(flat.size)
-            order = head[np.argsort(flat[head], kind="stable")]
+            # The first ``top`` pairs by (cost, index): those below the top-th cost, and the
+            # lowest indexes of those equal to it.
+            if top < flat.size:
+                kth = np.partition(flat, top - 1)[top - 1]
+                below = np.flatnonzero(flat < kth)
+                head = np.concatenate([below, np.flatnonzero(flat == kth)[: top - len(below)]])
+            else:
+                head = np.arange(flat.size)
+            order = head[np.lexsort((head, flat[head]))]
             order = order[np.isfinite(flat[order])]
             chosen = self._clear(order, x1, y1, walls, cost)
             if chosen is not None or top >= finite:
@@ -516,6 +554,130 @@ class Directed:
             node, a = divmod(int(order[0]), width)
             return Choice(node, (self.names[a],))
         return chosen
+
+    def _pair_costs(self, ids: np.ndarray, target) -> np.ndarray:
+        """The cost of every action at each of ``ids``, as :meth:`choose` scores them (rows of
+        its matrix, element by element), ``inf`` where the action may not be taken."""
+        p = self.params
+        pose = self._pose[ids]
+        dist = self.moves[:, 0][None, :]
+        turn = self.moves[:, 1][None, :]
+        mid = pose[:, 2:3] + turn / 2
+        x1 = pose[:, 0:1] + dist * np.cos(mid)
+        y1 = pose[:, 1:2] + dist * np.sin(mid)
+        h1 = pose[:, 2:3] + turn
+        dx, dy = target[0] - x1, target[1] - y1
+        gap = np.hypot(dx, dy)
+        facing = np.abs(_wrap(np.arctan2(dy, dx) - h1))
+        cost = (
+            gap
+            + p.turn_cost * facing * (gap > abs(self.moves[:, 0]).max())
+            + p.depth_cost * self._depth[ids, None]
+            + self._penalty[ids, None]
+        )
+        cost[~self._open[ids]] = np.inf
+        cost[self._tried[ids]] = np.inf
+        cost[:, self._never] = np.inf
+        return cost, x1, y1
+
+    def _pairs(self, target):
+        """The (node, action) pairs in the reference's order, ``(cost, node * A + action)``,
+        lazily: yields ``(cost, index, x1, y1)`` (see :meth:`choose` for the bound)."""
+        reach = float(abs(self.moves[:, 0]).max())
+        q = (float(target[0]), float(target[1]), -reach)
+        k = self.first_k
+        width = len(self.names)
+        self._stamp = getattr(self, "_stamp", 0) + 1
+        marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
+        pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+        while True:
+            ids, r = self._nodes_index.near(q, k)
+            ids = ids[self._open[ids] & (marks[ids] != self._stamp)]
+            if len(ids):
+                marks[ids] = self._stamp
+                cost, x1, y1 = self._pair_costs(ids, target)
+                flat = (ids[:, None] * width + np.arange(width)[None, :]).ravel()
+                cost, x1, y1 = cost.ravel(), x1.ravel(), y1.ravel()
+                keep = np.isfinite(cost)
+                parts = zip(pend, (cost[keep], flat[keep], x1[keep], y1[keep]))
+                pend = tuple(np.concatenate(pair) for pair in parts)
+                o = np.lexsort((pend[1], pend[0]))
+                pend = tuple(a[o] for a in pend)
+            bound = r - reach - 1e-6 * (1.0 + r) if r < math.inf else math.inf
+            m = int(np.searchsorted(pend[0], bound, side="left"))
+            yield from zip(pend[0][:m].tolist(), pend[1][:m].tolist(), pend[2][:m].tolist(), pend[3][:m].tolist())
+            pend = tuple(a[m:] for a in pend)
+            if r == math.inf:
+                return
+            k *= self.grow_k
+
+    def _sync_index(self, todo) -> None:
+        """Bring the node and wall indexes up to date with the nodes just read."""
+        p = self.params
+        allowed = ~self._never
+        ix = self._nodes_index
+        ix.defer = True
+        for node in sorted(todo):
+            if self._open[node] and (allowed & ~self._tried[node]).any():
+                base = p.depth_cost * self._depth[node] + self._penalty[node]
+                ix.put(node, float(self._pose[node, 0]), float(self._pose[node, 1]), float(base))
+            else:
+                ix.drop(node)
+        ix.settle()
+        for i in range(self._walls_put, len(self._walls)):
+            self._walls_index.put(i, *self._walls[i])
+        self._walls_put = len(self._walls)
+
+    def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
+        p = self.params
+        lo, hi = self._lo - p.margin, self._hi + p.margin
+        target = lo + rng.random(2) * (hi - lo)
+        walls = self.walls()
+        radius = self.params.wall_radius
+        width = len(self.names)
+        stream = self._pairs(target)
+        order: list[tuple[float, int, float, float]] = []
+        clear: dict[int, bool] = {}
+
+        def free(j: int) -> bool:  # whether order[j]'s end point keeps clear of every wall
+            if j not in clear:
+                _, _, x1, y1 = order[j]
+                if len(walls) > 256:
+                    near = walls[self._walls_index.ball((x1, y1), radius)]
+                else:
+                    near = walls
+                clear[j] = not len(near) or not np.hypot(near[:, 0] - x1, near[:, 1] - y1).min() < radius
+            return clear[j]
+
+        top, done = 64, False
+        while True:
+            while len(order) < top and not done:
+                item = next(stream, None)
+                if item is None:
+                    done = True
+                else:
+                    order.append(item)
+            if not order:
+                return Choice(tree.root)  # nothing at all is left to try
+            best: int | None = None
+            chosen: list[str] = []
+            for j in range(min(top, len(order))):
+                node, a = divmod(order[j][1], width)
+                if best is not None and node != best:
+                    continue
+                if not free(j):
+                    continue
+                best = node
+                chosen.append(self.names[a])
+                if len(chosen) >= self.params.candidates:
+                    break
+            if best is not None:
+                return Choice(best, tuple(chosen))
+            if done:
+                # Everything left is next to a known wall: take the best of it all the same.
+                node, a = divmod(order[0][1], width)
+                return Choice(node, (self.names[a],))
+            top *= 8
 
     def _clear(self, order, x1, y1, walls, cost) -> Choice | None:
         """The best node of ``order`` with its candidates clear of the known walls, if any."""
@@ -552,6 +714,9 @@ class Steered(Directed):
 
     first_k = 64  # the nearest open nodes the indexed choice scores first
     grow_k = 4  # and the factor by which it asks for more while the bound allows
+    #: Nodes below which the discrete choice scans every pair (a few vectorised passes cost
+    #: less than the index's queries there; the choice is the same either way).
+    scan_below = 2048
 
     def __init__(
         self,
@@ -560,7 +725,7 @@ class Steered(Directed):
         params: DirectedParams | None = None,
         exhaustive: bool = False,
     ):
-        super().__init__(spec, territorial, params)
+        super().__init__(spec, territorial, params, exhaustive)
         self.space = spec.space()
         self.max_move = float(spec.max_move_mm)
         self._kids: dict[int, list[tuple[int, int]]] = {}
@@ -573,9 +738,11 @@ class Steered(Directed):
         # The indexed choice (see :meth:`choose`); ``exhaustive`` keeps the reference scan.
         self.exhaustive = bool(exhaustive)
         self._every = Points()  # every node's end point
-        # The open nodes as (x, y, base cost): see :meth:`choose`.
-        self._opened = Points(dim=3)
+        # The open nodes as (x, y, base cost), by the largest coordinate: see :meth:`_ordered`.
+        self._opened = Points(dim=3, p=math.inf)
         self._wall_index = Points()  # the known wall points, by their number in ``_touch``
+        self._contact_index = Points()  # the contacts, by their number in ``_contacts``
+        self._contacts_indexed = 0
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
 
@@ -737,34 +904,135 @@ class Steered(Directed):
         eps = self.space.eps
         return all(math.hypot(wheels[0] - l, wheels[1] - r) > eps for l, r in self._kids.get(node, ()))
 
-    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
-        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
-        known walls it approaches (and of the contacts whose centre lies further than
-        ``probe`` from its start): its travel in mm."""
+    def _path(self, node: int, dist: float, turn: float):
+        """The arc ``(dist, turn)`` from ``node`` sampled every 2 mm: ``(t, px, py)``."""
         x, y, h = self._pose[node]
         t = np.arange(2.0, dist + 1e-9, 2.0)
-        if not len(t):
-            return dist
         if abs(turn) < 1e-12:
             px, py = x + t * math.cos(h), y + t * math.sin(h)
         else:
             rad = dist / turn
             hh = h + turn * t / dist
             px, py = x + rad * (np.sin(hh) - math.sin(h)), y - rad * (np.cos(hh) - math.cos(h))
+        return t, px, py
+
+    def _first_bad(self, node: int, px, py, points, exempt: float, upto: int) -> int:
+        """The first of the samples ``px[:upto], py[:upto]`` that comes within its radius of
+        one of ``points`` it approaches (nearer than from the start), ignoring the points
+        whose centre lies within ``exempt`` of the start; ``upto`` if none does."""
+        if not len(points) or upto <= 0:
+            return upto
+        x, y = self._pose[node, 0], self._pose[node, 1]
+        keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
+        if not keep.any():
+            return upto
+        pts = points[keep]
+        d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
+        d = np.hypot(px[:upto, None] - pts[None, :, 0], py[:upto, None] - pts[None, :, 1])
+        bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
+        return int(np.argmax(bad)) if bad.any() else upto
+
+    def _clip(self, node: int, dist: float, turn: float, walls, contacts) -> float:
+        """The longest part of the arc ``(dist, turn)`` from ``node`` that keeps out of the
+        known walls it approaches (and of the contacts whose centre lies further than
+        ``probe`` from its start): its travel in mm."""
+        t, px, py = self._path(node, dist, turn)
+        if not len(t):
+            return dist
         stop = len(t)
         for points, exempt in ((walls, -1.0), (contacts, self.params.probe)):
-            if not len(points):
-                continue
-            keep = np.hypot(points[:, 3] - x, points[:, 4] - y) > exempt
-            if not keep.any():
-                continue
-            pts = points[keep]
-            d0 = np.hypot(pts[:, 0] - x, pts[:, 1] - y)
-            d = np.hypot(px[:, None] - pts[None, :, 0], py[:, None] - pts[None, :, 1])
-            bad = ((d < pts[None, :, 2]) & (d < d0[None, :])).any(axis=1)
-            if bad.any():
-                stop = min(stop, int(np.argmax(bad)))
+            stop = min(stop, self._first_bad(node, px, py, points, exempt, len(t)))
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+
+    def _stage(self, geometry, stop, points, index, exempt: float):
+        """The first sample of each move (before ``stop``) that one of ``points`` (held in
+        ``index`` by row) cuts, ignoring those whose centre lies within ``exempt`` of the
+        start: stretches of 8, 16, 32... samples, each against the points near it."""
+        if not len(points):
+            return stop
+        start, x, y, px, py = geometry
+        reach = self._reach
+        stop = stop.copy()
+        lo = np.zeros(len(stop), dtype=np.int64)  # each move's samples decided so far
+        size = 8
+        active = np.flatnonzero(lo < stop)
+        while len(active):
+            a = lo[active]
+            b = np.minimum(stop[active], a + size)
+            mid = (a + b - 1) // 2
+            span = 2.0 * np.maximum(mid - a, b - 1 - mid)  # arc length from mid to either end
+            c = start[active] + mid
+            who, keys = index.balls(np.stack([px[c], py[c]], axis=1), span + reach + 1.0)
+            nwall = np.bincount(who, minlength=len(active))
+            wstart = np.cumsum(nwall) - nwall
+            pairs = (b - a) * nwall
+            item = np.repeat(np.arange(len(active)), pairs)
+            local = np.arange(int(pairs.sum())) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+            per = np.maximum(nwall[item], 1)
+            i = a[item] + local // per
+            w = points[keys[wstart[item] + local % per]]
+            j = active[item]
+            sf = start[j] + i
+            d = np.hypot(px[sf] - w[:, 0], py[sf] - w[:, 1])
+            d0 = np.hypot(w[:, 0] - x[j], w[:, 1] - y[j])
+            bad = (d < w[:, 2]) & (d < d0)
+            if exempt >= 0:
+                bad &= np.hypot(w[:, 3] - x[j], w[:, 4] - y[j]) > exempt
+            first = b.copy()
+            np.minimum.at(first, item[bad], i[bad])
+            stop[active] = np.where(first < b, first, stop[active])
+            lo[active] = b
+            active = active[lo[active] < stop[active]]
+            size *= 2
+        return stop
+
+    def _clip_many(self, nodes, dists, turns, walls, contacts) -> list[float]:
+        """:meth:`_clip` of several moves at once, through the wall index: the same travels.
+
+        The walls are asked for in growing discs around each start: a wall ``rho`` or more
+        from the start lies further than its radius from every sample less than
+        ``rho - reach`` along the arc (``reach``: the largest wall radius), so the first
+        sample that such a disc's walls cut is the first that any wall cuts, if it lies
+        within that length; otherwise that move's disc doubles. A move into a crowd of walls
+        is decided by the few nearest, a clear one by those within its reach, as before; the
+        samples and distances are those :meth:`_clip` computes, element by element.
+        """
+        m = len(nodes)
+        if not m:
+            return []
+        nodes = np.asarray(nodes, dtype=np.int64)
+        dist = np.asarray(dists, dtype=float)
+        turn = np.asarray(turns, dtype=float)
+        count = np.array([max(0, math.ceil((d + 1e-9 - 2.0) / 2.0)) for d in dists], dtype=np.int64)
+        start = np.concatenate([[0], np.cumsum(count)[:-1]])
+        owner = np.repeat(np.arange(m), count)
+        t = 2.0 + 2.0 * (np.arange(int(count.sum())) - start[owner])  # arange(2, d, 2) per move
+        pose = self._pose[nodes]
+        x, y, h = pose[:, 0], pose[:, 1], pose[:, 2]
+        cos_h = np.array([math.cos(v) for v in h.tolist()])
+        sin_h = np.array([math.sin(v) for v in h.tolist()])
+        straight = np.array([abs(v) < 1e-12 for v in turns])
+        px, py = np.empty_like(t), np.empty_like(t)
+        line = straight[owner]
+        o = owner[line]
+        px[line], py[line] = x[o] + t[line] * cos_h[o], y[o] + t[line] * sin_h[o]
+        arc = ~line
+        if arc.any():
+            o = owner[arc]
+            rad = np.array([d / v if abs(v) >= 1e-12 else 0.0 for d, v in zip(dists, turns)])[o]
+            hh = h[o] + turn[o] * t[arc] / dist[o]
+            px[arc] = x[o] + rad * (np.sin(hh) - sin_h[o])
+            py[arc] = y[o] - rad * (np.cos(hh) - cos_h[o])
+        stop = count.copy()
+        geometry = (start, x, y, px, py)
+        stop = self._stage(geometry, stop, contacts, self._contact_index, self.params.probe)
+        stop = self._stage(geometry, stop, walls, self._wall_index, -1.0)
+        out = []
+        for j in range(m):
+            k = int(stop[j])
+            d = float(dists[j])
+            out.append(d if k == count[j] else (float(t[start[j] + k - 1]) if k > 0 else 0.0))
+        return out
 
     def choose(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         """The run's choice: the best open node's steered move (see the module docstring).
@@ -821,19 +1089,28 @@ class Steered(Directed):
             self._wall_index.put(i, w[0], w[1])
             self._reach = max(self._reach, float(w[2]))
         self._walls_indexed = len(self._touch)
-        for c in self._contacts:
+        for i in range(self._contacts_indexed, len(self._contacts)):
+            c = self._contacts[i]
+            self._contact_index.put(i, c[0], c[1])
             self._reach = max(self._reach, float(c[2]))
+        self._contacts_indexed = len(self._contacts)
 
     def _ordered(self, target, travel):
         """The open nodes as the reference orders them, by ``(cost, node)``, lazily:
         yields ``(cost, node, dist, turn)``.
 
-        The index holds each open node as ``(x, y, base)``; its distance to ``(target, 0)``
-        is at most ``far + base``, and a node's cost is at least ``far + base - max_move_mm``.
-        So a node the index did not return, further than ``r``, costs at least
-        ``r - max_move_mm``: every node cheaper than that has been scored.
+        A move's end lies within ``max_move_mm`` (``M``) of its node, and every term of the
+        cost but the distance to the target is ``>= 0``, so a node ``far`` from the target
+        costs at least ``max(0, far - M) + base``. The index holds each open node as
+        ``(x, y, base)`` and is asked for the nearest to ``(target, -M)`` by the largest
+        coordinate difference: a node it did not return, at ``r`` or beyond, lies ``r`` or
+        more from the target along ``x`` or ``y`` (so ``far >= r``), or has ``base + M >= r``;
+        either way it costs at least ``r - M``, and every node cheaper than that has been
+        scored. (Within a move of the target, where many nodes reach it exactly, this metric
+        returns them by their base cost, cheapest first; a Euclidean ball would return all of
+        them.)
         """
-        q = (float(target[0]), float(target[1]), 0.0)
+        q = (float(target[0]), float(target[1]), -self.max_move)
         k = self.first_k
         self._stamp = getattr(self, "_stamp", 0) + 1
         marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
@@ -853,8 +1130,7 @@ class Steered(Directed):
                 pend = tuple(a[o] for a in pend)
             bound = r - self.max_move - 1e-6 * (1.0 + r) if r < math.inf else math.inf
             m = int(np.searchsorted(pend[0], bound, side="left"))
-            for j in range(m):
-                yield float(pend[0][j]), int(pend[1][j]), float(pend[2][j]), float(pend[3][j])
+            yield from zip(pend[0][:m].tolist(), pend[1][:m].tolist(), pend[2][:m].tolist(), pend[3][:m].tolist())
             pend = tuple(a[m:] for a in pend)
             if r == math.inf:
                 return
@@ -869,15 +1145,10 @@ class Steered(Directed):
             self._touch_rows = rows if have is None else np.concatenate([have, rows])
         return self._touch_rows
 
-    def _walls_near(self, node: int, d: float, walls: np.ndarray) -> np.ndarray:
-        """The known wall points a move of ``d`` mm from ``node`` may approach."""
-        if not len(walls):
-            return walls
-        ids = self._wall_index.ball(self._pose[node, :2], d + self._reach + 1.0)
-        return walls[np.sort(ids)]
-
     def _choose_indexed(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         import heapq
+        from collections import deque
+        from itertools import islice
 
         todo = self._refresh(tree, refused)
         travel = self._travel_of(tree)
@@ -888,47 +1159,83 @@ class Steered(Directed):
         contacts = self.contacts()
         stream = self._ordered(target, travel)
         heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
-        taken = 0
+        # The nodes the stream yields, in its order, each with what the loop below asks of it
+        # (its move, whether that is novel, its clipped travel and cost), worked out for a
+        # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
+        ahead: deque = deque()
+        pulled, batch = 0, 1
         head = None
         clipped: set[int] = set()
         fallback = None
         while True:
-            if head is None and taken < 256:
-                head = next(stream, None)
-                if head is None:
-                    taken = 256
-                else:
-                    taken += 1
-            if head is not None and (not heap or (head[0], head[0], head[1]) < heap[0][:3]):
-                c, node, d, turn = head
-                first = c
+            if head is None and not ahead and pulled < 256:
+                items = list(islice(stream, min(batch, 256 - pulled)))
+                pulled = pulled + len(items) if items else 256
+                batch = min(batch * 4, 32)
+                ahead.extend(zip(items, self._prepare(items, walls, contacts, target, travel)))
+            if head is None and ahead:
+                head = ahead.popleft()
+            if head is not None and (not heap or (head[0][0], head[0][0], head[0][1]) < heap[0][:3]):
+                (c, node, d, turn), (name, ok, short, cost, t) = head
                 head = None
-            elif heap:
-                c, first, node, d, turn = heapq.heappop(heap)
-            else:
+                if not ok:
+                    continue
+                if fallback is None:
+                    fallback = (node, name)
+                if d > 0:
+                    clipped.add(node)
+                    if short < d:
+                        if short >= p.clearance:
+                            heapq.heappush(heap, (cost, c, node, short, t))
+                        continue
+                return Choice(node, (name,))
+            if not heap:
                 break
+            c, first, node, d, turn = heapq.heappop(heap)
             act = kin.wheels(d, turn)
             if act.left == act.right == 0 or not self._novel(node, act.wheels):
                 continue
             if fallback is None:
                 fallback = (node, act.name)
-            if d > 0 and node not in clipped:
-                clipped.add(node)
-                near = self._walls_near(node, d, walls)
-                short = self._clip(node, d, turn, near, contacts)
-                if short < d:
-                    if short < p.clearance:
-                        continue
-                    t = turn * short / d
-                    gap = float(self._gap(self._pose[node : node + 1], np.array([short]), np.array([t]), target)[0])
-                    base = float(self._score(np.array([node]), target, travel)[6][0])
-                    heapq.heappush(heap, (gap + base, first, node, short, t))
-                    continue
             return Choice(node, (act.name,))
         if fallback is None:
             return Choice(tree.root)
         # Every way on keeps too close to a known wall: the best of them all the same.
         return Choice(fallback[0], (fallback[1],))
+
+    def _prepare(self, items, walls, contacts, target, travel) -> list[tuple]:
+        """For stream items ``(cost, node, dist, turn)``: ``(name, ok, short, cost, turn)``,
+        the move's name, whether it moves and is novel, the travel :meth:`_clip` leaves it
+        and, where that cuts it, its cost and turn cut to that travel."""
+        kin = self.kinematics
+        out, clip = [], []
+        for j, (_, node, d, turn) in enumerate(items):
+            act = kin.wheels(d, turn)
+            ok = not (act.left == act.right == 0) and self._novel(node, act.wheels)
+            out.append([act.name, ok, d, None, None])
+            if ok and d > 0:
+                clip.append(j)
+        if not clip:
+            return out
+        nodes = [items[j][1] for j in clip]
+        if len(clip) == 1 and len(walls) + len(contacts) <= 256:  # one move, few walls: as the reference
+            shorts = [self._clip(n, items[j][2], items[j][3], walls, contacts) for j, n in zip(clip, nodes)]
+        else:
+            shorts = self._clip_many(nodes, [items[j][2] for j in clip], [items[j][3] for j in clip], walls, contacts)
+        cut = [(j, n, s) for j, n, s in zip(clip, nodes, shorts) if s < items[j][2]]
+        for j, s in zip(clip, shorts):
+            out[j][2] = s
+        keep = [(j, n, s) for j, n, s in cut if s >= self.params.clearance]
+        if keep:
+            idx = np.array([n for _, n, _ in keep], dtype=np.int64)
+            short = np.array([s for _, _, s in keep])
+            turn = np.array([items[j][3] * s / items[j][2] for j, _, s in keep])
+            gap = self._gap(self._pose[idx], short, turn, target)
+            p = self.params
+            base = p.depth_cost * self._depth[idx] + self._penalty[idx] + p.travel_cost * travel[idx]
+            for (j, _, _), g, b, tt in zip(keep, (gap + base).tolist(), base.tolist(), turn.tolist()):
+                out[j][3], out[j][4] = g, tt
+        return out
 
     def _choose_reference(self, tree: SequenceTree, refused: Refused, rng: np.random.Generator) -> Choice:
         """The exhaustive choice: every open node scored (the reference of the indexed one)."""
@@ -1011,7 +1318,7 @@ def build(
     motion: Nominal | Learned | None = None,
 ) -> Strategy:
     """The strategy ``spec.strategy`` names, for ``spec`` (an ``ExploreSpec``); with
-    ``exhaustive`` the steered strategy scores every open node (the reference of its indexed
+    ``exhaustive`` the directed strategy scores every open node (the reference of its indexed
     choice, which makes the same choices). ``motion`` is the discrete directed strategy's
     motion model (default: by ``spec.kinematics``; :mod:`pathrev.explorer.motion`).
 
@@ -1025,5 +1332,5 @@ def build(
     if spec.strategy == "directed":
         if spec.continuous:
             return Steered(spec, territorial, exhaustive=exhaustive)
-        return Directed(spec, territorial, motion=motion)
+        return Directed(spec, territorial, exhaustive=exhaustive, motion=motion)
     raise ValueError(f"unknown strategy {spec.strategy!r} (known: {', '.join(STRATEGIES)})")
