@@ -69,6 +69,7 @@ RUNS = {"large-room": 2000}
 
 
 def one(arena: str, variant: str, seed: int, runs: int, overrides: dict | None = None) -> dict:
+    from pathrev.environments.simbox.sim import SimBox
     from pathrev.explorer import coverage, session
     from pathrev.recording import read_events
 
@@ -84,7 +85,8 @@ def one(arena: str, variant: str, seed: int, runs: int, overrides: dict | None =
     actions = sum(1 for e in events if e.get("type") == "action")
     ends = [e for e in events if e.get("type") == "run_end"]
     order, share = coverage.walls_found_by_run(scenario.world, ends, grid=grid)
-    seconds = session.run_times(events)
+    # The simulator's time model, the one its session's robot_time_s was counted by.
+    seconds = session.run_times(events, SimBox.timing)
     elapsed = 0.0
     to_walls = None  # robot seconds until walls found first reached WALLS_GOAL
     for r, found in zip(order, share, strict=True):
