@@ -4,17 +4,20 @@ reply: a ProtocolError, nothing else), and nothing is created or changed on disk
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
-import time
 from pathlib import Path
+from unittest import mock
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pathrev import cli
+from pathrev.environments.khepera import driver as driver_module
 from pathrev.environments.khepera import protocol
+from pathrev.environments.khepera import robot as robot_module
 from pathrev.environments.khepera.driver import Driver
 from pathrev.environments.khepera.robot import Khepera
 from pathrev.errors import ProtocolError
@@ -272,13 +275,34 @@ def test_unusable_tree(tmp_path, capsys, content):
 
 
 # -- the serial line -------------------------------------------------------------------
+class LineClock:
+    """The clock of a :class:`Line`: stands still until the line is silent or someone sleeps.
+
+    Patched in as the driver's and the robot's ``time`` (:func:`on_line_time`), it makes a
+    reply timeout mean "this much silence on the line", whatever the machine's load.
+    """
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def monotonic(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        self.now += max(0.0, seconds)
+
+
 class Line:
-    """A serial link that answers every command with the next of the given byte chunks."""
+    """A serial link that answers every command with the next of the given byte chunks.
+
+    A read with nothing pending is 10 ms of silence on its :class:`LineClock`.
+    """
 
     def __init__(self, replies: list[bytes]) -> None:
         self.replies = list(replies)
         self.pending = bytearray()
         self.port = "fuzz"
+        self.clock = LineClock()
 
     @property
     def in_waiting(self) -> int:
@@ -291,7 +315,7 @@ class Line:
 
     def read(self, n: int = 1) -> bytes:
         if not self.pending:
-            time.sleep(0.0002)
+            self.clock.sleep(0.01)
             return b""
         out = bytes(self.pending[:n])
         del self.pending[:n]
@@ -305,6 +329,16 @@ class Line:
 
     def close(self) -> None:
         pass
+
+
+@contextlib.contextmanager
+def on_line_time(line: Line):
+    """The driver and the robot timed by ``line``'s clock, not the machine's."""
+    with (
+        mock.patch.object(driver_module, "time", line.clock),
+        mock.patch.object(robot_module, "time", line.clock),
+    ):
+        yield
 
 
 LETTERS = sorted(protocol.REPLY_FIELDS)
@@ -341,10 +375,12 @@ REPLY = st.lists(PIECE, max_size=6).map(b"".join)
 def test_fuzzed_replies_to_the_driver_raise_only_protocol_error(letter, replies):
     """Whatever comes back on the line, Driver.command returns the reply's values (as many
     as the protocol says) or raises ProtocolError; never another exception."""
-    driver = Driver(Line(replies), timeout=0.002, retries=len(replies))
+    line = Line(replies)
+    driver = Driver(line, timeout=0.5, retries=len(replies))
     args = (0,) * protocol.ARGUMENTS[letter]
     try:
-        values = driver.command(letter, *args) if letter != "B" else driver.versions()
+        with on_line_time(line):
+            values = driver.command(letter, *args) if letter != "B" else driver.versions()
     except ProtocolError:
         return
     assert len(values) == protocol.REPLY_FIELDS[letter]
@@ -355,8 +391,10 @@ def test_fuzzed_replies_to_the_driver_raise_only_protocol_error(letter, replies)
 def test_fuzzed_replies_to_a_starting_robot_raise_only_protocol_error(replies):
     """A robot that answers its initialisation with anything: the Khepera starts or raises
     ProtocolError (RobotRebooted among them); never another exception."""
-    driver = Driver(Line(replies), timeout=0.002, retries=1)
+    line = Line(replies)
+    driver = Driver(line, timeout=0.5, retries=1)
     try:
-        Khepera(driver, home_mode="auto", stall_time=0.002, poll_interval=0.0005)
+        with on_line_time(line):
+            Khepera(driver, home_mode="auto", stall_time=0.25, poll_interval=0.01)
     except ProtocolError:
         pass
