@@ -712,12 +712,6 @@ class Steered(Directed):
     the wall). A contact's node is closed: its way back is off by the travel the wall held.
     """
 
-    first_k = 64  # the nearest open nodes the indexed choice scores first
-    grow_k = 4  # and the factor by which it asks for more while the bound allows
-    #: Nodes below which the discrete choice scans every pair (a few vectorised passes cost
-    #: less than the index's queries there; the choice is the same either way).
-    scan_below = 2048
-
     def __init__(
         self,
         spec,
