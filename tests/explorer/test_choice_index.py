@@ -156,7 +156,7 @@ def test_points_find_every_live_point_they_promise(ops, q, k, r):
 @given(
     seed=st.integers(0, 2**16),
     walls=st.integers(257, 900),
-    moves=st.integers(1, 40),
+    moves=st.integers(8, 40),  # enough that among 257+ walls within 60 mm one move is cut
     spread=st.sampled_from([60.0, 300.0]),
 )
 def test_clipping_many_moves_through_the_wall_index_equals_clipping_each_against_every_wall(
