@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from itertools import chain
+from operator import itemgetter
 from typing import Generic, TypeVar
 
 import numpy as np
@@ -130,9 +131,9 @@ class _Base(Generic[V]):
     def _project(self, point: Sequence[float]) -> tuple[float, ...]:
         try:
             if self.components is None:
-                q = tuple(float(x) for x in point)
+                q = tuple(map(float, point))
             else:
-                q = tuple(float(point[c]) for c in self.components)
+                q = tuple([float(point[c]) for c in self.components])
         except IndexError:
             raise ValueError(
                 f"components {self.components} out of range for a point of dimension "
@@ -140,13 +141,16 @@ class _Base(Generic[V]):
             ) from None
         except (TypeError, ValueError):
             raise ValueError(f"a point must be a sequence of numbers, got {point!r}") from None
-        if self._dim is None:
+        if len(q) != self._dim:
+            if self._dim is not None:
+                raise ValueError(
+                    f"a point of dimension {len(q)} in a memory of dimension {self._dim}"
+                )
             if not q:
                 raise ValueError("a point must have at least one component")
             self._dim = len(q)
-        elif len(q) != self._dim:
-            raise ValueError(f"a point of dimension {len(q)} in a memory of dimension {self._dim}")
-        if any(math.isnan(x) for x in q):
+        s = sum(q)  # NaN if a component is (or if +inf meets -inf: then look closer)
+        if s != s and any(map(math.isnan, q)):
             raise ValueError(f"a point must not contain NaN, got {point!r}")
         return q
 
@@ -164,9 +168,11 @@ class _Base(Generic[V]):
 
     def _hits(self, d: np.ndarray, idx: np.ndarray) -> list[Hit]:
         """Hits for insertion indices ``idx`` at distances ``d``, in answer order."""
+        if len(d) <= 1:
+            return list(zip(d.tolist(), idx.tolist(), map(self._values.__getitem__, idx.tolist())))
         order = np.lexsort((-idx, d))
-        values = self._values
-        return [(dd, i, values[i]) for dd, i in zip(d[order].tolist(), idx[order].tolist())]
+        il = idx[order].tolist()
+        return list(zip(d[order].tolist(), il, itemgetter(*il)(self._values)))
 
     def add(self, point: Sequence[float], value: V) -> int:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -269,7 +275,7 @@ class IndexedMemory(_Base[V]):
     #: :meth:`within` scans below a quarter of it (the size rule).
     SCAN_BELOW = 4096
     #: Candidates up to which distances are computed without numpy.
-    FEW = 24
+    FEW = 8
 
     def __init__(
         self,
@@ -293,6 +299,7 @@ class IndexedMemory(_Base[V]):
         self._upts = np.empty((0, 0))  # distinct points, one column each, by number (numpy)
         self._members: list[list[int]] = []  # insertion indices of each distinct point
         self._counts = np.empty(0, dtype=np.intp)  # len(_members[u])
+        self._first = np.empty(0, dtype=np.intp)  # _members[u][0]
         self._where = np.empty(0, dtype=np.intp)  # distinct point of each insertion index
         self._big = None  # (tree, first number, end, number of each tree point)
         self._small = None
@@ -311,11 +318,14 @@ class IndexedMemory(_Base[V]):
                 cap = max(16, 2 * uid)
                 grown = np.empty((len(q), cap))
                 counts = np.zeros(cap, dtype=np.intp)
+                first = np.empty(cap, dtype=np.intp)
                 if uid:
                     grown[:, :uid] = self._upts[:, :uid]
                     counts[:uid] = self._counts[:uid]
-                self._upts, self._counts = grown, counts
+                    first[:uid] = self._first[:uid]
+                self._upts, self._counts, self._first = grown, counts, first
             self._upts[:, uid] = q
+            self._first[uid] = n
             self._uid[q] = uid
             self._ukeys.append(q)
             self._members.append([n])
@@ -367,45 +377,67 @@ class IndexedMemory(_Base[V]):
 
     # -- queries -------------------------------------------------------------------------
 
-    def _query_point(self, point: Sequence[float]):
-        q = self._project(point)
-        self._refresh()
-        return q, np.array(q)[:, None]
+    def _quads(self, d: np.ndarray, uids: np.ndarray) -> list[tuple[float, int, int, int]]:
+        """``(distance, number, experiences, first insertion index)`` of the distinct points
+        ``uids`` at distances ``d``: all a query needs of them, read in bulk from arrays (the
+        per-point Python objects lie scattered in memory: reading them costs cache misses)."""
+        return list(
+            zip(
+                d.tolist(),
+                uids.tolist(),
+                self._counts.take(uids).tolist(),
+                self._first.take(uids).tolist(),
+            )
+        )
 
-    def _measure(self, q, qa, uids) -> tuple[list[float], list[int]]:
-        """Exact distances of the distinct points ``uids`` (a list or an array), as lists."""
-        if len(uids) <= self.FEW:
-            uids = list(uids) if isinstance(uids, list) else uids.tolist()
-            keys, p = self._ukeys, self._p
-            return [_distance(keys[u], q, p) for u in uids], uids
-        uids = np.asarray(uids, dtype=np.intp)
-        return _distances(self._upts[:, uids], qa, self._p).tolist(), uids.tolist()
-
-    def _collect(self, pairs: list[tuple[float, int]], k: int | None) -> list[Hit]:
-        """Hits of the experiences of the distinct points ``(distance, number)``, in answer
-        order, the first ``k`` (all when ``None``)."""
-        members, values = self._members, self._values
-        if k is None:
-            hits = [(du, -i) for du, u in pairs for i in members[u]]
-        else:
-            hits = [(du, -i) for du, u in pairs for i in members[u][-k:]]
+    def _collect(self, quads, k: int | None) -> list[Hit]:
+        """Hits of the experiences of the distinct points ``quads`` (see :meth:`_quads`), in
+        answer order, the first ``k`` (all when ``None``)."""
+        members = self._members
+        hits = []
+        for du, u, c, f in quads:
+            if c == 1:
+                hits.append((du, -f))
+            else:
+                hits.extend([(du, -i) for i in (members[u] if k is None else members[u][-k:])])
         hits.sort()
         if k is not None:
             del hits[k:]
+        values = self._values
         return [(du, -i, values[-i]) for du, i in hits]
 
-    def _ball(self, qa, radius: float) -> list[np.ndarray | list[int]]:
-        """Distinct points that may lie within ``radius`` (a superset), as numbers."""
-        parts: list[np.ndarray | list[int]] = []
-        r = _slack(radius)
-        for tree, _, _, numbers in self._trees():
-            found = tree.query_ball_point(qa[:, 0], r, p=self._p)
-            if found:
-                parts.append(numbers[found])
+    def _found(self, entry, found, qa, cut: float):
+        """Quads of a tree's points ``found`` (indices into the tree) at distance ``<= cut``,
+        measured exactly from the tree's copy of them (the same numbers, laid out together)."""
+        tree, _, _, numbers = entry
+        d = _distances(tree.data[found].T, qa, self._p)
+        keep = np.flatnonzero(d <= cut)
+        if len(keep) < len(d):
+            d, found = d[keep], np.asarray(found, dtype=np.intp)[keep]
+        return self._quads(d, numbers.take(found))
+
+    def _few(self, entry, found: list[int], q, cut: float):
+        """:meth:`_found`, for a few points in plain Python (cheaper than numpy's passes)."""
+        if len(found) > self.FEW:
+            return self._found(entry, found, np.array(q)[:, None], cut)
+        keys, counts, first, p = self._ukeys, self._counts, self._first, self._p
+        out = []
+        for u in entry[3].take(found).tolist():
+            du = _distance(keys[u], q, p)
+            if du <= cut:
+                out.append((du, u, counts.item(u), first.item(u)))
+        return out
+
+    def _scan(self, qa, start: int, cut: float, k: int | None):
+        """Quads of the distinct points from number ``start`` on at distance ``<= cut``; with
+        ``k``, only those up to the k-th smallest of their distances (which bounds the k-th
+        experience's distance, each point holding at least one)."""
         nu = len(self._members)
-        if self._indexed < nu:
-            parts.append(np.arange(self._indexed, nu))
-        return parts
+        d = _distances(self._upts[:, start:nu], qa, self._p)
+        if k is not None and len(d) > k:
+            cut = min(cut, float(np.partition(d, k - 1)[k - 1]))
+        at = np.flatnonzero(d <= cut)
+        return self._quads(d[at], at + start) if len(at) else []
 
     def within(self, point: Sequence[float], radius: float = math.inf) -> list[Hit]:
         """Every experience at distance ``<= radius``, in answer order.
@@ -417,33 +449,44 @@ class IndexedMemory(_Base[V]):
         n = len(self._values)
         if not n:
             return []
-        q, qa = self._query_point(point)
-        nu = len(self._members)
+        q = self._project(point)
+        self._refresh()
+        qa = np.array(q)[:, None]
+        nu, p = len(self._members), self._p
         if not self._indexed or math.isinf(radius):
-            d = _distances(self._upts[:, :nu], qa, self._p)
+            d = _distances(self._upts[:, :nu], qa, p)
             uids = np.flatnonzero(d <= radius)
             d = d[uids]
         else:
-            parts = self._ball(qa, radius)
-            if sum(map(len, parts)) <= self.FEW:
-                dl, ul = self._measure(q, qa, list(chain.from_iterable(parts)))
-                pairs = [(du, u) for du, u in zip(dl, ul) if du <= radius]
-                members = self._members
-                if sum(len(members[u]) for _, u in pairs) <= 64:
-                    return self._collect(pairs, None)
-                d = np.array([du for du, _ in pairs])
-                uids = np.array([u for _, u in pairs], dtype=np.intp)
-            else:
-                cand = np.concatenate([np.asarray(x, dtype=np.intp) for x in parts])
-                d = _distances(self._upts[:, cand], qa, self._p)
-                keep = d <= radius
-                uids, d = cand[keep], d[keep]
+            r = _slack(radius)
+            ds, us = [], []
+            for entry in self._trees():
+                found = entry[0].query_ball_point(q, r, p=p)
+                if found:
+                    d = _distances(entry[0].data[found].T, qa, p)
+                    keep = d <= radius
+                    ds.append(d[keep])
+                    us.append(entry[3].take(found)[keep])
+            if self._indexed < nu:
+                d = _distances(self._upts[:, self._indexed : nu], qa, p)
+                at = np.flatnonzero(d <= radius)
+                ds.append(d[at])
+                us.append(at + self._indexed)
+            if not ds:
+                return []
+            d, uids = (ds[0], us[0]) if len(ds) == 1 else (np.concatenate(ds), np.concatenate(us))
+            if len(uids) <= 16:
+                quads = self._quads(d, uids)
+                if sum(c for _, _, c, _ in quads) <= 64:
+                    return self._collect(sorted(quads), None)
         counts = self._counts[uids]
         total = int(counts.sum())
+        if total == len(uids):  # each point seen once
+            return self._hits(d, self._first[uids])
         if total <= 64:
-            return self._collect(list(zip(d.tolist(), uids.tolist())), None)
+            return self._collect(sorted(self._quads(d, uids)), None)
         if 8 * total > n:
-            d = _distances(self._upts[:, self._where[:n]], qa, self._p)
+            d = _distances(self._upts[:, self._where[:n]], qa, p)
             idx = np.flatnonzero(d <= radius)
             return self._hits(d[idx], idx)
         members = self._members
@@ -458,87 +501,83 @@ class IndexedMemory(_Base[V]):
         radius = _radius(radius)
         if not self._values:
             return []
-        q, qa = self._query_point(point)
+        q = self._project(point)
+        self._refresh()
         nu, p = len(self._members), self._p
-        start = self._indexed if nu >= self._scan_below else 0  # the size rule
-        # Candidates: the large tree's 2k nearest distinct points, measured exactly in the
-        # tree's order until the tree's distance is clearly beyond the k-th experience's;
-        # then the points in no tree, and the small tree's, within the bound so far.
-        pairs: list[tuple[float, int]] = []
-        last = None  # the large tree's first distance not measured, when it may hide more
-        if start:
+        qa = np.array(q)[:, None]
+        quads: list[tuple[float, int, int, int]] = []
+        bound = radius  # the k-th experience's distance so far (radius until k are found)
+        last = None  # the large tree's last distance, when points beyond its answer may tie
+        if nu >= self._scan_below and self._big is not None:  # the size rule
+            # One k-nearest query of the large tree (2k points, so that ties rarely reach
+            # beyond its answer), its points measured exactly in one vectorised pass.
             tree, _, size, numbers = self._big
             kq = min(2 * k, size)
-            dd, ii = tree.query(qa[:, 0], k=kq, p=p, distance_upper_bound=_slack(radius))
-            ii = np.atleast_1d(ii)
-            # The tree's points as numbers; ``size`` where it found no more within the radius.
-            ii = np.where(ii < size, numbers[np.minimum(ii, size - 1)], size).tolist()
-            dd = [float(dd)] if kq == 1 else dd.tolist()
-            keys, members = self._ukeys, self._members
-            best: list[float] = []  # the k smallest distances of experiences so far, sorted
-            for j, u in enumerate(ii):
-                if u >= size:  # no more points within the radius
-                    break
-                if len(best) == k and dd[j] > _slack(best[-1]):
-                    last = dd[j]
-                    break
+            dd, ii = tree.query(qa[:, 0], kq, p=p, distance_upper_bound=_slack(radius))
+            if kq == 1:
+                dd, ii = np.atleast_1d(dd), np.atleast_1d(ii)
+            dl, il = dd.tolist(), ii.tolist()
+            valid = kq if il[-1] < size else il.index(size)  # those within the radius
+            ul = numbers.take(ii, mode="clip").tolist()
+            keys, counts, first = self._ukeys, self._counts, self._first
+            got = j = 0
+            while j < valid and got < k:  # in the tree's order, until k experiences
+                u = ul[j]
                 du = _distance(keys[u], q, p)
+                j += 1
                 if du <= radius:
-                    pairs.append((du, u))
-                    best.extend([du] * min(k, len(members[u])))
-                    best.sort()
-                    del best[k:]
-            else:
-                if len(ii) == kq and kq < size:
-                    last = dd[kq - 1]
-            pairs.sort()
-        bound = self._bound(pairs, k, radius)
-        if 0 < nu - start <= self.FEW:  # the points in no tree: a few, without numpy
-            dl, ul = self._measure(q, qa, list(range(start, nu)))
-            pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
-            pairs.sort()
-            bound = self._bound(pairs, k, radius)
-        elif start < nu:  # the points in no tree, in one vectorised pass
-            d = _distances(self._upts[:, start:nu], qa, p)
-            cut = bound
-            if len(d) > k and bound == radius and not self._full(pairs, k):
-                # Not k experiences yet: every point up to the k-th smallest distance.
-                cut = min(cut, float(np.partition(d, k - 1)[k - 1]))
-            at = np.flatnonzero(d <= cut)
-            if len(at):
-                pairs.extend(zip(d[at].tolist(), (at + start).tolist()))
-                pairs.sort()
-                bound = self._bound(pairs, k, radius)
+                    c = counts.item(u)
+                    quads.append((du, u, c, first.item(u)))
+                    got += c
+            if got >= k:
+                quads.sort()
+                bound = self._bound(quads, k, radius)
+                s = _slack(bound)
+                grew = False
+                while j < valid and dl[j] <= s:  # near ties: measure them too
+                    u = ul[j]
+                    du = _distance(keys[u], q, p)
+                    j += 1
+                    if du <= bound:
+                        quads.append((du, u, counts.item(u), first.item(u)))
+                        grew = True
+                if grew:
+                    quads.sort()
+                    bound = self._bound(quads, k, radius)
+            if j == valid == kq < size:  # every candidate measured: the tree may hide more
+                last = dl[kq - 1]
+            start = self._indexed
+        else:
+            start = 0
+        if start < nu:  # the points in no tree (all of them, below the size rule)
+            # The k-th smallest of their distances bounds the answer only while the trees'
+            # points hold fewer than k experiences.
+            more = self._scan(qa, start, bound, k if bound == radius else None)
+            if more:
+                quads = sorted(quads + more)
+                bound = self._bound(quads, k, radius)
         if start and self._small is not None:  # its points within the bound, which may lower it
-            tree, _, _, numbers = self._small
-            found = tree.query_ball_point(qa[:, 0], _slack(bound), p=p)
+            found = self._small[0].query_ball_point(q, _slack(bound), p=p)
             if found:
-                dl, ul = self._measure(q, qa, numbers[found].tolist())
-                pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
-                pairs.sort()
-                bound = self._bound(pairs, k, radius)
-        if pairs and pairs[-1][0] > bound:
-            pairs = [pu for pu in pairs if pu[0] <= bound]
-        # The large tree's (k + 1)-th point not clearly beyond the bound may hide ties: ask.
+                more = self._few(self._small, found, q, bound)
+                if more:
+                    quads = sorted(quads + more)
+                    bound = self._bound(quads, k, radius)
+        if quads and quads[-1][0] > bound:
+            quads = [x for x in quads if x[0] <= bound]
+        # Points beyond the large tree's answer not clearly beyond the bound may tie: ask.
         if last is not None and last <= _slack(bound):
-            found = self._big[3][self._big[0].query_ball_point(qa[:, 0], _slack(bound), p=p)]
-            found = found.tolist()
-            seen = {u for _, u in pairs}
-            dl, ul = self._measure(q, qa, [u for u in found if u not in seen])
-            pairs.extend((du, u) for du, u in zip(dl, ul) if du <= bound)
-        return self._collect(pairs, k)
+            found = self._big[0].query_ball_point(q, _slack(bound), p=p)
+            seen = {x[1] for x in quads}
+            quads.extend(x for x in self._found(self._big, found, qa, bound) if x[1] not in seen)
+        return self._collect(quads, k)
 
-    def _full(self, pairs: list[tuple[float, int]], k: int) -> bool:
-        """Whether the points of ``pairs`` hold at least k experiences."""
-        members = self._members
-        return sum(len(members[u]) for _, u in pairs) >= k
-
-    def _bound(self, pairs: list[tuple[float, int]], k: int, radius: float) -> float:
-        """The distance of the k-th experience of the sorted ``(distance, number)`` pairs, or
-        ``radius`` if they hold fewer than k: no answer lies beyond it."""
-        total, members = 0, self._members
-        for dist, u in pairs:
-            total += len(members[u])
+    def _bound(self, quads, k: int, radius: float) -> float:
+        """The distance of the k-th experience of the sorted ``quads``, or ``radius`` if they
+        hold fewer than k: no answer lies beyond it."""
+        total = 0
+        for dist, _, c, _ in quads:
+            total += c
             if total >= k:
                 return dist
         return radius
