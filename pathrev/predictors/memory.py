@@ -113,6 +113,13 @@ def _distance(row: tuple[float, ...], q: tuple[float, ...], p: int) -> float:
     return acc
 
 
+def _flat(points: np.ndarray) -> memoryview:
+    """The rows of a C-ordered ``points`` array, one after the other, as a memoryview: its
+    slices read a point's coordinates as Python floats from contiguous memory (a tree's
+    candidates lie together there, where the tree's copy is in its own order)."""
+    return memoryview(points).cast("B").cast("d")
+
+
 def _slack(r: float) -> float:
     """A radius a little larger than ``r``: tree distances may differ from ours by rounding."""
     return r + abs(r) * 1e-9 + 1e-9
@@ -347,14 +354,15 @@ class IndexedMemory(_Base[V]):
         points = np.ascontiguousarray(self._upts[:, start:end].T)
         tree = cKDTree(points, **options)
         if end - start < self._scan_below * 16:
-            return (tree, start, end, np.arange(start, end))
+            return (tree, start, end, np.arange(start, end), _flat(points))
         # A large tree is built again over its points laid out in its own order, so that
         # each leaf's points lie together in memory: a query then reads a few contiguous
         # blocks instead of points scattered over the whole memory (at 10^6 points, a
         # quarter of a query's time). ``numbers`` maps the tree's points back.
         numbers = tree.indices + start
-        tree = cKDTree(np.ascontiguousarray(points[tree.indices]), **options)
-        return (tree, start, end, numbers)
+        points = np.ascontiguousarray(points[tree.indices])
+        tree = cKDTree(points, **options)
+        return (tree, start, end, numbers, _flat(points))
 
     def _refresh(self) -> None:
         """Index the buffer if it is full (done at query time, so bulk additions build once),
@@ -393,13 +401,12 @@ class IndexedMemory(_Base[V]):
     def _collect(self, quads, k: int | None) -> list[Hit]:
         """Hits of the experiences of the distinct points ``quads`` (see :meth:`_quads`), in
         answer order, the first ``k`` (all when ``None``)."""
-        members = self._members
-        hits = []
-        for du, u, c, f in quads:
-            if c == 1:
-                hits.append((du, -f))
-            else:
-                hits.extend([(du, -i) for i in (members[u] if k is None else members[u][-k:])])
+        hits = [(du, -f) for du, _, c, f in quads if c == 1]
+        if len(hits) < len(quads):
+            members = self._members
+            for du, u, c, _ in quads:
+                if c > 1:
+                    hits.extend([(du, -i) for i in (members[u] if k is None else members[u][-k:])])
         hits.sort()
         if k is not None:
             del hits[k:]
@@ -409,7 +416,7 @@ class IndexedMemory(_Base[V]):
     def _found(self, entry, found, qa, cut: float):
         """Quads of a tree's points ``found`` (indices into the tree) at distance ``<= cut``,
         measured exactly from the tree's copy of them (the same numbers, laid out together)."""
-        tree, _, _, numbers = entry
+        tree, _, _, numbers, _ = entry
         d = _distances(tree.data[found].T, qa, self._p)
         keep = np.flatnonzero(d <= cut)
         if len(keep) < len(d):
@@ -420,11 +427,13 @@ class IndexedMemory(_Base[V]):
         """:meth:`_found`, for a few points in plain Python (cheaper than numpy's passes)."""
         if len(found) > self.FEW:
             return self._found(entry, found, np.array(q)[:, None], cut)
-        keys, counts, first, p = self._ukeys, self._counts, self._first, self._p
+        counts, first, p, m = self._counts, self._first, self._p, len(q)
+        numbers, flat = entry[3], entry[4]
         out = []
-        for u in entry[3].take(found).tolist():
-            du = _distance(keys[u], q, p)
+        for j in found:
+            du = _distance(flat[j * m : j * m + m], q, p)
             if du <= cut:
+                u = numbers.item(j)
                 out.append((du, u, counts.item(u), first.item(u)))
         return out
 
@@ -459,10 +468,12 @@ class IndexedMemory(_Base[V]):
             d = d[uids]
         else:
             r = _slack(radius)
-            ds, us = [], []
+            quads, ds, us = [], [], []
             for entry in self._trees():
                 found = entry[0].query_ball_point(q, r, p=p)
-                if found:
+                if len(found) <= self.FEW:  # a few: measured in plain Python
+                    quads.extend(self._few(entry, found, q, radius))
+                else:
                     d = _distances(entry[0].data[found].T, qa, p)
                     keep = d <= radius
                     ds.append(d[keep])
@@ -470,15 +481,19 @@ class IndexedMemory(_Base[V]):
             if self._indexed < nu:
                 d = _distances(self._upts[:, self._indexed : nu], qa, p)
                 at = np.flatnonzero(d <= radius)
-                ds.append(d[at])
-                us.append(at + self._indexed)
+                if len(at) <= self.FEW:
+                    quads.extend(self._quads(d[at], at + self._indexed))
+                else:
+                    ds.append(d[at])
+                    us.append(at + self._indexed)
             if not ds:
-                return []
-            d, uids = (ds[0], us[0]) if len(ds) == 1 else (np.concatenate(ds), np.concatenate(us))
-            if len(uids) <= 16:
-                quads = self._quads(d, uids)
-                if sum(c for _, _, c, _ in quads) <= 64:
+                if sum(x[2] for x in quads) <= 64:
                     return self._collect(sorted(quads), None)
+                ds, us = [np.array([x[0] for x in quads])], [np.array([x[1] for x in quads])]
+            elif quads:
+                ds.append(np.array([x[0] for x in quads]))
+                us.append(np.array([x[1] for x in quads], dtype=np.intp))
+            d, uids = (ds[0], us[0]) if len(ds) == 1 else (np.concatenate(ds), np.concatenate(us))
         counts = self._counts[uids]
         total = int(counts.sum())
         if total == len(uids):  # each point seen once
@@ -511,21 +526,21 @@ class IndexedMemory(_Base[V]):
         if nu >= self._scan_below and self._big is not None:  # the size rule
             # One k-nearest query of the large tree (2k points, so that ties rarely reach
             # beyond its answer), its points measured exactly in one vectorised pass.
-            tree, _, size, numbers = self._big
+            tree, _, size, numbers, flat = self._big
             kq = min(2 * k, size)
             dd, ii = tree.query(qa[:, 0], kq, p=p, distance_upper_bound=_slack(radius))
             if kq == 1:
                 dd, ii = np.atleast_1d(dd), np.atleast_1d(ii)
             dl, il = dd.tolist(), ii.tolist()
             valid = kq if il[-1] < size else il.index(size)  # those within the radius
-            ul = numbers.take(ii, mode="clip").tolist()
-            keys, counts, first = self._ukeys, self._counts, self._first
+            counts, first, m = self._counts, self._first, len(q)
             got = j = 0
             while j < valid and got < k:  # in the tree's order, until k experiences
-                u = ul[j]
-                du = _distance(keys[u], q, p)
+                t = il[j] * m
+                du = _distance(flat[t : t + m], q, p)
                 j += 1
                 if du <= radius:
+                    u = numbers.item(il[j - 1])
                     c = counts.item(u)
                     quads.append((du, u, c, first.item(u)))
                     got += c
@@ -535,10 +550,11 @@ class IndexedMemory(_Base[V]):
                 s = _slack(bound)
                 grew = False
                 while j < valid and dl[j] <= s:  # near ties: measure them too
-                    u = ul[j]
-                    du = _distance(keys[u], q, p)
+                    t = il[j] * m
+                    du = _distance(flat[t : t + m], q, p)
                     j += 1
                     if du <= bound:
+                        u = numbers.item(il[j - 1])
                         quads.append((du, u, counts.item(u), first.item(u)))
                         grew = True
                 if grew:
