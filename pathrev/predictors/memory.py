@@ -21,8 +21,8 @@ reads the same value again costs no index work), rebuilt in batches, with a smal
 buffer of the newest points; below a few thousand distinct points, where a tree query costs
 more than a scan, it scans (the size rule). The trees only propose candidates; every distance
 is computed again by the same formula as the scan (:func:`_distances`, or :func:`_distance`
-for a few candidates: the same operations in the same order), so the two cannot disagree by
-rounding.
+for a few candidates: the same operations in the same order, on the same stored numbers), so
+the two cannot disagree by rounding.
 
 >>> for mem in (LinearMemory(), IndexedMemory()):
 ...     for i, p in enumerate([(0, 0), (3, 4), (0, 0), (6, 8)]):
@@ -262,14 +262,20 @@ class IndexedMemory(_Base[V]):
     buffer full, the small tree is rebuilt over itself and the buffer; when the small tree
     would outgrow a quarter of the large one, the large tree is rebuilt over everything (so
     adding many experiences before querying builds once). Each point is thus rebuilt into the
-    large tree O(log n) times. A :meth:`nearest` query asks the large tree for its 2k nearest
-    distinct points, scans the buffer, and asks the small tree only for its points within
-    the bound those give (a radius query, the cheaper kind).
+    large tree O(log n) times. A :meth:`nearest` query asks the large tree once for its 2k
+    nearest distinct points, scans the buffer (one vectorised pass), and asks the small tree
+    only for its points within the bound those give (a radius query, the cheaper kind).
 
     The trees only propose candidates: every distance is computed again by the scan's own
-    formula (in plain Python when there are only a few candidates), and ties (same distance)
-    are resolved by insertion index after asking a tree for every point at the tie distance
-    when its candidates might not hold them all.
+    formula, and ties (same distance) are resolved by insertion index after asking a tree for
+    every point at the tie distance when its candidates might not hold them all. A query's
+    cost is mostly fixed (a scipy k-nearest call costs about 15 µs whatever the tree's size),
+    and much of the rest is memory latency: the Python objects of 10^5 points lie scattered,
+    so a query reads what it needs of a candidate from contiguous memory instead — its
+    coordinates from the tree's own copy (a leaf's points side by side, read as floats
+    through a memoryview, in plain Python for the few candidates of a k-nearest query; in
+    one vectorised pass for many), its count of experiences and first insertion index from
+    arrays — and touches the per-point lists only for points seen more than once.
 
     >>> mem = IndexedMemory(buffer=4, scan_below=16)
     >>> for i in range(100):
