@@ -320,6 +320,22 @@ class IndexedMemory(_Base[V]):
 
     # -- storage -------------------------------------------------------------------------
 
+    def __getstate__(self) -> dict:
+        """Pickled without the trees' memoryviews (which do not pickle): made again on load."""
+        state = self.__dict__.copy()
+        for key in ("_big", "_small"):
+            if state[key] is not None:
+                state[key] = state[key][:4]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        for key in ("_big", "_small"):
+            if state[key] is not None:
+                points = np.ascontiguousarray(state[key][0].data)
+                state[key] = (*state[key], _flat(points))
+        self.__dict__.update(state)
+
+
     def add(self, point: Sequence[float], value: V) -> int:
         """Store an experience; return its insertion index."""
         q = self._project(point)

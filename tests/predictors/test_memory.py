@@ -226,3 +226,21 @@ def test_the_size_rule_changes_no_answer(scan_below):
             q = rng.integers(0, 6, size=3).tolist()
             assert idx.nearest(q, 4, 3.0) == lin.nearest(q, 4, 3.0)
             assert idx.within(q, 1.5) == lin.within(q, 1.5)
+
+
+def test_a_pickled_memory_answers_alike():
+    """An indexed memory with both trees and a buffer survives pickling: same answers."""
+    import pickle
+
+    rng = np.random.default_rng(11)
+    pts = rng.integers(0, 8, size=(400, 3)).astype(float)
+    mem = IndexedMemory(buffer=16, scan_below=32)
+    for i, p in enumerate(pts.tolist()):
+        mem.add(p, i)
+        if i % 50 == 0:
+            mem.nearest(p, 3)  # builds the trees as it goes
+    assert mem._big is not None and mem._small is not None and mem._indexed < len(mem._members)
+    copy = pickle.loads(pickle.dumps(mem))
+    for q in rng.integers(0, 8, size=(30, 3)).tolist():
+        assert copy.nearest(q, 4, 3.0) == mem.nearest(q, 4, 3.0)
+        assert copy.within(q, 1.5) == mem.within(q, 1.5)
