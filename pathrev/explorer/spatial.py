@@ -135,6 +135,40 @@ class Points:
         ids = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
         return ids, r
 
+    def nearest(self, q, r: float) -> tuple[np.ndarray, bool]:
+        """``(keys, sure)``: the keys of the tree's nearest live point and of the buffer's points
+        within ``r`` of ``q``; ``sure`` when no live point left out lies within ``r`` (the
+        tree's nearest lies clearly beyond it, or the tree is empty). When ``sure`` is false
+        and no key returned lies within ``r`` by the caller's own distance, ask :meth:`ball`.
+
+        >>> ix = Points()
+        >>> for i, (x, y) in enumerate([(0, 0), (10, 0), (0, 30)]):
+        ...     ix.put(i, x, y)
+        >>> ids, sure = ix.nearest((9.0, 0.0), 5.0)
+        >>> sorted(ids.tolist()), sure
+        ([1], True)
+        """
+        q = np.array(q, dtype=float)
+        wide = r * (1 + 1e-9) + 1e-9
+        out = []
+        sure = True
+        tree = self._tree
+        if tree is not None:
+            k = min(8, tree.n)
+            d, s = tree.query(q, k)
+            d, s = np.atleast_1d(d), np.atleast_1d(s)
+            live = self._alive[s]
+            if live.any():
+                first = int(np.argmax(live))
+                out.append(self._keys[s[first : first + 1]])
+                sure = bool(d[first] > wide)
+            else:
+                sure = bool(d[-1] > wide)  # every point nearer than the k-th is dead
+        keys, xy = self._buffered()
+        if len(keys):
+            out.append(keys[np.sqrt(((xy - q) ** 2).sum(axis=1)) <= wide])
+        return (np.concatenate(out) if out else np.zeros(0, dtype=np.int64)), sure
+
     def ball(self, q, r: float) -> np.ndarray:
         """Keys of at least every live point within ``r`` of ``q`` (a few just beyond may
         come too: callers test the distance themselves)."""

@@ -739,6 +739,7 @@ class Steered(Directed):
         self._contacts_indexed = 0
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
+        self._took = 1  # the stream items the last indexed choice took (its first batch's size)
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -870,10 +871,18 @@ class Steered(Directed):
             r = p.reach
             if self.exhaustive:
                 d = np.hypot(*(self._pose[:n, :2] - t).T)
-            else:
-                ids = self._every.ball(t, r)
-                ids = ids[ids < n]
-                d = np.hypot(*(self._pose[ids, :2] - t).T)
+                return not bool((d <= r).any())
+            # The nearest end point decides, where the index tells it without doubt;
+            # otherwise every end point within ``r``, as the reference.
+            ids, sure = self._every.nearest(t, r)
+            d = np.hypot(*(self._pose[ids, :2] - t).T)
+            if bool((d <= r).any()):
+                return False
+            if sure:
+                return True
+            ids = self._every.ball(t, r)
+            ids = ids[ids < n]
+            d = np.hypot(*(self._pose[ids, :2] - t).T)
             return not bool((d <= r).any())
         walls = self._touch_array()
         if not len(walls):
@@ -1105,7 +1114,7 @@ class Steered(Directed):
         them.)
         """
         q = (float(target[0]), float(target[1]), -self.max_move)
-        k = self.first_k
+        k = max(self.first_k, 4 * self._took)  # a choice that took many asks for many at once
         self._stamp = getattr(self, "_stamp", 0) + 1
         marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
         pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
@@ -1157,7 +1166,10 @@ class Steered(Directed):
         # (its move, whether that is novel, its clipped travel and cost), worked out for a
         # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
         ahead: deque = deque()
-        pulled, batch = 0, 1
+        # The first batch is as many as the last choice took (where walls cut most moves, a
+        # choice takes dozens, and one batch clips them at the cost of one): what is clipped
+        # and not taken costs time only, never changes the choice.
+        pulled, batch, taken = 0, min(max(self._took, 1), 256), 0
         head = None
         clipped: set[int] = set()
         fallback = None
@@ -1165,13 +1177,15 @@ class Steered(Directed):
             if head is None and not ahead and pulled < 256:
                 items = list(islice(stream, min(batch, 256 - pulled)))
                 pulled = pulled + len(items) if items else 256
-                batch = min(batch * 4, 32)
+                batch = min(max(batch * 4, 4), 32)
                 ahead.extend(zip(items, self._prepare(items, walls, contacts, target, travel)))
             if head is None and ahead:
                 head = ahead.popleft()
             if head is not None and (not heap or (head[0][0], head[0][0], head[0][1]) < heap[0][:3]):
                 (c, node, d, turn), (name, ok, short, cost, t) = head
                 head = None
+                taken += 1
+                self._took = taken
                 if not ok:
                     continue
                 if fallback is None:
