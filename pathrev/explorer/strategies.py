@@ -127,7 +127,7 @@ from pathrev.explorer.motion import Learned, Nominal
 from pathrev.explorer.spatial import Points
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
-from pathrev.theory.actions import Kinematics, parse_move
+from pathrev.theory.actions import Kinematics, move_name, parse_move
 
 Refused = Mapping[int, frozenset[str] | set[str]]
 
@@ -1217,10 +1217,17 @@ class Steered(Directed):
         and, where that cuts it, its cost and turn cut to that travel."""
         kin = self.kinematics
         out, clip = [], []
-        for j, (_, node, d, turn) in enumerate(items):
-            act = kin.wheels(d, turn)
-            ok = not (act.left == act.right == 0) and self._novel(node, act.wheels)
-            out.append([act.name, ok, d, None, None])
+        if not items:
+            return out
+        # ``kin.wheels`` of every item at once: the same operations, element by element, and
+        # ``rint`` rounds halves to even as ``round`` does.
+        d_all = np.array([it[2] for it in items], dtype=float)
+        half = np.array([it[3] for it in items], dtype=float) * kin.wheel_base_mm / 2
+        lefts = np.rint((d_all - half) / kin.mm_per_pulse).astype(np.int64).tolist()
+        rights = np.rint((d_all + half) / kin.mm_per_pulse).astype(np.int64).tolist()
+        for j, ((_, node, d, _), left, right) in enumerate(zip(items, lefts, rights)):
+            ok = not (left == right == 0) and self._novel(node, (left, right))
+            out.append([move_name(left, right), ok, d, None, None])
             if ok and d > 0:
                 clip.append(j)
         if not clip:
