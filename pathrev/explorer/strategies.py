@@ -740,6 +740,7 @@ class Steered(Directed):
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
         self._took = 1  # the stream items the last indexed choice took (its first batch's size)
+        self.hint = True  # size the first batch and query by ``_took`` (speed only)
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -1114,7 +1115,8 @@ class Steered(Directed):
         them.)
         """
         q = (float(target[0]), float(target[1]), -self.max_move)
-        k = max(self.first_k, 4 * self._took)  # a choice that took many asks for many at once
+        # A choice that took many asks for many at once (``hint``; the same nodes either way).
+        k = max(self.first_k, 4 * self._took) if self.hint else self.first_k
         self._stamp = getattr(self, "_stamp", 0) + 1
         marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
         pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
@@ -1169,7 +1171,7 @@ class Steered(Directed):
         # The first batch is as many as the last choice took (where walls cut most moves, a
         # choice takes dozens, and one batch clips them at the cost of one): what is clipped
         # and not taken costs time only, never changes the choice.
-        pulled, batch, taken = 0, min(max(self._took, 1), 256), 0
+        pulled, batch, taken = 0, min(max(self._took, 1), 256) if self.hint else 1, 0
         head = None
         clipped: set[int] = set()
         fallback = None

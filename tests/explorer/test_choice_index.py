@@ -24,11 +24,12 @@ def box():
     return load(None)
 
 
-def pair(spec, territorial=False, first_k=1):
+def pair(spec, territorial=False, first_k=1, hint=False):
     """An indexed strategy (that asks its index for ``first_k`` nodes first, then twice as
-    many: small numbers test the stopping bound often) and the exhaustive reference."""
+    many: small numbers test the stopping bound often; with ``hint``, as many as the last
+    choice took, and clips that many at once) and the exhaustive reference."""
     fast = Steered(spec, territorial)
-    fast.first_k, fast.grow_k = first_k, 2
+    fast.first_k, fast.grow_k, fast.hint = first_k, 2, hint
     return fast, Steered(spec, territorial, exhaustive=True)
 
 
@@ -49,9 +50,9 @@ def posed(nodes, seed, spread):
     return tree
 
 
-def same_choices(tree, refused, runs, seed, spec, hazards=(), territorial=False, first_k=1):
+def same_choices(tree, refused, runs, seed, spec, hazards=(), territorial=False, first_k=1, hint=False):
     """Grow ``tree`` with the indexed strategy's choices, asking both at every run."""
-    fast, ref = pair(spec, territorial, first_k)
+    fast, ref = pair(spec, territorial, first_k, hint)
     rng_pose = np.random.default_rng([seed, 2])
     hazards = list(hazards)
     for r in range(runs):
@@ -87,9 +88,10 @@ def same_choices(tree, refused, runs, seed, spec, hazards=(), territorial=False,
     frontier=st.sampled_from([0.0, 0.2, 1.0]),
     territorial=st.booleans(),
     first_k=st.sampled_from([1, 3, 64]),
+    hint=st.booleans(),
 )
 def test_indexed_steered_choice_equals_the_exhaustive_one_on_random_trees(
-    nodes, seed, spread, frontier, territorial, first_k
+    nodes, seed, spread, frontier, territorial, first_k, hint
 ):
     """Random trees with walls (failed local tests), refusals, closed subtrees (hazards),
     equal end points: the indexed choice is the reference's at every run."""
@@ -99,7 +101,7 @@ def test_indexed_steered_choice_equals_the_exhaustive_one_on_random_trees(
     rng = np.random.default_rng(seed)
     refused = {int(n): {"(10,-10)"} for n in rng.integers(0, nodes, size=3)}
     hazards = [int(n) for n in rng.integers(0, nodes, size=4)]
-    same_choices(tree, refused, 30, seed, spec, hazards, territorial, first_k)
+    same_choices(tree, refused, 30, seed, spec, hazards, territorial, first_k, hint)
 
 
 def test_indexed_choice_equals_the_exhaustive_one_in_an_exploration(box):
@@ -107,7 +109,7 @@ def test_indexed_choice_equals_the_exhaustive_one_in_an_exploration(box):
     spec = dataclasses.replace(box.explore, runs=150)
     ex = Explorer(Reseeded(simulator(box.world), 1), spec, seed=1)
     ex.explore(plan(spec))
-    fast, ref = pair(spec)
+    fast, ref = pair(spec, hint=True)
     for r in range(300):
         a = fast.choose(ex.tree, ex.refused, np.random.default_rng([5, r]))
         b = ref.choose(ex.tree, ex.refused, np.random.default_rng([5, r]))
@@ -119,6 +121,50 @@ def test_indexed_choice_equals_the_exhaustive_one_past_index_rebuilds():
     """A tree big enough that the indexes rebuild while it grows."""
     tree = posed(3000, 11, 600.0)
     same_choices(tree, {}, 120, 11, ExploreSpec())
+
+
+def test_indexed_choice_equals_the_exhaustive_one_where_walls_cut_most_moves():
+    """A dense tree with one wall point in four nodes: a choice takes dozens of candidates,
+    and the next one clips as many at once (``hint``)."""
+    tree = posed(1500, 5, 150.0)
+    fast, ref = pair(ExploreSpec(), first_k=64, hint=True)
+    took = []
+    for r in range(60):
+        a = fast.choose(tree, {}, np.random.default_rng([9, r]))
+        assert a == ref.choose(tree, {}, np.random.default_rng([9, r])), f"run {r}"
+        took.append(fast._took)
+    assert max(took) > 4  # the hint was used: some choice took more than its first batch
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    ops=st.lists(
+        st.tuples(st.booleans(), st.integers(0, 60), st.integers(-5, 5), st.integers(-5, 5)),
+        max_size=300,
+    ),
+    q=st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+    r=st.floats(0, 12),
+)
+def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
+    """nearest() returns live points only; when it says ``sure``, every live point within
+    ``r`` is among them; the nearest live point is among them unless the tree's k nearest
+    were all dropped."""
+    ix, live = Points(buffer=4), {}
+    for put, key, x, y in ops:
+        if put:
+            ix.put(key, x, y)
+            live[key] = (x, y)
+        else:
+            ix.drop(key)
+            live.pop(key, None)
+    ids, sure = ix.nearest(q, r)
+    got = set(ids.tolist())
+    assert got <= set(live)
+    inside = {key for key, (x, y) in live.items() if np.hypot(x - q[0], y - q[1]) <= r}
+    if sure:
+        assert inside <= got
+    if inside and not got & inside:
+        assert not sure
 
 
 @settings(max_examples=40, deadline=None)
