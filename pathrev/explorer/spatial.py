@@ -200,7 +200,7 @@ class Points:
         wide = rs * (1 + 1e-9) + 1e-9
         owners, found = [], []
         if self._tree is not None and len(qs):
-            lists = self._tree.query_ball_point(qs, wide)
+            lists = self._tree.query_ball_point(qs, wide, return_sorted=False)
             sizes = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
             s = np.fromiter(chain.from_iterable(lists), dtype=np.int64, count=int(sizes.sum()))
             row = np.repeat(np.arange(len(qs), dtype=np.int64), sizes)

@@ -1169,8 +1169,8 @@ class Steered(Directed):
         # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
         ahead: deque = deque()
         # The first batch is as many as the last choice took (where walls cut most moves, a
-        # choice takes dozens, and one batch clips them at the cost of one): what is clipped
-        # and not taken costs time only, never changes the choice.
+        # choice takes dozens, and one batch clips them at about the cost of one): what is
+        # clipped and not taken costs time only, never changes the choice.
         pulled, batch, taken = 0, min(max(self._took, 1), 256) if self.hint else 1, 0
         head = None
         clipped: set[int] = set()
