@@ -1166,11 +1166,11 @@ class Steered(Directed):
         heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
         # The nodes the stream yields, in its order, each with what the loop below asks of it
         # (its move, whether that is novel, its clipped travel and cost), worked out for a
-        # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
+        # few at a time: as many as the last choice took, then 4, 16, 32 (a move into a crowd
+        # of walls is often cut; where walls cut most moves a choice takes dozens, and one
+        # batch clips them at about the cost of one). What is clipped and not taken costs time
+        # only, never changes the choice.
         ahead: deque = deque()
-        # The first batch is as many as the last choice took (where walls cut most moves, a
-        # choice takes dozens, and one batch clips them at about the cost of one): what is
-        # clipped and not taken costs time only, never changes the choice.
         pulled, batch, taken = 0, min(max(self._took, 1), 256) if self.hint else 1, 0
         head = None
         clipped: set[int] = set()
