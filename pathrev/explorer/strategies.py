@@ -350,6 +350,8 @@ class Directed:
         self._blocked = np.zeros(0, dtype=bool)
         self._walls_array: np.ndarray | None = None
         self._full = True
+        self._checked = 1  # the end points the last indexed choice checked against the walls
+        self.hint = True  # size batches of work by the last choice's (speed only)
 
     # -- the arrays, kept up to date -----------------------------------------------------------
     def _grow(self, tree: SequenceTree) -> None:
@@ -639,14 +641,29 @@ class Directed:
         order: list[tuple[float, int, float, float]] = []
         clear: dict[int, bool] = {}
 
+        # How many end points to check at once: as many as the last choice checked, then 4
+        # times as many (speed only: the same end points are found clear either way).
+        ask = [max(self._checked, 1) if self.hint else 1]
+        calls = [0]
+
         def free(j: int) -> bool:  # whether order[j]'s end point keeps clear of every wall
+            calls[0] += 1
+            self._checked = calls[0]
             if j not in clear:
-                _, _, x1, y1 = order[j]
                 if len(walls) > 256:
-                    near = walls[self._walls_index.ball((x1, y1), radius)]
+                    # The end points from j on, a batch at a time through the wall index: the
+                    # walls within ``radius`` of each, the same distances as one by one.
+                    rows = [i for i in range(j, min(len(order), j + ask[0])) if i not in clear]
+                    ask[0] = min(ask[0] * 4, 256)
+                    ends = np.array([order[i][2:] for i in rows], dtype=float)
+                    who, keys = self._walls_index.balls(ends, radius)
+                    d = np.hypot(walls[keys, 0] - ends[who, 0], walls[keys, 1] - ends[who, 1])
+                    hit = np.zeros(len(rows), dtype=bool)
+                    hit[who[d < radius]] = True
+                    clear.update(zip(rows, (~hit).tolist()))
                 else:
-                    near = walls
-                clear[j] = not len(near) or not np.hypot(near[:, 0] - x1, near[:, 1] - y1).min() < radius
+                    _, _, x1, y1 = order[j]
+                    clear[j] = not len(walls) or not np.hypot(walls[:, 0] - x1, walls[:, 1] - y1).min() < radius
             return clear[j]
 
         top, done = 64, False
@@ -740,7 +757,6 @@ class Steered(Directed):
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
         self._took = 1  # the stream items the last indexed choice took (its first batch's size)
-        self.hint = True  # size the first batch and query by ``_took`` (speed only)
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""

@@ -233,10 +233,11 @@ def test_clipping_many_moves_through_the_wall_index_equals_clipping_each_against
     assert any(g < d for g, d in zip(got, dists)) or spread > 100  # some moves were cut
 
 
-def discrete_pair(spec, territorial=False, first_k=1):
-    """The indexed discrete directed strategy and its exhaustive reference."""
+def discrete_pair(spec, territorial=False, first_k=1, hint=False):
+    """The indexed discrete directed strategy and its exhaustive reference (with ``hint``,
+    the end points are checked against the walls as many at once as the last choice checked)."""
     fast = Directed(spec, territorial)
-    fast.first_k, fast.grow_k, fast.scan_below = first_k, 2, 0
+    fast.first_k, fast.grow_k, fast.scan_below, fast.hint = first_k, 2, 0, hint
     return fast, Directed(spec, territorial, exhaustive=True)
 
 
@@ -289,11 +290,16 @@ def test_indexed_discrete_choice_equals_the_exhaustive_one_on_random_trees(
 def test_indexed_discrete_choice_equals_the_exhaustive_one_with_many_walls():
     """Beyond 256 known walls the indexed discrete choice asks the wall index; unposed nodes
     (all at HOME's pose) make every cost tie, so the order's tie rule (the pair's index)
-    decides."""
+    decides. With ``hint`` the end points are checked against the wall index in batches."""
     spec = ExploreSpec(strategy="directed", continuous=False)
-    for tree in (posed(3000, 5, 300.0), synthetic.random_tree(500, seed=3)):
-        fast, ref = discrete_pair(spec, first_k=3)
-        for r in range(40):
-            a = fast.choose(tree, {}, np.random.default_rng([9, r]))
-            assert a == ref.choose(tree, {}, np.random.default_rng([9, r])), f"run {r}"
-    assert len(fast.walls()) > 0
+    for hint in (False, True):
+        for many, tree in ((True, posed(3000, 5, 300.0)), (False, synthetic.random_tree(500, seed=3))):
+            fast, ref = discrete_pair(spec, first_k=3, hint=hint)
+            checked = []
+            for r in range(40):
+                a = fast.choose(tree, {}, np.random.default_rng([9, r]))
+                assert a == ref.choose(tree, {}, np.random.default_rng([9, r])), f"run {r}"
+                checked.append(fast._checked)
+            if many:
+                assert len(fast.walls()) > 256
+                assert max(checked) > 1  # some choice checked several end points
