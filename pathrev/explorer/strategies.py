@@ -127,7 +127,7 @@ from pathrev.explorer.motion import Learned, Nominal
 from pathrev.explorer.spatial import Points
 from pathrev.explorer.tree import SequenceTree
 from pathrev.scenarios.explore import STRATEGIES, DirectedParams
-from pathrev.theory.actions import Kinematics, parse_move
+from pathrev.theory.actions import Kinematics, move_name, parse_move
 
 Refused = Mapping[int, frozenset[str] | set[str]]
 
@@ -350,6 +350,8 @@ class Directed:
         self._blocked = np.zeros(0, dtype=bool)
         self._walls_array: np.ndarray | None = None
         self._full = True
+        self._checked = 1  # the end points the last indexed choice checked against the walls
+        self.hint = True  # size batches of work by the last choice's (speed only)
 
     # -- the arrays, kept up to date -----------------------------------------------------------
     def _grow(self, tree: SequenceTree) -> None:
@@ -639,14 +641,29 @@ class Directed:
         order: list[tuple[float, int, float, float]] = []
         clear: dict[int, bool] = {}
 
+        # How many end points to check at once: as many as the last choice checked, then 4
+        # times as many (speed only: the same end points are found clear either way).
+        ask = [max(self._checked, 1) if self.hint else 1]
+        calls = [0]
+
         def free(j: int) -> bool:  # whether order[j]'s end point keeps clear of every wall
+            calls[0] += 1
+            self._checked = calls[0]
             if j not in clear:
-                _, _, x1, y1 = order[j]
                 if len(walls) > 256:
-                    near = walls[self._walls_index.ball((x1, y1), radius)]
+                    # The end points from j on, a batch at a time through the wall index: the
+                    # walls within ``radius`` of each, the same distances as one by one.
+                    rows = [i for i in range(j, min(len(order), j + ask[0])) if i not in clear]
+                    ask[0] = min(ask[0] * 4, 256)
+                    ends = np.array([order[i][2:] for i in rows], dtype=float)
+                    who, keys = self._walls_index.balls(ends, radius)
+                    d = np.hypot(walls[keys, 0] - ends[who, 0], walls[keys, 1] - ends[who, 1])
+                    hit = np.zeros(len(rows), dtype=bool)
+                    hit[who[d < radius]] = True
+                    clear.update(zip(rows, (~hit).tolist()))
                 else:
-                    near = walls
-                clear[j] = not len(near) or not np.hypot(near[:, 0] - x1, near[:, 1] - y1).min() < radius
+                    _, _, x1, y1 = order[j]
+                    clear[j] = not len(walls) or not np.hypot(walls[:, 0] - x1, walls[:, 1] - y1).min() < radius
             return clear[j]
 
         top, done = 64, False
@@ -739,6 +756,7 @@ class Steered(Directed):
         self._contacts_indexed = 0
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
+        self._took = 1  # the stream items the last indexed choice took (its first batch's size)
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -870,10 +888,18 @@ class Steered(Directed):
             r = p.reach
             if self.exhaustive:
                 d = np.hypot(*(self._pose[:n, :2] - t).T)
-            else:
-                ids = self._every.ball(t, r)
-                ids = ids[ids < n]
-                d = np.hypot(*(self._pose[ids, :2] - t).T)
+                return not bool((d <= r).any())
+            # The nearest end point decides, where the index tells it without doubt;
+            # otherwise every end point within ``r``, as the reference.
+            ids, sure = self._every.nearest(t, r)
+            d = np.hypot(*(self._pose[ids, :2] - t).T)
+            if bool((d <= r).any()):
+                return False
+            if sure:
+                return True
+            ids = self._every.ball(t, r)
+            ids = ids[ids < n]
+            d = np.hypot(*(self._pose[ids, :2] - t).T)
             return not bool((d <= r).any())
         walls = self._touch_array()
         if not len(walls):
@@ -1105,7 +1131,8 @@ class Steered(Directed):
         them.)
         """
         q = (float(target[0]), float(target[1]), -self.max_move)
-        k = self.first_k
+        # A choice that took many asks for many at once (``hint``; the same nodes either way).
+        k = max(self.first_k, 4 * self._took) if self.hint else self.first_k
         self._stamp = getattr(self, "_stamp", 0) + 1
         marks = self._marks = _wider(getattr(self, "_marks", np.zeros(0, dtype=np.int64)), self._n)
         pend = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
@@ -1155,9 +1182,12 @@ class Steered(Directed):
         heap: list[tuple[float, float, int, float, float]] = []  # cost, first cost, node, dist, turn
         # The nodes the stream yields, in its order, each with what the loop below asks of it
         # (its move, whether that is novel, its clipped travel and cost), worked out for a
-        # few at a time: 1, then 4, 16, 32 (a move into a crowd of walls is often cut).
+        # few at a time: as many as the last choice took, then 4, 16, 32 (a move into a crowd
+        # of walls is often cut; where walls cut most moves a choice takes dozens, and one
+        # batch clips them at about the cost of one). What is clipped and not taken costs time
+        # only, never changes the choice.
         ahead: deque = deque()
-        pulled, batch = 0, 1
+        pulled, batch, taken = 0, min(max(self._took, 1), 256) if self.hint else 1, 0
         head = None
         clipped: set[int] = set()
         fallback = None
@@ -1165,13 +1195,15 @@ class Steered(Directed):
             if head is None and not ahead and pulled < 256:
                 items = list(islice(stream, min(batch, 256 - pulled)))
                 pulled = pulled + len(items) if items else 256
-                batch = min(batch * 4, 32)
+                batch = min(max(batch * 4, 4), 32)
                 ahead.extend(zip(items, self._prepare(items, walls, contacts, target, travel)))
             if head is None and ahead:
                 head = ahead.popleft()
             if head is not None and (not heap or (head[0][0], head[0][0], head[0][1]) < heap[0][:3]):
                 (c, node, d, turn), (name, ok, short, cost, t) = head
                 head = None
+                taken += 1
+                self._took = taken
                 if not ok:
                     continue
                 if fallback is None:
@@ -1203,10 +1235,17 @@ class Steered(Directed):
         and, where that cuts it, its cost and turn cut to that travel."""
         kin = self.kinematics
         out, clip = [], []
-        for j, (_, node, d, turn) in enumerate(items):
-            act = kin.wheels(d, turn)
-            ok = not (act.left == act.right == 0) and self._novel(node, act.wheels)
-            out.append([act.name, ok, d, None, None])
+        if not items:
+            return out
+        # ``kin.wheels`` of every item at once: the same operations, element by element, and
+        # ``rint`` rounds halves to even as ``round`` does.
+        d_all = np.array([it[2] for it in items], dtype=float)
+        half = np.array([it[3] for it in items], dtype=float) * kin.wheel_base_mm / 2
+        lefts = np.rint((d_all - half) / kin.mm_per_pulse).astype(np.int64).tolist()
+        rights = np.rint((d_all + half) / kin.mm_per_pulse).astype(np.int64).tolist()
+        for j, ((_, node, d, _), left, right) in enumerate(zip(items, lefts, rights)):
+            ok = not (left == right == 0) and self._novel(node, (left, right))
+            out.append([move_name(left, right), ok, d, None, None])
             if ok and d > 0:
                 clip.append(j)
         if not clip:
