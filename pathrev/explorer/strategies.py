@@ -739,6 +739,10 @@ class Steered(Directed):
         self._contacts_indexed = 0
         self._walls_indexed = 0
         self._reach = 0.0  # the largest radius of a known wall point or contact
+        # The nodes whose sensors read no wall at their end point (below ``quiet``): see
+        # :meth:`_scout`.
+        self._quiet = np.zeros(0)
+        self._quiet_index = Points()
 
     def predicted(self, node: int, name: str) -> tuple[float, float, float]:
         """Where ``name`` would take the robot from ``node``'s odometry pose (along its arc)."""
@@ -753,9 +757,17 @@ class Steered(Directed):
                 self._touch.append(self._touched(self.predicted(node, a), parse_move(a)))
             self._refused_seen[node] = no
             attrs = tree.attrs(node)
+            obs = attrs.get("observations") or ()
+            state = obs[-1].get("end_state") if obs else None
+            quiet = bool(state) and node != tree.root and max(state) < self.params.quiet
+            self._quiet = _wider(self._quiet, node + 1) if len(self._quiet) <= node else self._quiet
+            self._quiet[node] = quiet
+            if quiet:
+                self._quiet_index.put(node, float(self._pose[node, 0]), float(self._pose[node, 1]))
+            else:
+                self._quiet_index.drop(node)
             if node == tree.root or node in self._touched_nodes:
                 continue
-            obs = attrs.get("observations") or ()
             contact = bool(obs) and bool(obs[-1].get("contact"))
             if attrs.get("local") is False or contact:
                 self._touched_nodes.add(node)
@@ -937,6 +949,43 @@ class Steered(Directed):
         for points, exempt in ((walls, -1.0), (contacts, self.params.probe)):
             stop = min(stop, self._first_bad(node, px, py, points, exempt, len(t)))
         return dist if stop == len(t) else (float(t[stop - 1]) if stop > 0 else 0.0)
+
+    def _scout(self, node: int, dist: float, turn: float, upto: float) -> float:
+        """The longest part (at most ``upto`` mm) of the arc ``(dist, turn)`` from ``node``
+        whose every sample lies within ``scout`` mm of a *quiet* end point, one whose sensors
+        read no wall (all below ``quiet``): how far the move may go into space where no run
+        has sensed free room (``scout`` 0: as far as it goes).
+
+        A move's first ``scout`` mm always qualify. Of a wall further than that beyond the
+        quiet end points the robot knows nothing; a move that stalls against it far from its
+        start passes its local test (a contact, not a wall found), so the explorer advances
+        into the unknown a short step at a time and meets a wall from near, where the test
+        fails. An end point whose sensors read a wall vouches for nothing around it."""
+        s = self.params.scout
+        if not s or upto <= s:
+            return upto
+        t, px, py = self._path(node, dist, turn)
+        m = (t > s) & (t <= upto + 1e-9)
+        if not m.any():
+            return upto
+        first = int(np.argmax(m))
+        qs = np.stack([px[m], py[m]], axis=1)
+        n = self._n
+        if self.exhaustive:
+            q = np.flatnonzero(self._quiet[:n])
+            d = np.hypot(qs[:, None, 0] - self._pose[None, q, 0], qs[:, None, 1] - self._pose[None, q, 1])
+            ok = (d <= s).any(axis=1)
+        else:
+            owner, keys = self._quiet_index.balls(qs, s)
+            live = keys < n
+            owner, keys = owner[live], keys[live]
+            near = np.hypot(qs[owner, 0] - self._pose[keys, 0], qs[owner, 1] - self._pose[keys, 1]) <= s
+            ok = np.zeros(len(qs), dtype=bool)
+            ok[owner[near]] = True
+        if ok.all():
+            return upto
+        k = first + int(np.argmin(ok))  # the first sample too far from every end point
+        return float(t[k - 1]) if k > 0 else 0.0
 
     def _stage(self, geometry, stop, points, index, exempt: float):
         """The first sample of each move (before ``stop``) that one of ``points`` (held in
@@ -1216,6 +1265,8 @@ class Steered(Directed):
             shorts = [self._clip(n, items[j][2], items[j][3], walls, contacts) for j, n in zip(clip, nodes)]
         else:
             shorts = self._clip_many(nodes, [items[j][2] for j in clip], [items[j][3] for j in clip], walls, contacts)
+        if self.params.scout:
+            shorts = [self._scout(n, items[j][2], items[j][3], s) for j, n, s in zip(clip, nodes, shorts)]
         cut = [(j, n, s) for j, n, s in zip(clip, nodes, shorts) if s < items[j][2]]
         for j, s in zip(clip, shorts):
             out[j][2] = s
@@ -1278,7 +1329,7 @@ class Steered(Directed):
                 fallback = (node, act.name)
             if d > 0 and node not in clipped:
                 clipped.add(node)
-                short = self._clip(node, d, turn, walls, contacts)
+                short = self._scout(node, d, turn, self._clip(node, d, turn, walls, contacts))
                 if short < d:
                     if short < p.clearance:
                         continue

@@ -114,7 +114,9 @@ class DirectedParams:
     ``spread`` (mm: the radius within which end points count as a node's crowd),
     ``novel_tries`` (how many targets are drawn in the box for a novel one), ``reach`` (mm:
     the radius within which an end point makes a target known, and a wall point confirms a
-    contact) and ``resolve`` (the share of targets put on an unconfirmed contact).
+    contact) and ``resolve`` (the share of targets put on an unconfirmed contact); ``scout``
+    (mm: how far a move may go from the end points whose sensors read no wall, below
+    ``quiet``; 0, the default, leaves moves whole).
 
     >>> DirectedParams(candidates=0)
     Traceback (most recent call last):
@@ -139,6 +141,8 @@ class DirectedParams:
     novel_tries: int = 8
     reach: float = 25.0
     resolve: float = 0.3
+    scout: float = 0.0
+    quiet: float = 120.0
 
     def __post_init__(self) -> None:
         for f in fields(self):

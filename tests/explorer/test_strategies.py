@@ -314,6 +314,45 @@ def test_a_wall_point_beside_a_doorway_cuts_no_path_through_it_and_one_ahead_cut
     assert s._clip(0, 180.0, 0.0, near, none) < 20.0
 
 
+def test_a_scouted_move_goes_no_further_than_scout_from_a_quiet_end_point():
+    """With `scout`, a move's samples past its first `scout` mm keep within `scout` of an end
+    point whose sensors read no wall; one that read a wall vouches for nothing."""
+    spec = ExploreSpec()
+    spec = dataclasses.replace(spec, directed=dataclasses.replace(spec.directed, scout=40.0))
+    quiet = [40.0, 40.0, 40.0, 40.0]
+    loud = [40.0, 900.0, 40.0, 40.0]
+
+    def scouted(state):
+        s = Steered(spec)
+        tree = SequenceTree()
+        child = tree.extend(["(1000,1000)"], tree.root)
+        tree.observe(child, {"local": True, "back_path": True, "pose": [70.0, 0.0, 0.0], "end_state": state})
+        s._refresh(tree, {})
+        return s._scout(0, 180.0, 0.0, 180.0)
+
+    alone = scouted(loud)
+    assert 38.0 <= alone <= 40.0  # nothing vouches for the way beyond the first 40 mm
+    # The quiet end point at 70 mm vouches for the way to 110 mm, not beyond.
+    assert 108.0 <= scouted(quiet) <= 110.0
+    s = Steered(ExploreSpec())  # scout 0: the move is left whole
+    s._refresh(SequenceTree(), {})
+    assert s._scout(0, 180.0, 0.0, 150.0) == 150.0
+
+
+def test_indexed_choice_equals_the_exhaustive_one_with_scout(box):
+    """With `scout` on, the indexed choice still makes the exhaustive reference's choices."""
+    directed = dataclasses.replace(box.explore.directed, scout=50.0)
+    spec = dataclasses.replace(box.explore, runs=120, directed=directed)
+    ex = Explorer(Reseeded(simulator(box.world), 2), spec, seed=2)
+    ex.explore(plan(spec))
+    fast, ref = Steered(spec), Steered(spec, exhaustive=True)
+    for r in range(200):
+        a = fast.choose(ex.tree, ex.refused, np.random.default_rng([7, r]))
+        b = ref.choose(ex.tree, ex.refused, np.random.default_rng([7, r]))
+        assert a == b
+    assert fast._quiet[: fast._n].any()  # quiet end points were there to vouch
+
+
 def test_steered_moves_stay_within_max_move_and_the_wheels_limit(box):
     """Every move the steered strategy chose travels at most max_move_mm (plus a pulse's
     rounding) and lies within the robot's wheel limit."""
