@@ -45,8 +45,8 @@ def test_cr_lf_and_empty_lines(serve):
     _, link = serve()
     link.write(b"\r\n\r\nB\rH\nE\r\n\n")
     assert lines(link, 3) == [b"b,5,1\r\n", b"h,0,0\r\n", b"e,0,0\r\n"]
-    link.timeout = 0.05
-    assert link.read(10) == b""
+    link.write(b"N\n")  # replies come in order: the next one is N's, nothing came between
+    assert link.readline().startswith(b"n,")
 
 
 def test_pipelined_commands_answered_in_order(serve):
@@ -166,8 +166,9 @@ def test_drop_everything(serve):
     vk, link = serve(drop=1.0)
     link.write(b"N\nH\n")
     wait_until(lambda: vk.stats["dropped"] == 2, 30, "the two replies were not dropped")
-    link.timeout = 0.05
-    assert link.read(100) == b""
+    vk.drop = 0.0  # replies come in order: the next one is B's, none of the dropped came
+    link.write(b"B\n")
+    assert link.readline() == b"b,5,1\r\n"
 
 
 def test_corruption_is_detectable_and_seeded(serve):
