@@ -510,25 +510,7 @@ class Directed:
         n = self._n
         lo, hi = self._lo - p.margin, self._hi + p.margin
         target = lo + rng.random(2) * (hi - lo)
-        pose = self._pose[:n]
-        dist = self.moves[:, 0][None, :]
-        turn = self.moves[:, 1][None, :]
-        mid = pose[:, 2:3] + self.moves[:, 2][None, :]
-        x1 = pose[:, 0:1] + dist * np.cos(mid)
-        y1 = pose[:, 1:2] + dist * np.sin(mid)
-        h1 = pose[:, 2:3] + turn
-        dx, dy = target[0] - x1, target[1] - y1
-        gap = np.hypot(dx, dy)
-        facing = np.abs(_wrap(np.arctan2(dy, dx) - h1))
-        cost = (
-            gap
-            + p.turn_cost * facing * (gap > abs(self.moves[:, 0]).max())
-            + p.depth_cost * self._depth[:n, None]
-            + self._penalty[:n, None]
-        )
-        cost[~self._open[:n]] = np.inf
-        cost[self._tried[:n]] = np.inf
-        cost[:, self._never] = np.inf
+        cost, x1, y1 = self._pair_costs(np.arange(n), target)
         walls = self.walls()
         flat = cost.ravel()
         finite = int(np.isfinite(flat).sum())
@@ -557,14 +539,15 @@ class Directed:
             return Choice(node, (self.names[a],))
         return chosen
 
-    def _pair_costs(self, ids: np.ndarray, target) -> np.ndarray:
-        """The cost of every action at each of ``ids``, as :meth:`choose` scores them (rows of
-        its matrix, element by element), ``inf`` where the action may not be taken."""
+    def _pair_costs(self, ids: np.ndarray, target) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(cost, x1, y1)``: the cost of every action at each of ``ids`` (``inf`` where the
+        action may not be taken) and its predicted end point, arrays ``(len(ids), A)``; the one
+        scoring of both the scan in :meth:`choose` and the indexed choice."""
         p = self.params
         pose = self._pose[ids]
         dist = self.moves[:, 0][None, :]
         turn = self.moves[:, 1][None, :]
-        mid = pose[:, 2:3] + turn / 2
+        mid = pose[:, 2:3] + self.moves[:, 2][None, :]  # the bearing: half the turn for an arc
         x1 = pose[:, 0:1] + dist * np.cos(mid)
         y1 = pose[:, 1:2] + dist * np.sin(mid)
         h1 = pose[:, 2:3] + turn

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from pathrev.explorer import synthetic
 from pathrev.explorer.explorer import Explorer, Reseeded, plan
 from pathrev.environments.simbox import simulator
+from pathrev.explorer.motion import Learned
 from pathrev.explorer.spatial import Points
 from pathrev.explorer.strategies import Directed, Steered
 from pathrev.scenarios import load
@@ -136,19 +137,15 @@ def test_indexed_choice_equals_the_exhaustive_one_where_walls_cut_most_moves():
     assert max(took) > 4  # the hint was used: some choice took more than its first batch
 
 
-@settings(max_examples=40, deadline=None)
-@given(
-    ops=st.lists(
-        st.tuples(st.booleans(), st.integers(0, 60), st.integers(-5, 5), st.integers(-5, 5)),
-        max_size=300,
-    ),
-    q=st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
-    r=st.floats(0, 12),
+#: Puts (``True``) and drops of keys at small integer points: many rebuilds and duplicates.
+OPS = st.lists(
+    st.tuples(st.booleans(), st.integers(0, 60), st.integers(-5, 5), st.integers(-5, 5)),
+    max_size=300,
 )
-def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
-    """nearest() returns live points only; when it says ``sure``, every live point within
-    ``r`` is among them; the nearest live point is among them unless the tree's k nearest
-    were all dropped."""
+
+
+def replayed(ops) -> tuple[Points, dict]:
+    """An index (a buffer of 4, so it rebuilds often) after ``ops``, and its live points."""
     ix, live = Points(buffer=4), {}
     for put, key, x, y in ops:
         if put:
@@ -157,6 +154,20 @@ def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
         else:
             ix.drop(key)
             live.pop(key, None)
+    return ix, live
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    ops=OPS,
+    q=st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+    r=st.floats(0, 12),
+)
+def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
+    """nearest() returns live points only; when it says ``sure``, every live point within
+    ``r`` is among them; the nearest live point is among them unless the tree's k nearest
+    were all dropped."""
+    ix, live = replayed(ops)
     ids, sure = ix.nearest(q, r)
     got = set(ids.tolist())
     assert got <= set(live)
@@ -169,10 +180,7 @@ def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
 
 @settings(max_examples=40, deadline=None)
 @given(
-    ops=st.lists(
-        st.tuples(st.booleans(), st.integers(0, 60), st.integers(-5, 5), st.integers(-5, 5)),
-        max_size=300,
-    ),
+    ops=OPS,
     q=st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
     k=st.integers(1, 80),
     r=st.floats(0, 12),
@@ -180,14 +188,7 @@ def test_points_nearest_is_sure_only_when_nothing_else_lies_within_r(ops, q, r):
 def test_points_find_every_live_point_they_promise(ops, q, k, r):
     """near() returns every live point nearer than its radius; ball() every one within r;
     never a dropped point, whatever the rebuilds."""
-    ix, live = Points(buffer=4), {}
-    for put, key, x, y in ops:
-        if put:
-            ix.put(key, x, y)
-            live[key] = (x, y)
-        else:
-            ix.drop(key)
-            live.pop(key, None)
+    ix, live = replayed(ops)
     ids, radius = ix.near(q, k)
     got = set(ids.tolist())
     assert len(got) == len(ids) and got <= set(live)
@@ -303,3 +304,20 @@ def test_indexed_discrete_choice_equals_the_exhaustive_one_with_many_walls():
             if many:
                 assert len(fast.walls()) > 256
                 assert max(checked) > 1  # some choice checked several end points
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_indexed_discrete_choice_equals_the_exhaustive_one_with_learned_motion(seed):
+    """With motion learned from the tree's poses (random here, so an action's bearing is not
+    half its turn), the indexed choice predicts end points as the scan does and is its choice."""
+    spec = ExploreSpec(strategy="directed", continuous=False)
+    names = spec.space().names
+    fast = Directed(spec, motion=Learned(names))
+    fast.first_k, fast.grow_k, fast.scan_below = 1, 2, 0
+    ref = Directed(spec, exhaustive=True, motion=Learned(names))
+    tree = posed(300, seed, 200.0)
+    for r in range(20):
+        a = fast.choose(tree, {}, np.random.default_rng([seed, r]))
+        assert a == ref.choose(tree, {}, np.random.default_rng([seed, r])), f"run {r}"
+    table = fast.model.table(names)
+    assert not np.allclose(table[:, 2], table[:, 1] / 2)  # the case the test is for
