@@ -3,18 +3,28 @@
 Starts ``pathrev khepera-sim`` on the default box in real time (it moves as fast as a Khepera
 II, see ``benchmarks/virtual_realtime.py``), explores ``--runs`` runs on it with
 ``pathrev explore --port PTY --home virtual`` and times each run (wall clock, when its
-``run_end`` reaches ``events.jsonl``: a robot's time is the line's and the wheels'). A least
-squares fit of each run's seconds as ``s_per_action`` × its executed actions (forward, reverse
-path, the counter-action of the local test) + ``s_per_run`` (starting at HOME, reading the
-sensors) applied to the runs and actions of the whole default session, which the simulator
-gives in a few seconds, estimates how long that session takes on a robot. Later runs are
-longer (the sequences get deeper), so the first runs' mean understates the average run. With
-``--home prompt`` every run also starts with the operator placing the robot at HOME: one
+``run_end`` reaches ``events.jsonl``: a robot's time is the line's and the wheels').
+
+Two estimates of the whole default session (which the simulator records in a few seconds):
+
+- *From the robot-time model, checked on the robot.* Every summary carries ``robot_time_s``,
+  the nominal duration of its commanded moves and sensor reads (the same profile code as the
+  virtual Khepera), and a session on a port records ``wall_time_s`` beside it. Their ratio
+  on the timed runs (``clock_ratio``, wall over nominal) scales the whole session's
+  ``robot_time_s``: ``session_hours``. This is the estimate to quote.
+- *From a per-action fit* (``fit_hours``, kept for comparison): a least squares fit of each
+  run's seconds as ``s_per_action`` × its executed actions + ``s_per_run``, applied to the
+  session's actions and runs. It understates: seconds per action is no constant, since a
+  steered move's duration grows with its length, and the first runs' moves are shorter than
+  the session's average move.
+
+With ``--home prompt`` every run also starts with the operator placing the robot at HOME: one
 placement a run, not counted in the hours.
 
 Prints one line per figure and, last, one JSON line: ``runs_timed``, ``s_per_run_timed`` (their
-mean), ``s_per_action``, ``s_per_run``, ``session_runs``, ``session_actions``,
-``session_hours`` (estimated) and ``placements`` (with ``--home prompt``).
+mean), ``timed_robot_time_s``, ``timed_wall_time_s``, ``clock_ratio``, ``s_per_action``,
+``s_per_run``, ``session_runs``, ``session_actions``, ``session_robot_hours`` (the summary's
+``robot_time_s``), ``session_hours``, ``fit_hours`` and ``placements``.
 
     python benchmarks/robot_time.py [--runs 20] [--seed 0]
 """
@@ -108,6 +118,7 @@ def main() -> int:
         if status != 0:
             raise SystemExit(f"pathrev explore on {port} exited with {status}")
         per_run = actions_per_run(out)
+        timed = json.loads((out / "summary.json").read_text(encoding="utf-8"))
         session = root / "session"
         summary = ses.run(box, out=session, seed=args.seed)
         total = actions(session)
@@ -118,13 +129,19 @@ def main() -> int:
     counts = np.asarray(per_run[1 : len(ends)], dtype=float)
     design = np.column_stack([counts, np.ones_like(counts)])
     (per_action, per_run_s), *_ = np.linalg.lstsq(design, durations, rcond=None)
+    ratio = timed["wall_time_s"] / timed["robot_time_s"]
     figures.update(
         s_per_run_timed=round(seconds / args.runs, 2),
+        timed_robot_time_s=timed["robot_time_s"],
+        timed_wall_time_s=timed["wall_time_s"],
+        clock_ratio=round(ratio, 3),
         s_per_action=round(float(per_action), 3),
         s_per_run=round(float(per_run_s), 2),
         session_runs=summary["runs"],
         session_actions=total,
-        session_hours=round((per_action * total + per_run_s * summary["runs"]) / 3600, 1),
+        session_robot_hours=round(summary["robot_time_s"] / 3600, 2),
+        session_hours=round(ratio * summary["robot_time_s"] / 3600, 2),
+        fit_hours=round((per_action * total + per_run_s * summary["runs"]) / 3600, 2),
         placements=summary["runs"],
     )
     for key, value in figures.items():
