@@ -258,7 +258,7 @@ class Explorer:
             spec.predictor if predictor is None or isinstance(predictor, str) else predictor,
             spec.predictor_params(),
             self.seed,
-            space=spec.space() if spec.continuous else None,
+            space=spec.predictor_space() if spec.continuous else None,
             parse=self.parse,
         )
         self._width: int | None = None

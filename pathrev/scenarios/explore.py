@@ -30,6 +30,13 @@ Keys (all optional; see ``scenarios/README.md``):
   centre's travel (default 200; > 0, within the robot's wheel limit).
 - ``eps_act`` — continuous actions: the action metric's threshold, in pulses of wheel travel
   (default 20, >= 0): an action is novel at a node when no child's action lies within it.
+- ``predictor_eps_act`` — continuous actions: the threshold by which the local predictor
+  matches a query's move with the moves of its experiences (pulses, >= 0 or ``"inf"``;
+  default 2000). Novelty wants a fine threshold (two moves 20 pulses apart end 2 mm apart),
+  prediction a coarse one: few steered moves fall within 20 pulses of a move tried from a
+  similar state, so a predictor on ``eps_act`` mostly abstains (docs/design.md, D20). It
+  only changes what the predictor answers (and, with ``censor``, what is censored), never
+  the tree otherwise.
 - ``weights`` — one relative weight per action, used when a novel action is drawn
   (default uniform). The thesis says only "pseudo-random"; the default box weighs the
   forward step higher so that sequences leave HOME's corner.
@@ -90,6 +97,8 @@ DEFAULT_EPS = 150.0
 #: Continuous actions: the longest steered move (mm) and the action threshold (pulses).
 DEFAULT_MAX_MOVE_MM = 200.0
 DEFAULT_EPS_ACT = 20.0
+#: Default ``predictor_eps_act``, pulses: the predictor's coarser action threshold (D20).
+DEFAULT_PREDICTOR_EPS_ACT = 2000.0
 #: How a walk picks among known children: in proportion to their subtrees, or to ``weights``.
 FOLLOW = ("subtree", "weights")
 #: The explorer's strategies (:mod:`pathrev.explorer.strategies`); the first is the default.
@@ -194,6 +203,7 @@ class ExploreSpec:
     continuous: bool = True
     max_move_mm: float = DEFAULT_MAX_MOVE_MM
     eps_act: float = DEFAULT_EPS_ACT
+    predictor_eps_act: float = DEFAULT_PREDICTOR_EPS_ACT
     kinematics: Kinematics = field(default_factory=_robot)
     #: The action space an environment declares (not a scenario key; :meth:`declared_by`).
     declared: Any = field(default=None, compare=False)
@@ -207,6 +217,14 @@ class ExploreSpec:
         if self.continuous:
             return WheelMoves(limit=self.kinematics.limit, eps=self.eps_act)
         return Discrete.thesis(self.actions)
+
+    def predictor_space(self) -> Any:
+        """The action space the local predictor is given: :meth:`space`, but for continuous
+        wheel moves with ``predictor_eps_act`` (when set) as its threshold."""
+        space = self.space()
+        if not isinstance(space, WheelMoves):
+            return space
+        return WheelMoves(limit=space.limit, eps=self.predictor_eps_act)
 
     def declared_by(self, space: Any, motion: Kinematics | None = None) -> ExploreSpec:
         """The settings for an environment that declares its action ``space`` (and, maybe, its
@@ -378,6 +396,19 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
     )
     eps_act = table.number("eps_act", DEFAULT_EPS_ACT)
     table.check("eps_act", eps_act >= 0, f"must be >= 0 (pulses of wheel travel), got {eps_act:g}")
+    predictor_eps_act = DEFAULT_PREDICTOR_EPS_ACT
+    if table.has("predictor_eps_act"):
+        predictor_eps_act = table.number("predictor_eps_act")
+        table.check(
+            "predictor_eps_act",
+            predictor_eps_act >= 0,
+            f"must be >= 0 (pulses of wheel travel) or \"inf\", got {predictor_eps_act:g}",
+        )
+        table.check(
+            "predictor_eps_act",
+            continuous,
+            "only continuous actions have an action threshold; discrete ones match by name",
+        )
     directed = DirectedParams()
     t = table.table("directed")
     if t is not None:
@@ -417,5 +448,6 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
         continuous=continuous,
         max_move_mm=max_move,
         eps_act=eps_act,
+        predictor_eps_act=predictor_eps_act,
         kinematics=kin,
     )

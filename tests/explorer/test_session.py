@@ -147,3 +147,28 @@ def test_a_floor_plan_session_finds_its_plan_from_anywhere(tmp_path, monkeypatch
     monkeypatch.chdir(tmp_path / "out")
     world = from_dict(header["scenario"], header["scenario_source"]).world
     assert world.arena == load(root / "floorplan.toml").world.arena
+
+
+def test_the_predictors_action_threshold_changes_its_answers_not_the_tree(box, tmp_path):
+    """``predictor_eps_act`` only changes what the predictor answers (docs/design.md, D20):
+    the same tree either way; at the novelty threshold (20 pulses) it abstains on most local
+    tests, at the default (2000) on fewer."""
+    assert box.explore.predictor_eps_act == 2000
+    assert box.explore.predictor_space().eps == 2000 and box.explore.space().eps == 20
+    fine = dataclasses.replace(box, explore=dataclasses.replace(box.explore, predictor_eps_act=20))
+    runs = ((box, "coarse"), (fine, "fine"))
+    explorers = [record(scenario, tmp_path / name, runs=120) for scenario, name in runs]
+    trees = [ex.tree.to_json() for ex in explorers]
+    for tree in trees:  # an observation records the predictor's verdict too: leave it out
+        for node in tree["nodes"]:
+            for obs in node["observations"]:
+                del obs["predicted"]
+    assert trees[0] == trees[1] and len(trees[0]["nodes"]) == 121
+
+    def abstained(folder) -> int:
+        ends = [e for e in read_events(folder / "events.jsonl")[1] if e.get("type") == "run_end"]
+        verdicts = [(e.get("observation") or {}).get("predicted", "none") for e in ends]
+        return sum(v is None for v in verdicts)
+
+    coarse, fine_abstained = abstained(tmp_path / "coarse"), abstained(tmp_path / "fine")
+    assert fine_abstained > 60 and coarse < fine_abstained / 3, (coarse, fine_abstained)
