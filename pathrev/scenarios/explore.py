@@ -30,13 +30,14 @@ Keys (all optional; see ``scenarios/README.md``):
   centre's travel (default 200; > 0, within the robot's wheel limit).
 - ``eps_act`` — continuous actions: the action metric's threshold, in pulses of wheel travel
   (default 20, >= 0): an action is novel at a node when no child's action lies within it.
-- ``predictor_eps_act`` — continuous actions: the threshold by which the local predictor
+- ``predictor_eps_act`` — steered wheel moves: the threshold by which the local predictor
   matches a query's move with the moves of its experiences (pulses, >= 0 or ``"inf"``;
   default 2000). Novelty wants a fine threshold (two moves 20 pulses apart end 2 mm apart),
   prediction a coarse one: few steered moves fall within 20 pulses of a move tried from a
   similar state, so a predictor on ``eps_act`` mostly abstains (docs/design.md, D20). It
   only changes what the predictor answers (and, with ``censor``, what is censored), never
-  the tree otherwise.
+  the tree otherwise. Ignored with discrete ``actions`` and by the thesis walk, whose actions
+  match by name (as ``eps_act`` and ``max_move_mm`` are ignored there).
 - ``weights`` — one relative weight per action, used when a novel action is drawn
   (default uniform). The thesis says only "pseudo-random"; the default box weighs the
   forward step higher so that sequences leave HOME's corner.
@@ -219,10 +220,14 @@ class ExploreSpec:
         return Discrete.thesis(self.actions)
 
     def predictor_space(self) -> Any:
-        """The action space the local predictor is given: :meth:`space`, but for continuous
-        wheel moves with ``predictor_eps_act`` (when set) as its threshold."""
+        """The action space the local predictor is given: :meth:`space`, with
+        ``predictor_eps_act`` as its threshold when the strategy steers wheel moves.
+
+        Discrete actions match by name, and so do the thesis walk's ``a5``..``a8`` (at
+        ``eps_act``, each is its own action, as in the thesis): a coarse threshold would make
+        them one."""
         space = self.space()
-        if not isinstance(space, WheelMoves):
+        if not isinstance(space, WheelMoves) or self.strategy == "thesis":
             return space
         return WheelMoves(limit=space.limit, eps=self.predictor_eps_act)
 
@@ -403,11 +408,6 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
             "predictor_eps_act",
             predictor_eps_act >= 0,
             f"must be >= 0 (pulses of wheel travel) or \"inf\", got {predictor_eps_act:g}",
-        )
-        table.check(
-            "predictor_eps_act",
-            continuous,
-            "only continuous actions have an action threshold; discrete ones match by name",
         )
     directed = DirectedParams()
     t = table.table("directed")

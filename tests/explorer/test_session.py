@@ -155,6 +155,9 @@ def test_the_predictors_action_threshold_changes_its_answers_not_the_tree(box, t
     tests, at the default (2000) on fewer."""
     assert box.explore.predictor_eps_act == 2000
     assert box.explore.predictor_space().eps == 2000 and box.explore.space().eps == 20
+    # The thesis walk's a5..a8 stay four actions: matched at eps_act, as in the thesis.
+    walk = dataclasses.replace(box.explore, strategy="thesis")
+    assert walk.predictor_space().eps == 20
     fine = dataclasses.replace(box, explore=dataclasses.replace(box.explore, predictor_eps_act=20))
     runs = ((box, "coarse"), (fine, "fine"))
     explorers = [record(scenario, tmp_path / name, runs=120) for scenario, name in runs]

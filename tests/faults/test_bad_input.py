@@ -82,11 +82,6 @@ SCENARIOS = {
     "negative-predictor-eps-act": (
         "runs = 3", "runs = 3\npredictor_eps_act = -1", "key 'explore.predictor_eps_act'"
     ),
-    "predictor-eps-act-for-discrete-actions": (
-        "runs = 3",
-        'runs = 3\nactions = ["a5", "a6", "a7", "a8"]\npredictor_eps_act = 500',
-        "key 'explore.predictor_eps_act'",
-    ),
     "wheel-noise-with-slip": (
         "[[world.movables]]",
         "[world.motion]\nwheel_noise = 0.03\nslip = 0.1\n\n[[world.movables]]",
