@@ -74,7 +74,7 @@ while a last action that hit a wall gives a median of ~350: 150 separates the tw
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from pathrev.environments.robot import kinematics as _robot
@@ -229,7 +229,7 @@ class ExploreSpec:
         space = self.space()
         if not isinstance(space, WheelMoves) or self.strategy == "thesis":
             return space
-        return WheelMoves(limit=space.limit, eps=self.predictor_eps_act)
+        return replace(space, eps=self.predictor_eps_act)
 
     def declared_by(self, space: Any, motion: Kinematics | None = None) -> ExploreSpec:
         """The settings for an environment that declares its action ``space`` (and, maybe, its
@@ -248,7 +248,6 @@ class ExploreSpec:
         Traceback (most recent call last):
         TypeError: actions: the continuous space WheelMoves(limit=100, eps=0.0) needs the environment's motion model (motion = Kinematics(...))
         """
-        from dataclasses import replace
 
         for key in ("continuous", "parse", "undo", "near"):
             if not hasattr(space, key):
@@ -401,14 +400,12 @@ def parse(table: Table, kinematics: Kinematics | None = None) -> ExploreSpec:
     )
     eps_act = table.number("eps_act", DEFAULT_EPS_ACT)
     table.check("eps_act", eps_act >= 0, f"must be >= 0 (pulses of wheel travel), got {eps_act:g}")
-    predictor_eps_act = DEFAULT_PREDICTOR_EPS_ACT
-    if table.has("predictor_eps_act"):
-        predictor_eps_act = table.number("predictor_eps_act")
-        table.check(
-            "predictor_eps_act",
-            predictor_eps_act >= 0,
-            f"must be >= 0 (pulses of wheel travel) or \"inf\", got {predictor_eps_act:g}",
-        )
+    predictor_eps_act = table.number("predictor_eps_act", DEFAULT_PREDICTOR_EPS_ACT)
+    table.check(
+        "predictor_eps_act",
+        predictor_eps_act >= 0,
+        f"must be >= 0 (pulses of wheel travel) or \"inf\", got {predictor_eps_act:g}",
+    )
     directed = DirectedParams()
     t = table.table("directed")
     if t is not None:
