@@ -17,6 +17,8 @@ from pathrev.experiments.switch import Switch
 from pathrev.recording import read_events
 from pathrev.theory.actions import action, actions
 
+from observers import EventLog
+
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "local-2d-tuned.toml"
 
 
@@ -29,18 +31,10 @@ def recording(tmp_path_factory):
     return read_events(out)
 
 
-class Recorder:
-    def __init__(self):
-        self.events = []
-
-    def on_event(self, event):
-        self.events.append(event)
-
-
 def test_actor_through_a_replay_remakes_the_run(recording):
     """The same Actor driven by the replayed environment makes exactly the recorded events."""
     header, events = recording
-    rec = Recorder()
+    rec = EventLog()
     env = ReplayEnvironment(events)
     logical = sensors.function(sensors.of_header(header))  # the recording's logical sensors
     switch = Switch(env, [rec], logical=logical)

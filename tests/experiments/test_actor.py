@@ -10,13 +10,7 @@ from pathrev.experiments.panel import Panel
 from pathrev.experiments.switch import Switch
 from pathrev.theory.actions import ACTIONS_1D, ACTIONS_2D, action, actions, counter
 
-
-class Recorder:
-    def __init__(self):
-        self.events: list[dict] = []
-
-    def on_event(self, event):
-        self.events.append(event)
+from observers import EventLog
 
 
 class Spy:
@@ -46,7 +40,7 @@ class Refuse:
 
 
 def drive(scenario, steps, seed=3, censor=None, names=ACTIONS_1D, predictors=None):
-    rec = Recorder()
+    rec = EventLog()
     env = SimBox.from_scenario(scenario, seed)
     switch = Switch(env, [rec] + ([predictors] if predictors else []), predictors=predictors)
     Actor(switch, actions(names), seed, censor=censor, censor_name="NO").run(steps)

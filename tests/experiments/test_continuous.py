@@ -11,6 +11,8 @@ from pathrev.experiments.switch import Switch
 from pathrev.recording import EVENTS, read_events
 from pathrev.theory.actions import counter, parse_move
 
+from observers import EventLog
+
 SCENARIO = "local-2d-continuous.toml"
 
 
@@ -45,19 +47,12 @@ def test_a_cycles_moves_come_from_the_seed_and_the_cycle():
     first, explore = moves.draw(rng, TRIES), moves.draw(rng, TRIES)
     assert first != explore
 
-    class Log:
-        def __init__(self):
-            self.seen = []
-
-        def on_event(self, event):
-            self.seen.append(event)
-
-    log = Log()
+    log = EventLog()
     with SimBox.from_scenario(_scenario(), 4) as env:
         actor = Actor(Switch(env, [log]), moves, seed=4)
         actor.cycle = 17
         actor.run_cycle(10)
-    done = [e["action"] for e in log.seen if e["type"] == "action"]
+    done = [e["action"] for e in log.events if e["type"] == "action"]
     assert done == [first[0].name, counter(first[0]).name, explore[0].name]
 
 

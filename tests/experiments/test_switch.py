@@ -11,6 +11,8 @@ from pathrev.environments.robot import Reading
 from pathrev.experiments.switch import ROLES, Switch
 from pathrev.theory.actions import action
 
+from observers import EventLog
+
 
 class Line(Environment):
     """A robot on a line between two walls 60 mm apart; it counts the calls it gets."""
@@ -45,14 +47,6 @@ class Line(Environment):
         return Pose(self.x, 0.0, 0.0)
 
 
-class Recorder:
-    def __init__(self):
-        self.events: list[dict] = []
-
-    def on_event(self, event):
-        self.events.append(event)
-
-
 class Oracle:
     def __init__(self):
         self.asked = []
@@ -67,7 +61,7 @@ class Oracle:
 )
 def test_every_observer_gets_every_message_in_order(names, n_observers):
     """Each observer receives the same messages, in the order the Switch emitted them."""
-    observers = [Recorder() for _ in range(n_observers)]
+    observers = [EventLog() for _ in range(n_observers)]
     switch = Switch(Line(), observers)
     switch.read()
     for i, name in enumerate(names):
@@ -82,7 +76,7 @@ def test_every_observer_gets_every_message_in_order(names, n_observers):
 
 def test_routes_reads_and_actions_to_the_environment():
     """Every act is one environment act followed by one read; before is the previous after."""
-    env, rec = Line(), Recorder()
+    env, rec = Line(), EventLog()
     switch = Switch(env, [rec])
     switch.read()
     switch.act("action", action("a1"), 0)
@@ -95,7 +89,7 @@ def test_routes_reads_and_actions_to_the_environment():
 
 def test_outcome_fields_are_recorded():
     """The action message carries commanded, achieved, collided and pose as the environment said."""
-    rec = Recorder()
+    rec = EventLog()
     switch = Switch(Line(), [rec])
     switch.read()
     event = switch.act("action", action("a1"), 0)  # 24 mm from x=30: free
@@ -112,7 +106,7 @@ def test_outcome_fields_are_recorded():
 
 def test_query_asks_the_predictors_without_them_acting():
     """query returns the predictors' verdicts and touches neither the environment nor observers."""
-    env, rec, oracle = Line(), Recorder(), Oracle()
+    env, rec, oracle = Line(), EventLog(), Oracle()
     switch = Switch(env, [rec], predictors=oracle)
     state = switch.read()
     assert switch.query(state, action("a2")) == {"A": True, "B": None}
@@ -122,7 +116,7 @@ def test_query_asks_the_predictors_without_them_acting():
 
 def test_predictions_only_when_given():
     """Predictions go into the message of a scored action; an explore move has none."""
-    rec = Recorder()
+    rec = EventLog()
     switch = Switch(Line(), [rec])
     switch.read()
     scored = switch.act("action", action("a2"), 0, {"A": True, "B": None})
@@ -142,7 +136,7 @@ def test_predictions_only_when_given():
 )
 def test_faults_become_messages_after_their_action(info, fault):
     """A fault reported with an outcome follows its action message as a fault message."""
-    rec = Recorder()
+    rec = EventLog()
     switch = Switch(Line(faults={1: info}), [rec])
     switch.read()
     switch.act("action", action("a2"), 0)
